@@ -1,0 +1,1 @@
+# Benchmarks: always side by side with the reference implementation, printing the ratio.

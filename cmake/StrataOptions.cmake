@@ -1,0 +1,25 @@
+# Build options and the warning / sanitizer flags applied to Strata's own targets only.
+option(STRATA_BUILD_TESTS "Build the test suite" ON)
+option(STRATA_BUILD_EXAMPLES "Build the example programs" ON)
+option(STRATA_BUILD_BENCHMARKS "Build the benchmarks (needs Ceres, Google Benchmark)" ON)
+option(STRATA_BUILD_FRONTENDS "Build the sensor frontends (needs OpenCV, PCL)" ON)
+option(STRATA_WERROR "Treat warnings as errors on Strata's code" ON)
+option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STRATA_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+
+# strata_set_warnings(target): -Wall -Wextra (-Werror) on our code, never on third-party headers,
+# which are included as SYSTEM.
+function(strata_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(STRATA_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+if(STRATA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(STRATA_NATIVE)
+  add_compile_options(-march=native)
+endif()

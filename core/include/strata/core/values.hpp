@@ -1,0 +1,142 @@
+// Values: a heterogeneous map from keys to manifold variables (GTSAM's Values, without Boost).
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <typeinfo>
+#include <vector>
+
+#include <strata/core/errors.hpp>
+#include <strata/core/key.hpp>
+#include <strata/core/manifold.hpp>
+
+namespace strata {
+
+namespace detail {
+
+/// Type-erased variable: the solver only needs its dimension and the ⊕ / ⊖ charts.
+class ValueBase {
+ public:
+  virtual ~ValueBase() = default;
+  virtual int dim() const = 0;
+  virtual std::unique_ptr<ValueBase> clone() const = 0;
+  /// this ← this ⊕ d, d of length dim().
+  virtual void retractInPlace(const double* d) = 0;
+  /// out ← other ⊖ this (other must hold the same type).
+  virtual void local(const ValueBase& other, double* out) const = 0;
+  virtual const std::type_info& type() const = 0;
+  virtual std::string typeName() const = 0;
+};
+
+template <class T>
+class ValueHolder final : public ValueBase {
+ public:
+  explicit ValueHolder(const T& v) : value(v) {}
+  int dim() const override { return Manifold<T>::kDim; }
+  std::unique_ptr<ValueBase> clone() const override { return std::make_unique<ValueHolder>(value); }
+  void retractInPlace(const double* d) override {
+    using Tangent = typename Manifold<T>::Tangent;
+    value = Manifold<T>::retract(value, Eigen::Map<const Tangent>(d));
+  }
+  void local(const ValueBase& other, double* out) const override {
+    using Tangent = typename Manifold<T>::Tangent;
+    Eigen::Map<Tangent> dst(out);
+    dst = Manifold<T>::local(value, static_cast<const ValueHolder&>(other).value);
+  }
+  const std::type_info& type() const override { return typeid(T); }
+  std::string typeName() const override { return strata::typeName<T>(); }
+  T value;
+};
+
+/// Eigen expressions (2.0 * v) are stored as their plain vector type.
+template <class T, class = void>
+struct Stored {
+  using type = T;
+};
+template <class T>
+struct Stored<T, std::enable_if_t<std::is_base_of_v<Eigen::MatrixBase<T>, T>>> {
+  using type = typename T::PlainObject;
+};
+template <class T>
+using StoredT = typename Stored<T>::type;
+
+}  // namespace detail
+
+class Values {
+ public:
+  Values() = default;
+  Values(const Values& o) { *this = o; }
+  Values(Values&&) noexcept = default;
+  Values& operator=(const Values& o) {
+    if (this != &o) {
+      map_.clear();
+      for (const auto& [k, v] : o.map_) map_.emplace_hint(map_.end(), k, v->clone());
+    }
+    return *this;
+  }
+  Values& operator=(Values&&) noexcept = default;
+
+  /// Adds a new variable; throws ValuesError if the key exists already.
+  template <class T>
+  void insert(Key k, const T& v) {
+    auto [it, inserted] = map_.try_emplace(k, nullptr);
+    if (!inserted) throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
+    it->second = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
+  }
+  /// Changes an existing variable (same type); throws if it is missing.
+  template <class T>
+  void update(Key k, const T& v) {
+    holder<detail::StoredT<T>>(k, "update").value = v;
+  }
+  /// Inserts or overwrites, whatever type was there.
+  template <class T>
+  void insertOrAssign(Key k, const T& v) {
+    map_[k] = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
+  }
+  /// Adds every variable of `other`; throws on a key present in both.
+  void insert(const Values& other);
+
+  template <class T>
+  const T& at(Key k) const {
+    return const_cast<Values*>(this)->holder<T>(k, "at").value;
+  }
+
+  bool exists(Key k) const { return map_.count(k) != 0; }
+  void erase(Key k);
+  std::size_t size() const { return map_.size(); }
+  bool empty() const { return map_.empty(); }
+  int dim(Key k) const { return base(k).dim(); }
+  /// Sum of the dimensions of all variables.
+  int totalDim() const;
+  std::vector<Key> keys() const;
+  std::string typeNameOf(Key k) const { return base(k).typeName(); }
+
+  /// x_k ← x_k ⊕ d (d of length dim(k)).
+  void retractInPlace(Key k, const double* d) { mutableBase(k).retractInPlace(d); }
+  /// other_k ⊖ this_k into out (length dim(k)).
+  void local(Key k, const Values& other, double* out) const;
+
+  // Iteration in key order, for tools that walk every variable.
+  using Map = std::map<Key, std::unique_ptr<detail::ValueBase>>;
+  Map::const_iterator begin() const { return map_.begin(); }
+  Map::const_iterator end() const { return map_.end(); }
+
+ private:
+  const detail::ValueBase& base(Key k) const;
+  detail::ValueBase& mutableBase(Key k) { return const_cast<detail::ValueBase&>(base(k)); }
+  [[noreturn]] void throwWrongType(Key k, const std::string& wanted, const char* op) const;
+
+  template <class T>
+  detail::ValueHolder<T>& holder(Key k, const char* op) {
+    detail::ValueBase& b = mutableBase(k);
+    if (b.type() != typeid(T)) throwWrongType(k, strata::typeName<T>(), op);
+    return static_cast<detail::ValueHolder<T>&>(b);
+  }
+
+  Map map_;
+};
+
+}  // namespace strata

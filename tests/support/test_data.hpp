@@ -1,0 +1,26 @@
+// Access to ../shared/data from tests: a test that needs a missing file is reported as skipped
+// (exit code 4, registered as SKIP_RETURN_CODE), with a message saying which file.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+namespace strata::testing {
+
+inline std::string dataPath(const std::string& relative) {
+  return std::string(STRATA_DATA_DIR) + "/" + relative;
+}
+
+/// Returns the absolute path, or skips the whole test executable when the file is absent.
+inline std::string requireData(const std::string& relative) {
+  const std::string p = dataPath(relative);
+  if (!std::filesystem::exists(p)) {
+    std::cerr << "SKIPPED: shared data file not found: " << p << "\n";
+    std::exit(4);
+  }
+  return p;
+}
+
+}  // namespace strata::testing
