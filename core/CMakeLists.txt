@@ -1,12 +1,7 @@
 # strata::core — math, variables, graph, solvers, smoother, degeneracy analysis, gate.
-# Depends on Eigen and SuiteSparse only.
-add_library(strata_core
-  src/values.cpp
-  src/noise_model.cpp
-  src/factor_graph.cpp
-  src/linear_system.cpp
-  src/optimizer.cpp
-)
+# Depends on Eigen and SuiteSparse only. Every source in src/ belongs to it.
+file(GLOB STRATA_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(strata_core ${STRATA_CORE_SOURCES})
 add_library(strata::core ALIAS strata_core)
 set_target_properties(strata_core PROPERTIES EXPORT_NAME core OUTPUT_NAME strata_core)
 target_include_directories(strata_core PUBLIC

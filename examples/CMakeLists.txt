@@ -1,9 +1,21 @@
-# Example programs, built to build/bin/. Each takes --help and --json.
-add_library(strata_example_support STATIC support/cli.cpp support/pose_graph_io.cpp)
+# Example programs, built to build/bin/. Each takes --help and --json (one JSON object, last line).
+# Shared helpers (argument errors, JSON output) live in support/; each area adds its programs in
+# examples/<area>.cmake.
+add_library(strata_example_support STATIC support/cli.cpp)
 target_include_directories(strata_example_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(strata_example_support PUBLIC strata::core strata::factors)
+target_compile_definitions(strata_example_support PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}")
 strata_set_warnings(strata_example_support)
 
-add_executable(pose_graph pose_graph.cpp)
-target_link_libraries(pose_graph PRIVATE strata_example_support)
-strata_set_warnings(pose_graph)
+# strata_add_example(name sources... [LIBS libs...])
+function(strata_add_example name)
+  cmake_parse_arguments(E "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${E_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE strata_example_support ${E_LIBS})
+  strata_set_warnings(${name})
+endfunction()
+
+file(GLOB _parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(f ${_parts})
+  include(${f})
+endforeach()

@@ -1,4 +1,5 @@
-# Test suite: Catch2 2.x, one executable per area, every TEST_CASE registered with ctest.
+# Test suite: Catch2 2.x; every TEST_CASE is registered with ctest. Each area's folder has its own
+# CMakeLists.txt calling strata_add_test.
 find_package(Catch2 REQUIRED)
 include(Catch)
 
@@ -8,7 +9,8 @@ target_include_directories(strata_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}"
   STRATA_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
-# strata_add_test(name sources... [LIBS libs...])
+# strata_add_test(name sources... [LIBS libs...]): a test executable whose TEST_CASEs become ctest
+# tests named "<name>:<case>". Exit code 4 (support/test_data.hpp) marks a skip for missing data.
 function(strata_add_test name)
   cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
@@ -18,8 +20,9 @@ function(strata_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES SKIP_RETURN_CODE 4)
 endfunction()
 
-strata_add_test(test_lie_groups core/test_lie_groups.cpp)
-strata_add_test(test_values core/test_values.cpp)
-strata_add_test(test_noise_models core/test_noise_models.cpp)
-strata_add_test(test_pose_factors factors/test_pose_factors.cpp)
-strata_add_test(test_optimizer core/test_optimizer.cpp)
+file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(d ${_areas})
+  if(EXISTS ${d}/CMakeLists.txt AND NOT d MATCHES "install_consumer$")
+    add_subdirectory(${d})
+  endif()
+endforeach()

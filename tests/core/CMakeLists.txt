@@ -1,0 +1,4 @@
+strata_add_test(test_lie_groups test_lie_groups.cpp)
+strata_add_test(test_values test_values.cpp)
+strata_add_test(test_noise_models test_noise_models.cpp)
+strata_add_test(test_optimizer test_optimizer.cpp)

@@ -1,0 +1,1 @@
+strata_add_test(test_pose_factors test_pose_factors.cpp)
