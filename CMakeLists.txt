@@ -16,7 +16,7 @@ include(StrataOptions)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(CHOLMOD REQUIRED)
+find_package(StrataCHOLMOD REQUIRED)
 
 # The shared real data sit beside the repository; tests and examples get the absolute path.
 get_filename_component(STRATA_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)

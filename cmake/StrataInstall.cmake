@@ -9,7 +9,7 @@ install(TARGETS strata_core strata_factors EXPORT StrataTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/include/ factors/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT StrataTargets NAMESPACE strata:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
-install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
+install(FILES cmake/FindStrataCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
 
 configure_package_config_file(cmake/StrataConfig.cmake.in ${CMAKE_BINARY_DIR}/StrataConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)

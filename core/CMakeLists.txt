@@ -7,5 +7,5 @@ set_target_properties(strata_core PROPERTIES EXPORT_NAME core OUTPUT_NAME strata
 target_include_directories(strata_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(strata_core PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::CHOLMOD)
+target_link_libraries(strata_core PUBLIC Eigen3::Eigen PRIVATE StrataDeps::CHOLMOD)
 strata_set_warnings(strata_core)

@@ -1,5 +1,5 @@
-# FindCHOLMOD: SuiteSparse's CHOLMOD with the ordering libraries it ships (AMD, COLAMD, CAMD,
-# CCOLAMD) and SuiteSparse_config. Defines the imported target SuiteSparse::CHOLMOD.
+# FindStrataCHOLMOD: SuiteSparse's CHOLMOD with the ordering libraries it ships (AMD, COLAMD, CAMD,
+# CCOLAMD) and SuiteSparse_config. Defines the imported target StrataDeps::CHOLMOD.
 # Debian installs the headers in /usr/include/suitesparse.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
 find_library(CHOLMOD_LIBRARY cholmod)
@@ -10,11 +10,11 @@ foreach(lib amd colamd camd ccolamd suitesparseconfig)
 endforeach()
 
 include(FindPackageHandleStandardArgs)
-find_package_handle_standard_args(CHOLMOD REQUIRED_VARS CHOLMOD_LIBRARY CHOLMOD_INCLUDE_DIR ${_cholmod_deps})
+find_package_handle_standard_args(StrataCHOLMOD REQUIRED_VARS CHOLMOD_LIBRARY CHOLMOD_INCLUDE_DIR ${_cholmod_deps})
 
-if(CHOLMOD_FOUND AND NOT TARGET SuiteSparse::CHOLMOD)
-  add_library(SuiteSparse::CHOLMOD UNKNOWN IMPORTED)
-  set_target_properties(SuiteSparse::CHOLMOD PROPERTIES
+if(StrataCHOLMOD_FOUND AND NOT TARGET StrataDeps::CHOLMOD)
+  add_library(StrataDeps::CHOLMOD UNKNOWN IMPORTED)
+  set_target_properties(StrataDeps::CHOLMOD PROPERTIES
     IMPORTED_LOCATION "${CHOLMOD_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}"
     INTERFACE_LINK_LIBRARIES "${SUITESPARSE_AMD_LIBRARY};${SUITESPARSE_COLAMD_LIBRARY};${SUITESPARSE_CAMD_LIBRARY};${SUITESPARSE_CCOLAMD_LIBRARY};${SUITESPARSE_SUITESPARSECONFIG_LIBRARY}")
