@@ -33,7 +33,7 @@ fi
 # CHOLMOD's speed is its BLAS: prefer single-threaded OpenBLAS (one core per robot, and ATLAS or
 # the reference BLAS are much slower) when it is installed and we may change the system choice.
 if [ "$(id -u)" -eq 0 ]; then
-  for lib in libblas.so.3 liblapack.so.3; do
+  for lib in libblas.so.3 liblapack.so.3 libopenblas.so.0; do
     alt="/usr/lib/x86_64-linux-gnu/openblas-serial/$lib"
     name="$lib-x86_64-linux-gnu"
     if [ -e "$alt" ] && [ "$(readlink -f "/usr/lib/x86_64-linux-gnu/$lib")" != "$(readlink -f "$alt")" ]; then

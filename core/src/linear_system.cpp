@@ -9,7 +9,36 @@
 #include <strata/core/linear_system.hpp>
 #include <unordered_map>
 
+// CHOLMOD parallelises large supernodes with OpenMP (four threads, hard-wired). Resolved weakly so
+// that core does not depend on OpenMP: when libgomp is loaded (CHOLMOD brings it), these exist.
+extern "C" {
+int omp_get_max_active_levels(void) __attribute__((weak));
+void omp_set_max_active_levels(int) __attribute__((weak));
+}
+
 namespace strata {
+
+namespace {
+/// Makes OpenMP parallel regions inactive (run by the calling thread) for its lifetime.
+class SerialOpenMP {
+ public:
+  explicit SerialOpenMP(bool active) : active_(active && omp_get_max_active_levels && omp_set_max_active_levels) {
+    if (active_) {
+      saved_ = omp_get_max_active_levels();
+      omp_set_max_active_levels(0);
+    }
+  }
+  ~SerialOpenMP() {
+    if (active_) omp_set_max_active_levels(saved_);
+  }
+  SerialOpenMP(const SerialOpenMP&) = delete;
+  SerialOpenMP& operator=(const SerialOpenMP&) = delete;
+
+ private:
+  bool active_;
+  int saved_ = 1;
+};
+}  // namespace
 
 // CHOLMOD state: the common block, the assembled matrix (sharing our arrays would tie their
 // lifetimes together; CHOLMOD owns a copy of the pattern and we write values straight into it)
@@ -264,11 +293,31 @@ int BlockLinearSystem::offset(Key k) const {
   return it == var_keys_.end() ? -1 : var_offset_[it - var_keys_.begin()];
 }
 
+namespace {
+using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+
+/// dst += A_aᵀ A_b for column blocks of one factor's Jacobian. Pose blocks (3 and 6 columns) are
+/// unrolled at compile time: Eigen's general product costs more than the arithmetic at this size.
+template <int R, int C>
+void addProductFixed(double* dst, int stride, const Eigen::MatrixXd& A, int ca, int cb) {
+  Eigen::Map<Eigen::Matrix<double, R, C>, 0, Eigen::OuterStride<>> blk(dst, R, C, Eigen::OuterStride<>(stride));
+  blk.noalias() += A.middleCols<R>(ca).transpose().lazyProduct(A.middleCols<C>(cb));
+}
+
+void addProduct(double* dst, int stride, const Eigen::MatrixXd& A, int ca, int da, int cb, int db) {
+  if (da == 6 && db == 6) return addProductFixed<6, 6>(dst, stride, A, ca, cb);
+  if (da == 3 && db == 3) return addProductFixed<3, 3>(dst, stride, A, ca, cb);
+  if (da == 6 && db == 3) return addProductFixed<6, 3>(dst, stride, A, ca, cb);
+  if (da == 3 && db == 6) return addProductFixed<3, 6>(dst, stride, A, ca, cb);
+  BlockMap blk(dst, da, db, Eigen::OuterStride<>(stride));
+  blk.noalias() += A.middleCols(ca, da).transpose() * A.middleCols(cb, db);
+}
+}  // namespace
+
 double BlockLinearSystem::linearize(const Values& values) {
   std::fill(values_.begin(), values_.end(), 0.0);
   g_.setZero();
   double error = 0.0;
-  using Block = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
   for (std::size_t fi = 0; fi < factors_.size(); ++fi) {
     const FactorEntry& e = factors_[fi];
     LinearizedFactor& lin = linearized_[fi];
@@ -281,16 +330,11 @@ double BlockLinearSystem::linearize(const Values& values) {
     }
     for (int s = e.first_slot; s < e.first_slot + e.num_slots; ++s) {
       const BlockSlot& sl = slots_[s];
-      Block blk(values_.data() + sl.value_offset, sl.row_dim, sl.col_dim, Eigen::OuterStride<>(sl.stride));
+      double* dst = values_.data() + sl.value_offset;
+      addProduct(dst, sl.stride, lin.A, sl.row_col_in_factor, sl.row_dim, sl.col_col_in_factor, sl.col_dim);
       if (sl.row_var == sl.col_var && sl.row_col_in_factor != sl.col_col_in_factor) {
         // The same variable twice in one factor: both cross terms land on the diagonal block.
-        const auto Aa = lin.A.middleCols(sl.row_col_in_factor, sl.row_dim);
-        const auto Ab = lin.A.middleCols(sl.col_col_in_factor, sl.col_dim);
-        blk.noalias() += Aa.transpose() * Ab;
-        blk.noalias() += Ab.transpose() * Aa;
-      } else {
-        blk.noalias() += lin.A.middleCols(sl.row_col_in_factor, sl.row_dim).transpose() *
-                         lin.A.middleCols(sl.col_col_in_factor, sl.col_dim);
+        addProduct(dst, sl.stride, lin.A, sl.col_col_in_factor, sl.col_dim, sl.row_col_in_factor, sl.row_dim);
       }
     }
   }
@@ -330,6 +374,7 @@ bool BlockLinearSystem::factorize(const Eigen::VectorXd& damping) {
   }
   std::copy(values_.begin(), values_.end(), static_cast<double*>(cholmod_->A->x));
   cholmod_common& c = cholmod_->common;
+  const SerialOpenMP serial(!params_.cholmod_threads);
   cholmod_factorize(cholmod_->A, cholmod_->L, &c);
   if (c.status == CHOLMOD_NOT_POSDEF || cholmod_->L->minor < cholmod_->L->n) {
     const int k = static_cast<int>(cholmod_->L->minor);

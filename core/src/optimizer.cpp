@@ -109,6 +109,7 @@ struct Run {
         const double new_error = graph.error(next);
         const double rho = (error - new_error) / std::max(predicted, 1e-300);
         log(it, new_error, delta.norm(), lambda, "lambda");
+        if (p.verbose) std::fprintf(stderr, "   rho %.4f predicted %.6g actual %.6g\n", rho, predicted, error - new_error);
         if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
           lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
           nu = 2.0;

@@ -18,15 +18,24 @@ std::string demangle(const char* mangled) {
 }  // namespace detail
 
 void Values::insert(const Values& other) {
-  for (const auto& [k, v] : other.map_) {
-    auto [it, inserted] = map_.try_emplace(k, nullptr);
-    if (!inserted) throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
-    it->second = v->clone();
-  }
+  for (const auto& [k, v] : other.map_) slotForInsert(k) = v->clone();
+}
+
+std::unique_ptr<detail::ValueBase>* Values::find(Key k) {
+  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  return (it != map_.end() && it->first == k) ? &it->second : nullptr;
+}
+
+std::unique_ptr<detail::ValueBase>& Values::slotForInsert(Key k) {
+  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  if (it != map_.end() && it->first == k) throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
+  return map_.emplace(it, k, nullptr)->second;
 }
 
 void Values::erase(Key k) {
-  if (map_.erase(k) == 0) throw ValuesError("Values::erase: no variable " + keyName(k));
+  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  if (it == map_.end() || it->first != k) throw ValuesError("Values::erase: no variable " + keyName(k));
+  map_.erase(it);
 }
 
 int Values::totalDim() const {
@@ -50,9 +59,9 @@ void Values::local(Key k, const Values& other, double* out) const {
 }
 
 const detail::ValueBase& Values::base(Key k) const {
-  auto it = map_.find(k);
-  if (it == map_.end()) throw ValuesError("Values: no variable " + keyName(k));
-  return *it->second;
+  auto* slot = const_cast<Values*>(this)->find(k);
+  if (!slot) throw ValuesError("Values: no variable " + keyName(k));
+  return **slot;
 }
 
 void Values::throwWrongType(Key k, const std::string& wanted, const char* op) const {

@@ -1,1 +1,2 @@
 strata_add_test(test_pose_factors test_pose_factors.cpp)
+strata_add_test(test_pose_graph_io test_pose_graph_io.cpp)

@@ -39,6 +39,11 @@ struct LinearSolverParams {
   OrderingMethod ordering = OrderingMethod::kAmd;
   /// kAuto uses dense Cholesky up to this many scalar unknowns.
   int dense_max_dim = 200;
+  /// Let CHOLMOD run its OpenMP threads on large supernodes. Off by default: an estimator gets one
+  /// core, and on a loaded machine the extra threads cost more than they give (sphere2500 here:
+  /// 2.7 s serial vs 4.0 s threaded, with another job on the second core). When off, OpenMP
+  /// regions are made inactive during each factorisation and the setting is restored after.
+  bool cholmod_threads = false;
 };
 
 class BlockLinearSystem {

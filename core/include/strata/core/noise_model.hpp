@@ -48,27 +48,27 @@ class NoiseModel {
   /// r ← L r and J ← L J (J has dim() rows).
   template <class R, class J>
   void whitenInPlace(Eigen::MatrixBase<R>& r, Eigen::MatrixBase<J>& jac) const {
-    switch (kind_) {
-      case Kind::kIsotropic:
-        r *= inv_sigmas_(0);
-        jac *= inv_sigmas_(0);
-        break;
-      case Kind::kDiagonal:
-        r = inv_sigmas_.asDiagonal() * r;
-        jac = inv_sigmas_.asDiagonal() * jac;
-        break;
-      case Kind::kFull:
-        r = sqrt_info_.triangularView<Eigen::Upper>() * r;
-        jac = sqrt_info_.triangularView<Eigen::Upper>() * jac;
-        break;
-    }
+    whitenInPlace(r);
+    whitenInPlace(jac);
   }
-  template <class R>
-  void whitenInPlace(Eigen::MatrixBase<R>& r) const {
+  /// M ← L M for any matrix with dim() rows. With a compile-time row count the product is unrolled
+  /// on a fixed-size view of L (Eigen's general triangular product allocates and dominates the cost
+  /// of a small factor otherwise).
+  template <class M>
+  void whitenInPlace(Eigen::MatrixBase<M>& m) const {
     switch (kind_) {
-      case Kind::kIsotropic: r *= inv_sigmas_(0); break;
-      case Kind::kDiagonal: r = inv_sigmas_.asDiagonal() * r; break;
-      case Kind::kFull: r = sqrt_info_.triangularView<Eigen::Upper>() * r; break;
+      case Kind::kIsotropic: m *= inv_sigmas_(0); break;
+      case Kind::kDiagonal: m = inv_sigmas_.asDiagonal() * m; break;
+      case Kind::kFull: {
+        constexpr int N = M::RowsAtCompileTime;
+        if constexpr (N != Eigen::Dynamic) {
+          const Eigen::Map<const Eigen::Matrix<double, N, N>> L(sqrt_info_.data());
+          m = L.lazyProduct(m).eval();
+        } else {
+          m = sqrt_info_.triangularView<Eigen::Upper>() * m;
+        }
+        break;
+      }
     }
   }
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <map>
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -73,7 +73,8 @@ class Values {
   Values& operator=(const Values& o) {
     if (this != &o) {
       map_.clear();
-      for (const auto& [k, v] : o.map_) map_.emplace_hint(map_.end(), k, v->clone());
+      map_.reserve(o.map_.size());
+      for (const auto& [k, v] : o.map_) map_.emplace_back(k, v->clone());
     }
     return *this;
   }
@@ -82,9 +83,7 @@ class Values {
   /// Adds a new variable; throws ValuesError if the key exists already.
   template <class T>
   void insert(Key k, const T& v) {
-    auto [it, inserted] = map_.try_emplace(k, nullptr);
-    if (!inserted) throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
-    it->second = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
+    slotForInsert(k) = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
   }
   /// Changes an existing variable (same type); throws if it is missing.
   template <class T>
@@ -94,7 +93,9 @@ class Values {
   /// Inserts or overwrites, whatever type was there.
   template <class T>
   void insertOrAssign(Key k, const T& v) {
-    map_[k] = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
+    auto holder = std::make_unique<detail::ValueHolder<detail::StoredT<T>>>(v);
+    if (auto* slot = find(k)) *slot = std::move(holder);
+    else slotForInsert(k) = std::move(holder);
   }
   /// Adds every variable of `other`; throws on a key present in both.
   void insert(const Values& other);
@@ -104,7 +105,7 @@ class Values {
     return const_cast<Values*>(this)->holder<T>(k, "at").value;
   }
 
-  bool exists(Key k) const { return map_.count(k) != 0; }
+  bool exists(Key k) const { return const_cast<Values*>(this)->find(k) != nullptr; }
   void erase(Key k);
   std::size_t size() const { return map_.size(); }
   bool empty() const { return map_.empty(); }
@@ -119,13 +120,17 @@ class Values {
   /// other_k ⊖ this_k into out (length dim(k)).
   void local(Key k, const Values& other, double* out) const;
 
-  // Iteration in key order, for tools that walk every variable.
-  using Map = std::map<Key, std::unique_ptr<detail::ValueBase>>;
+  // Iteration in key order, for tools that walk every variable. Storage is a vector sorted by key
+  // (a flat map): lookups by binary search stay in cache, and keys arrive mostly in order.
+  using Map = std::vector<std::pair<Key, std::unique_ptr<detail::ValueBase>>>;
   Map::const_iterator begin() const { return map_.begin(); }
   Map::const_iterator end() const { return map_.end(); }
 
  private:
   const detail::ValueBase& base(Key k) const;
+  std::unique_ptr<detail::ValueBase>* find(Key k);
+  /// A new empty slot at k's sorted position; throws if k exists.
+  std::unique_ptr<detail::ValueBase>& slotForInsert(Key k);
   detail::ValueBase& mutableBase(Key k) { return const_cast<detail::ValueBase&>(base(k)); }
   [[noreturn]] void throwWrongType(Key k, const std::string& wanted, const char* op) const;
 

@@ -1,0 +1,1 @@
+strata_add_example(pose_graph pose_graph.cpp)

@@ -1,0 +1,1 @@
+strata_add_test(test_pose_graph_program test_pose_graph_program.cpp)

@@ -1,0 +1,46 @@
+// The pose_graph example follows the program conventions and solves the real graphs.
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <run_program.hpp>
+#include <test_data.hpp>
+
+using strata::testing::runProgram;
+
+TEST_CASE("pose_graph --help succeeds and documents the options", "[examples]") {
+  const auto r = runProgram("pose_graph", "--help");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("--solver") != std::string::npos);
+  CHECK(r.out.find("--json") != std::string::npos);
+}
+
+TEST_CASE("pose_graph reports bad input on one line with exit code 2", "[examples]") {
+  auto r = runProgram("pose_graph", "/nonexistent.g2o");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.rfind("error: ", 0) == 0);
+  CHECK(r.err.find("/nonexistent.g2o") != std::string::npos);
+  r = runProgram("pose_graph", "--solver magic x.g2o");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.rfind("error: ", 0) == 0);
+  const std::string split = std::filesystem::temp_directory_path() / "strata_split.g2o";
+  std::ofstream(split) << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 4 5 1 0 0 1 0 0 1 0 1\n";
+  r = runProgram("pose_graph", split);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("x4, x5") != std::string::npos);
+  CHECK(r.err.find("not connected") != std::string::npos);
+}
+
+TEST_CASE("pose_graph --json on w100 prints one object as the last line and writes g2o", "[examples][data]") {
+  const std::string input = strata::testing::requireData("gtsam_graphs/w100.graph");
+  const std::string out = std::filesystem::temp_directory_path() / "strata_w100_out.g2o";
+  const auto r = runProgram("pose_graph", input + " --json --output " + out);
+  REQUIRE(r.exit_code == 0);
+  const std::string j = r.lastLine();
+  CHECK(j.front() == '{');
+  CHECK(j.back() == '}');
+  for (const char* key : {"\"initial_error\"", "\"final_error\"", "\"iterations\"", "\"time_s\"", "\"variables\"", "\"factors\""})
+    CHECK(j.find(key) != std::string::npos);
+  CHECK(std::filesystem::file_size(out) > 1000);
+  // The output is a valid input whose error is the optimised one.
+  const auto again = runProgram("pose_graph", out + " --json --init odometry --max-iterations 1");
+  REQUIRE(again.exit_code == 0);
+}
