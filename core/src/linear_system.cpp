@@ -127,7 +127,12 @@ BlockLinearSystem::BlockLinearSystem(const FactorGraph& graph, const Values& val
     c.nmethods = 1;
     c.method[0].ordering = CHOLMOD_NATURAL;
     c.postorder = 1;
-    c.supernodal = params_.type == LinearSolverType::kCholmodSimplicial ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
+    // kAuto lets CHOLMOD choose from the analysis (flops per nonzero of L): supernodal for graphs
+    // with dense fill such as sphere2500, simplicial for sparse 2D grids such as w20000, where
+    // thousands of tiny supernodes cost more than they save.
+    c.supernodal = params_.type == LinearSolverType::kCholmodSimplicial   ? CHOLMOD_SIMPLICIAL
+                   : params_.type == LinearSolverType::kCholmodSupernodal ? CHOLMOD_SUPERNODAL
+                                                                          : CHOLMOD_AUTO;
     c.final_ll = 1;
     c.print = 0;
     c.error_handler = nullptr;
@@ -406,10 +411,11 @@ Eigen::VectorXd BlockLinearSystem::solve(const Eigen::VectorXd& b) const {
 
 double BlockLinearSystem::jacobianNormSquared(const Eigen::VectorXd& v) const {
   double sum = 0.0;
+  Eigen::VectorXd Jv;
   for (std::size_t fi = 0; fi < factors_.size(); ++fi) {
     const FactorEntry& e = factors_[fi];
     const LinearizedFactor& lin = linearized_[fi];
-    Eigen::VectorXd Jv = Eigen::VectorXd::Zero(lin.b.size());
+    Jv.setZero(lin.b.size());  // reallocates only when the residual size changes
     for (std::size_t a = 0; a < e.var.size(); ++a) {
       const int var = e.var[a];
       if (var < 0) continue;

@@ -30,6 +30,15 @@ struct Run {
   BlockLinearSystem sys;
   OptimizerResult res;
   double error = 0.0;
+  Values next;  // trial point, reused across steps (assignment copies in place)
+
+  /// next ← values ⊕ δ; returns the error there.
+  double tryStep(const Eigen::VectorXd& delta) {
+    next = res.values;
+    sys.retract(next, delta);
+    return graph.error(next);
+  }
+  void acceptStep() { std::swap(res.values, next); }
 
   Run(const FactorGraph& g, const Values& init, const OptimizerParams& params)
       : graph(g), p(params), sys(g, init, params.fixed, params.linear_solver) {
@@ -66,9 +75,7 @@ struct Run {
       if (!sys.factorize()) sys.throwUnderconstrained("Gauss-Newton");
       const Eigen::VectorXd delta = sys.solve(-sys.gradient());
       ++res.linear_solves;
-      Values next = res.values;
-      sys.retract(next, delta);
-      const double new_error = graph.error(next);
+      const double new_error = tryStep(delta);
       log(it, new_error, delta.norm(), 0.0, "");
       if (!std::isfinite(new_error)) {
         stop("error became non-finite", false);
@@ -78,7 +85,7 @@ struct Run {
         stop("error increased: Gauss-Newton diverges from here (try Levenberg-Marquardt)", false);
         return;
       }
-      res.values = std::move(next);
+      acceptStep();
       ++res.iterations;
       const double old = error;
       error = sys.linearize(res.values);
@@ -104,16 +111,13 @@ struct Run {
         const Eigen::VectorXd delta = sys.solve(-sys.gradient());
         ++res.linear_solves;
         const double predicted = predictedReduction(sys, delta);
-        Values next = res.values;
-        sys.retract(next, delta);
-        const double new_error = graph.error(next);
+        const double new_error = tryStep(delta);
         const double rho = (error - new_error) / std::max(predicted, 1e-300);
         log(it, new_error, delta.norm(), lambda, "lambda");
-        if (p.verbose) std::fprintf(stderr, "   rho %.4f predicted %.6g actual %.6g\n", rho, predicted, error - new_error);
         if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
           lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
           nu = 2.0;
-          res.values = std::move(next);
+          acceptStep();
           ++res.iterations;
           const double old = error;
           error = sys.linearize(res.values);
@@ -160,15 +164,13 @@ struct Run {
           delta = sd + tau * d;
         }
         const double predicted = predictedReduction(sys, delta);
-        Values next = res.values;
-        sys.retract(next, delta);
-        const double new_error = graph.error(next);
+        const double new_error = tryStep(delta);
         const double rho = (error - new_error) / std::max(predicted, 1e-300);
         log(it, new_error, delta.norm(), radius, "radius");
         if (rho > 0.75) radius = std::max(radius, 3.0 * delta.norm());
         else if (rho < 0.25) radius = 0.5 * delta.norm();
         if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
-          res.values = std::move(next);
+          acceptStep();
           ++res.iterations;
           const double old = error;
           error = sys.linearize(res.values);

@@ -28,7 +28,7 @@ enum class OrderingMethod {
 };
 
 enum class LinearSolverType {
-  kAuto,             ///< dense below `dense_max_dim` unknowns, CHOLMOD supernodal above
+  kAuto,  ///< dense below `dense_max_dim` unknowns; above, CHOLMOD picks supernodal or simplicial
   kCholmodSupernodal,
   kCholmodSimplicial,
   kDense,

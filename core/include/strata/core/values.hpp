@@ -23,6 +23,8 @@ class ValueBase {
   virtual ~ValueBase() = default;
   virtual int dim() const = 0;
   virtual std::unique_ptr<ValueBase> clone() const = 0;
+  /// this ← other when both hold the same type (returns false otherwise): copies without allocating.
+  virtual bool assign(const ValueBase& other) = 0;
   /// this ← this ⊕ d, d of length dim().
   virtual void retractInPlace(const double* d) = 0;
   /// out ← other ⊖ this (other must hold the same type).
@@ -37,6 +39,11 @@ class ValueHolder final : public ValueBase {
   explicit ValueHolder(const T& v) : value(v) {}
   int dim() const override { return Manifold<T>::kDim; }
   std::unique_ptr<ValueBase> clone() const override { return std::make_unique<ValueHolder>(value); }
+  bool assign(const ValueBase& other) override {
+    if (other.type() != typeid(T)) return false;
+    value = static_cast<const ValueHolder&>(other).value;
+    return true;
+  }
   void retractInPlace(const double* d) override {
     using Tangent = typename Manifold<T>::Tangent;
     value = Manifold<T>::retract(value, Eigen::Map<const Tangent>(d));
@@ -70,12 +77,19 @@ class Values {
   Values() = default;
   Values(const Values& o) { *this = o; }
   Values(Values&&) noexcept = default;
+  /// Deep copy. When both hold the same keys and types (an optimiser's trial point), the variables
+  /// are copied in place, without one allocation per variable.
   Values& operator=(const Values& o) {
-    if (this != &o) {
-      map_.clear();
-      map_.reserve(o.map_.size());
-      for (const auto& [k, v] : o.map_) map_.emplace_back(k, v->clone());
+    if (this == &o) return *this;
+    if (map_.size() == o.map_.size()) {
+      std::size_t i = 0;
+      for (; i < map_.size(); ++i)
+        if (map_[i].first != o.map_[i].first || !map_[i].second->assign(*o.map_[i].second)) break;
+      if (i == map_.size()) return *this;
     }
+    map_.clear();
+    map_.reserve(o.map_.size());
+    for (const auto& [k, v] : o.map_) map_.emplace_back(k, v->clone());
     return *this;
   }
   Values& operator=(Values&&) noexcept = default;
