@@ -1,0 +1,34 @@
+// Stamped poses and the plain trajectory file formats: TUM (`t x y z qx qy qz qw`, seconds) and
+// KITTI odometry poses (the top 3×4 block of T_W_B, row-major, 12 numbers a line, no stamps).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <strata/core/se3.hpp>
+
+namespace strata::datasets {
+
+struct StampedPose {
+  std::int64_t t_ns = 0;
+  SE3 T_W_B;
+};
+using Trajectory = std::vector<StampedPose>;
+
+/// A quaternion read from a file: normalised, or InputError when its norm is far from 1 (a file
+/// with the components in another order, or a zero quaternion).
+Eigen::Quaterniond checkedQuaternion(double w, double x, double y, double z, const std::string& where);
+
+/// TUM: stamps must be strictly increasing (InputError naming the line otherwise).
+Trajectory readTum(const std::string& path);
+void writeTum(const std::string& path, const Trajectory& trajectory);
+
+/// KITTI: poses get t_ns = index (frames are associated by index).
+Trajectory readKitti(const std::string& path);
+void writeKitti(const std::string& path, const Trajectory& trajectory);
+
+/// Throws InputError unless stamps are strictly increasing; `stream` names the source.
+void requireStrictlyIncreasing(const std::vector<std::int64_t>& stamps, const std::string& stream);
+
+}  // namespace strata::datasets

@@ -1,0 +1,168 @@
+#include <cstdio>
+#include <filesystem>
+#include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
+
+namespace strata::datasets {
+namespace fs = std::filesystem;
+
+namespace {
+void checkAfter(std::int64_t t, const std::int64_t* prev, const std::string& where) {
+  if (prev && t <= *prev)
+    throwInput(std::string(t == *prev ? "duplicate" : "out-of-order") + " timestamp " + std::to_string(t) +
+                   " ns (previous " + std::to_string(*prev) + " ns)",
+               where);
+}
+
+Vector3 parse3(const std::vector<std::string>& f, std::size_t first, const char* name, const std::string& where) {
+  Vector3 v;
+  for (int k = 0; k < 3; ++k)
+    v(k) = parseDouble(f[first + static_cast<std::size_t>(k)], std::string(name) + "xyz"[k], where);
+  return v;
+}
+
+std::FILE* openForWrite(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write file " + path);
+  return f;
+}
+
+// data.csv of a frame-like sensor: `t,filename`; the path is resolved against dir/data/.
+std::vector<std::pair<std::int64_t, std::string>> readFrameList(const std::string& dir) {
+  const std::string csv = (fs::path(dir) / "data.csv").string();
+  LineReader reader(csv);
+  std::vector<std::pair<std::int64_t, std::string>> out;
+  std::string line;
+  while (reader.next(line)) {
+    const auto f = splitFields(line, true);
+    const std::string where = reader.where();
+    if (f.size() != 2) throwInput("expected 2 fields (timestamp, filename), got " + std::to_string(f.size()), where);
+    const std::int64_t t = parseInt64(f[0], "timestamp", where);
+    checkAfter(t, out.empty() ? nullptr : &out.back().first, where);
+    if (f[1].empty()) throwInput("empty file name", where);
+    out.emplace_back(t, (fs::path(dir) / "data" / f[1]).string());
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<ImuSample> readEurocImu(const std::string& csv_path) {
+  LineReader reader(csv_path);
+  std::vector<ImuSample> out;
+  std::string line;
+  while (reader.next(line)) {
+    const auto f = splitFields(line, true);
+    const std::string where = reader.where();
+    if (f.size() != 7) throwInput("IMU line needs 7 fields (t, w_xyz, a_xyz), got " + std::to_string(f.size()), where);
+    ImuSample s;
+    s.t_ns = parseInt64(f[0], "timestamp", where);
+    checkAfter(s.t_ns, out.empty() ? nullptr : &out.back().t_ns, where);
+    s.gyro = parse3(f, 1, "w_", where);
+    s.accel = parse3(f, 4, "a_", where);
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<CameraFrame> readEurocCamera(const std::string& cam_dir) {
+  std::vector<CameraFrame> out;
+  for (auto& [t, p] : readFrameList(cam_dir)) out.push_back({t, p});
+  return out;
+}
+
+std::vector<LidarScanRef> readEurocLidar(const std::string& lidar_dir) {
+  std::vector<LidarScanRef> out;
+  for (auto& [t, p] : readFrameList(lidar_dir)) out.push_back({t, p});
+  return out;
+}
+
+std::vector<GroundTruthState> readEurocGroundTruth(const std::string& csv_path) {
+  LineReader reader(csv_path);
+  std::vector<GroundTruthState> out;
+  std::string line;
+  while (reader.next(line)) {
+    const auto f = splitFields(line, true);
+    const std::string where = reader.where();
+    if (f.size() != 17 && f.size() != 8)
+      throwInput("ground-truth line needs 17 fields (t, p, q_wxyz, v, b_w, b_a) or 8 (t, p, q_wxyz), got " +
+                     std::to_string(f.size()),
+                 where);
+    GroundTruthState s;
+    s.t_ns = parseInt64(f[0], "timestamp", where);
+    checkAfter(s.t_ns, out.empty() ? nullptr : &out.back().t_ns, where);
+    const Vector3 p = parse3(f, 1, "p_", where);
+    const auto q = checkedQuaternion(parseDouble(f[4], "qw", where), parseDouble(f[5], "qx", where),
+                                     parseDouble(f[6], "qy", where), parseDouble(f[7], "qz", where), where);
+    s.T_W_B = SE3(q, p);
+    if (f.size() == 17) {
+      s.v_W = parse3(f, 8, "v_", where);
+      s.bias_gyro = parse3(f, 11, "b_w_", where);
+      s.bias_accel = parse3(f, 14, "b_a_", where);
+      s.has_velocity_and_bias = true;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+Trajectory toTrajectory(const std::vector<GroundTruthState>& states) {
+  Trajectory t;
+  t.reserve(states.size());
+  for (const auto& s : states) t.push_back({s.t_ns, s.T_W_B});
+  return t;
+}
+
+void writeEurocImu(const std::string& csv_path, const std::vector<ImuSample>& samples) {
+  std::FILE* f = openForWrite(csv_path);
+  std::fprintf(f, "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+                  "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n");
+  for (const auto& s : samples)
+    std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(s.t_ns), s.gyro.x(), s.gyro.y(),
+                 s.gyro.z(), s.accel.x(), s.accel.y(), s.accel.z());
+  std::fclose(f);
+}
+
+void writeEurocFrameList(const std::string& csv_path, const std::vector<std::int64_t>& stamps, const std::string& ext) {
+  std::FILE* f = openForWrite(csv_path);
+  std::fprintf(f, "#timestamp [ns],filename\n");
+  for (auto t : stamps) std::fprintf(f, "%lld,%lld.%s\n", static_cast<long long>(t), static_cast<long long>(t), ext.c_str());
+  std::fclose(f);
+}
+
+void writeEurocGroundTruth(const std::string& csv_path, const std::vector<GroundTruthState>& states) {
+  std::FILE* f = openForWrite(csv_path);
+  std::fprintf(f, "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], "
+                  "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
+                  "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n");
+  for (const auto& s : states) {
+    const auto& p = s.T_W_B.translation();
+    const auto q = s.T_W_B.quaternion();
+    std::fprintf(f, "%lld,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n",
+                 static_cast<long long>(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), s.v_W.x(), s.v_W.y(),
+                 s.v_W.z(), s.bias_gyro.x(), s.bias_gyro.y(), s.bias_gyro.z(), s.bias_accel.x(), s.bias_accel.y(),
+                 s.bias_accel.z());
+  }
+  std::fclose(f);
+}
+
+EurocDataset loadEuroc(const std::string& root) {
+  fs::path mav0 = fs::path(root) / "mav0";
+  if (!fs::is_directory(mav0)) mav0 = fs::path(root);
+  if (!fs::exists(mav0 / "imu0") && !fs::exists(mav0 / "cam0") && !fs::exists(mav0 / "lidar0"))
+    throwInput("no imu0/, cam0/ or lidar0/ folder (not an EuRoC mav0 layout)", root);
+  EurocDataset d;
+  if (fs::exists(mav0 / "imu0" / "data.csv")) d.imu = readEurocImu((mav0 / "imu0" / "data.csv").string());
+  if (fs::exists(mav0 / "imu0" / "sensor.yaml")) d.imu_calibration = readImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string());
+  if (fs::exists(mav0 / "cam0" / "data.csv")) d.cam0 = readEurocCamera((mav0 / "cam0").string());
+  if (fs::exists(mav0 / "cam0" / "sensor.yaml"))
+    d.cam0_calibration = readCameraSensorYaml((mav0 / "cam0" / "sensor.yaml").string());
+  if (fs::exists(mav0 / "lidar0" / "data.csv")) d.lidar0 = readEurocLidar((mav0 / "lidar0").string());
+  if (fs::exists(mav0 / "lidar0" / "sensor.yaml"))
+    d.lidar0_calibration = readLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string());
+  const fs::path gt = mav0 / "state_groundtruth_estimate0" / "data.csv";
+  if (fs::exists(gt)) d.ground_truth = readEurocGroundTruth(gt.string());
+  return d;
+}
+
+}  // namespace strata::datasets

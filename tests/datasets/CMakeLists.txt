@@ -1,0 +1,3 @@
+strata_add_test(test_dataset_readers test_dataset_readers.cpp LIBS strata_frontends_datasets)
+strata_add_test(test_trajectory_eval test_trajectory_eval.cpp LIBS strata_frontends_datasets)
+strata_add_test(test_time_alignment test_time_alignment.cpp LIBS strata_frontends_datasets)
