@@ -103,7 +103,6 @@ struct YamlFile {
 void emitTransform(std::ostream& o, const char* key, const SE3& T) {
   const Eigen::Matrix4d M = T.matrix();
   o << key << ":\n  cols: 4\n  rows: 4\n  data: [";
-  o.precision(17);
   for (int i = 0; i < 16; ++i) o << (i ? ", " : "") << M(i / 4, i % 4);
   o << "]\n";
 }
@@ -179,7 +178,7 @@ LidarCalibration readLidarSensorYaml(const std::string& path) {
 
 void writeImuSensorYaml(const std::string& path, const ImuCalibration& c) {
   std::ostringstream o;
-  o.precision(10);
+  o.precision(12);
   o << "%YAML:1.0\nsensor_type: imu\ncomment: strata simulated IMU\n";
   emitTransform(o, "T_BS", c.T_B_S);
   o << "rate_hz: " << c.rate_hz << "\n"
@@ -192,7 +191,7 @@ void writeImuSensorYaml(const std::string& path, const ImuCalibration& c) {
 
 void writeCameraSensorYaml(const std::string& path, const CameraCalibration& c) {
   std::ostringstream o;
-  o.precision(10);
+  o.precision(12);
   o << "%YAML:1.0\nsensor_type: camera\ncomment: strata simulated camera\n";
   emitTransform(o, "T_BS", c.T_B_C);
   o << "rate_hz: " << c.rate_hz << "\nresolution: [" << c.width << ", " << c.height << "]\n"
@@ -205,7 +204,7 @@ void writeCameraSensorYaml(const std::string& path, const CameraCalibration& c) 
 
 void writeLidarSensorYaml(const std::string& path, const LidarCalibration& c) {
   std::ostringstream o;
-  o.precision(10);
+  o.precision(12);
   o << "%YAML:1.0\nsensor_type: lidar\ncomment: strata simulated 16-beam spinning LiDAR\n"
     << "# data/<t>.pcd: fields x y z (m, LiDAR frame at the point's own time), intensity,\n"
     << "# ring (beam index), t (uint32 ns after the scan stamp in data.csv)\n";

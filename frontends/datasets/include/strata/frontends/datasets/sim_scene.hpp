@@ -1,0 +1,63 @@
+// Scenes for the SubT-like simulator, built from axis-aligned boxes.
+// Free space is a union of "spaces" (a room, a corridor, a shaft — overlapping where they connect);
+// everything outside the union is rock. Solid "obstacles" (pillars) stand inside the spaces. A ray
+// from a point in free space walks through the spaces that contain it until it leaves the union,
+// which is where it hits a wall; obstacles are slab-tested. Each space carries the material of its
+// walls: procedural block texture (vision works) or none, and an illumination level (dark rooms).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <strata/core/se3.hpp>
+
+namespace strata::datasets::sim {
+
+struct Material {
+  bool textured = true;
+  double albedo = 0.6;        ///< grey level of untextured walls
+  double illumination = 1.0;  ///< scales image brightness (0.02: a dark room)
+  double texture_cell_m = 0.4;
+};
+
+struct Box {
+  Vector3 lo, hi;
+  Material material;
+  std::string name;
+  bool contains(const Vector3& p, double eps = 1e-6) const {
+    return (p.array() >= lo.array() - eps).all() && (p.array() <= hi.array() + eps).all();
+  }
+};
+
+struct RayHit {
+  bool hit = false;
+  double range = 0.0;
+  Vector3 point = Vector3::Zero();
+  Vector3 normal = Vector3::Zero();  ///< unit, pointing back into free space
+  int box = -1;                      ///< index into spaces (wall) or spaces.size() + obstacle index
+};
+
+struct Scene {
+  std::vector<Box> spaces;
+  std::vector<Box> obstacles;
+
+  bool inFreeSpace(const Vector3& p) const;
+  /// First surface along origin + t·dir (dir unit), t ≤ max_range.
+  RayHit cast(const Vector3& origin, const Vector3& dir, double max_range) const;
+  const Material& material(int box) const;
+  /// Surface albedo in [0, 1] at a hit: procedural blocks on textured materials.
+  double albedo(const RayHit& h) const;
+};
+
+/// A scenario: its scene and the polyline the drone follows (smoothed by a B-spline).
+struct Scenario {
+  std::string name;
+  Scene scene;
+  std::vector<Vector3> waypoints;
+};
+
+/// corridor, elevator_shaft, room, dark_room, textureless_corridor, subt_course; InputError otherwise.
+Scenario makeScenario(const std::string& name);
+std::vector<std::string> scenarioNames();
+
+}  // namespace strata::datasets::sim

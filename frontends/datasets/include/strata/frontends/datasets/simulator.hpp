@@ -1,0 +1,104 @@
+// The SubT-like sensor simulator: IMU (white noise + bias random walk), 16-beam spinning LiDAR
+// (per-point time, motion during the sweep, range noise) and a global-shutter equidistant fisheye
+// camera rendered by ray casting, written in the EuRoC / ASL layout. Deterministic for a seed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <strata/frontends/datasets/euroc.hpp>
+#include <strata/frontends/datasets/pcd.hpp>
+#include <strata/frontends/datasets/sim_scene.hpp>
+#include <strata/frontends/datasets/sim_trajectory.hpp>
+
+namespace strata::datasets::sim {
+
+struct ImuConfig {
+  double rate_hz = 200.0;
+  // Xsens MTi-class figures (continuous-time densities, Kalibr convention).
+  double gyroscope_noise_density = 1.2e-4;      ///< rad/s/√Hz (0.007 °/s/√Hz)
+  double gyroscope_random_walk = 2.0e-5;        ///< rad/s²/√Hz
+  double accelerometer_noise_density = 1.2e-3;  ///< m/s²/√Hz (120 µg/√Hz)
+  double accelerometer_random_walk = 2.0e-4;    ///< m/s³/√Hz
+  double initial_gyro_bias_sigma = 0.005;       ///< rad/s
+  double initial_accel_bias_sigma = 0.05;       ///< m/s²
+};
+
+struct LidarConfig {
+  bool enabled = true;
+  double rate_hz = 10.0;
+  int beams = 16;
+  double min_elevation_deg = -15.0, max_elevation_deg = 15.0;  ///< Velodyne Puck (VLP-16) pattern
+  double horizontal_resolution_deg = 0.2;
+  double min_range_m = 0.4, max_range_m = 100.0;
+  double range_noise_sigma_m = 0.03;
+  SE3 T_B_L = SE3(SO3(), Vector3(0.0, 0.0, 0.12));  ///< horizontal, on top of the IMU
+};
+
+struct CameraConfig {
+  bool enabled = true;
+  double rate_hz = 15.0;
+  int width = 320, height = 256;
+  double focal_px = 90.0;   ///< equidistant: r = f·θ
+  double fov_deg = 190.0;   ///< pixels beyond fov/2 from the axis are black
+  double exposure = 1.0;
+  double read_noise_dn = 1.5;
+  /// Forward-looking: camera z = body x, camera x = −body y, camera y = −body z.
+  SE3 T_B_C = SE3(SO3(Matrix3((Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished())), Vector3(0.08, 0.0, 0.02));
+};
+
+struct SimConfig {
+  ImuConfig imu;
+  LidarConfig lidar;
+  CameraConfig camera;
+  double control_spacing_m = 2.0;               ///< B-spline control-point spacing
+  std::int64_t start_time_ns = 1600000000000000000LL;
+};
+
+/// Defaults overridden by the keys present in a YAML file (same layout as config/sim_default.yaml);
+/// an unknown key is an InputError naming file and line.
+SimConfig loadSimConfig(const std::string& yaml_path);
+void writeSimConfig(const std::string& yaml_path, const SimConfig& c);
+/// The path of config/sim_default.yaml in the source tree.
+std::string defaultSimConfigPath();
+
+struct ImuSimulation {
+  std::vector<ImuSample> samples;
+  std::vector<GroundTruthState> ground_truth;  ///< at every IMU sample, with the true biases
+};
+ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std::int64_t start_ns, std::mt19937_64& rng,
+                          bool noise = true);
+
+/// Unit ray of each LiDAR firing in the LiDAR frame; column-major (all beams of column 0 first).
+Vector3 lidarRay(const LidarConfig& c, int beam, int column);
+int lidarColumns(const LidarConfig& c);
+double lidarElevationDeg(const LidarConfig& c, int beam);  ///< evenly spread, beam 0 lowest
+/// One sweep starting at t_start (seconds since the trajectory start): each column fires at its own
+/// time and pose, points are expressed in the LiDAR frame of their own firing time.
+std::vector<LidarPoint> simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
+                                          double t_start, std::mt19937_64& rng);
+
+/// Equidistant fisheye model with k1..k4 = 0: pixel ↦ unit ray in the camera frame (false beyond fov).
+bool fisheyeRay(const CameraConfig& c, double u, double v, Vector3& ray);
+CameraCalibration cameraCalibration(const CameraConfig& c);
+/// Grey image (row-major width × height) seen from camera pose T_W_C.
+std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C, std::mt19937_64& rng);
+
+/// Writes 8-bit greyscale PNG (zlib, filter 0).
+void writePngGray(const std::string& path, int width, int height, const std::vector<std::uint8_t>& pixels);
+
+struct SimulationSummary {
+  std::size_t imu_samples = 0, camera_frames = 0, lidar_scans = 0, lidar_points = 0;
+  double path_length_m = 0.0, max_speed_mps = 0.0;
+  double imu_s = 0.0, lidar_s = 0.0, camera_s = 0.0, write_s = 0.0;  ///< wall-clock time per stage
+};
+
+/// Writes DIR/mav0/{imu0,cam0,lidar0,state_groundtruth_estimate0}/ and DIR/sim_config.yaml.
+/// `progress(fraction)` is called now and then (may be empty).
+SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& config, std::uint64_t seed, double duration_s,
+                                const std::string& out_dir, const std::function<void(double)>& progress = {});
+
+}  // namespace strata::datasets::sim

@@ -1,0 +1,99 @@
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <strata/frontends/datasets/simulator.hpp>
+
+namespace strata::datasets::sim {
+namespace fs = std::filesystem;
+
+namespace {
+double seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+}  // namespace
+
+SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, std::uint64_t seed, double duration_s,
+                                const std::string& out_dir, const std::function<void(double)>& progress) {
+  SimulationSummary sum;
+  const SplineTrajectory traj(scenario.waypoints, duration_s, c.control_spacing_m);
+  for (std::size_t i = 1; i < scenario.waypoints.size(); ++i)
+    sum.path_length_m += (scenario.waypoints[i] - scenario.waypoints[i - 1]).norm();
+  sum.max_speed_mps = traj.maxSpeed();
+  const fs::path mav0 = fs::path(out_dir) / "mav0";
+  // Independent streams per sensor, so that turning one sensor off leaves the others unchanged.
+  std::mt19937_64 rng_imu(seed * 4 + 1), rng_lidar(seed * 4 + 2), rng_cam(seed * 4 + 3);
+
+  auto t0 = std::chrono::steady_clock::now();
+  const ImuSimulation imu = simulateImu(traj, c.imu, c.start_time_ns, rng_imu);
+  sum.imu_samples = imu.samples.size();
+  sum.imu_s = seconds(t0);
+  t0 = std::chrono::steady_clock::now();
+  fs::create_directories(mav0 / "imu0");
+  fs::create_directories(mav0 / "state_groundtruth_estimate0");
+  writeEurocImu((mav0 / "imu0" / "data.csv").string(), imu.samples);
+  ImuCalibration ic;
+  ic.rate_hz = c.imu.rate_hz;
+  ic.gyroscope_noise_density = c.imu.gyroscope_noise_density;
+  ic.gyroscope_random_walk = c.imu.gyroscope_random_walk;
+  ic.accelerometer_noise_density = c.imu.accelerometer_noise_density;
+  ic.accelerometer_random_walk = c.imu.accelerometer_random_walk;
+  writeImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), ic);
+  writeEurocGroundTruth((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), imu.ground_truth);
+  writeSimConfig((fs::path(out_dir) / "sim_config.yaml").string(), c);
+  sum.write_s += seconds(t0);
+
+  const auto stamp = [&](double t) { return c.start_time_ns + static_cast<std::int64_t>(std::llround(t * 1e9)); };
+  const std::size_t scans = c.lidar.enabled ? static_cast<std::size_t>(std::floor(duration_s * c.lidar.rate_hz)) : 0;
+  const std::size_t frames = c.camera.enabled ? static_cast<std::size_t>(std::floor(duration_s * c.camera.rate_hz)) + 1 : 0;
+  const double total = static_cast<double>(scans + frames) + 1.0;
+  if (scans > 0) {
+    fs::create_directories(mav0 / "lidar0" / "data");
+    std::vector<std::int64_t> stamps;
+    for (std::size_t k = 0; k < scans; ++k) {
+      const double t = static_cast<double>(k) / c.lidar.rate_hz;
+      t0 = std::chrono::steady_clock::now();
+      const auto pts = simulateLidarScan(scenario.scene, traj, c.lidar, t, rng_lidar);
+      sum.lidar_s += seconds(t0);
+      t0 = std::chrono::steady_clock::now();
+      stamps.push_back(stamp(t));
+      writePcd((mav0 / "lidar0" / "data" / (std::to_string(stamps.back()) + ".pcd")).string(), pts);
+      sum.write_s += seconds(t0);
+      sum.lidar_points += pts.size();
+      if (progress && k % 20 == 0) progress(static_cast<double>(k) / total);
+    }
+    writeEurocFrameList((mav0 / "lidar0" / "data.csv").string(), stamps, "pcd");
+    LidarCalibration lc;
+    lc.T_B_L = c.lidar.T_B_L;
+    lc.rate_hz = c.lidar.rate_hz;
+    for (int b = 0; b < c.lidar.beams; ++b)
+      lc.beam_elevations_deg.push_back(lidarElevationDeg(c.lidar, b));
+    lc.horizontal_resolution_deg = c.lidar.horizontal_resolution_deg;
+    lc.min_range_m = c.lidar.min_range_m;
+    lc.max_range_m = c.lidar.max_range_m;
+    lc.range_noise_sigma_m = c.lidar.range_noise_sigma_m;
+    writeLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string(), lc);
+    sum.lidar_scans = scans;
+  }
+  if (frames > 0) {
+    fs::create_directories(mav0 / "cam0" / "data");
+    std::vector<std::int64_t> stamps;
+    for (std::size_t k = 0; k < frames; ++k) {
+      const double t = std::min(duration_s, static_cast<double>(k) / c.camera.rate_hz);
+      t0 = std::chrono::steady_clock::now();
+      const auto img = renderFisheye(scenario.scene, c.camera, traj.pose(t) * c.camera.T_B_C, rng_cam);
+      sum.camera_s += seconds(t0);
+      t0 = std::chrono::steady_clock::now();
+      stamps.push_back(stamp(t));
+      writePngGray((mav0 / "cam0" / "data" / (std::to_string(stamps.back()) + ".png")).string(), c.camera.width,
+                   c.camera.height, img);
+      sum.write_s += seconds(t0);
+      if (progress && k % 20 == 0) progress(static_cast<double>(scans + k) / total);
+    }
+    writeEurocFrameList((mav0 / "cam0" / "data.csv").string(), stamps, "png");
+    writeCameraSensorYaml((mav0 / "cam0" / "sensor.yaml").string(), cameraCalibration(c.camera));
+    sum.camera_frames = frames;
+  }
+  return sum;
+}
+
+}  // namespace strata::datasets::sim

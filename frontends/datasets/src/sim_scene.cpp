@@ -1,0 +1,185 @@
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/sim_scene.hpp>
+
+namespace strata::datasets::sim {
+
+bool Scene::inFreeSpace(const Vector3& p) const {
+  for (const auto& o : obstacles)
+    if (o.contains(p, 0.0)) return false;
+  for (const auto& s : spaces)
+    if (s.contains(p, 0.0)) return true;
+  return false;
+}
+
+const Material& Scene::material(int box) const {
+  const auto b = static_cast<std::size_t>(box);
+  return b < spaces.size() ? spaces[b].material : obstacles[b - spaces.size()].material;
+}
+
+RayHit Scene::cast(const Vector3& o, const Vector3& d, double max_range) const {
+  RayHit h;
+  // Walk the union of spaces: from the current point, jump to the farthest exit among the spaces
+  // containing it; when no containing space reaches farther, the ray leaves free space there.
+  double t = 0.0;
+  int box = -1, axis = -1;
+  for (int iter = 0; iter < 32; ++iter) {
+    const Vector3 p = o + t * d;
+    double best = t + 1e-9;
+    int best_box = -1, best_axis = -1;
+    for (std::size_t b = 0; b < spaces.size(); ++b) {
+      const Box& s = spaces[b];
+      if (!s.contains(p)) continue;
+      double te = std::numeric_limits<double>::infinity();
+      int ax = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (d(k) == 0.0) continue;
+        const double tk = ((d(k) > 0.0 ? s.hi(k) : s.lo(k)) - o(k)) / d(k);
+        if (tk < te) { te = tk; ax = k; }
+      }
+      if (te > best) { best = te; best_box = static_cast<int>(b); best_axis = ax; }
+    }
+    if (best_box < 0) break;
+    t = best;
+    box = best_box;
+    axis = best_axis;
+    if (t > max_range) break;
+  }
+  if (box >= 0) {
+    h.hit = true;
+    h.range = t;
+    h.box = box;
+    h.normal = Vector3::Zero();
+    h.normal(axis) = d(axis) > 0.0 ? -1.0 : 1.0;
+  }
+  // Obstacles: slab test, nearest entry in front of the origin.
+  for (std::size_t b = 0; b < obstacles.size(); ++b) {
+    const Box& s = obstacles[b];
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    int ax = -1;
+    bool miss = false;
+    for (int k = 0; k < 3 && !miss; ++k) {
+      if (d(k) == 0.0) {
+        miss = o(k) < s.lo(k) || o(k) > s.hi(k);
+        continue;
+      }
+      double a = (s.lo(k) - o(k)) / d(k), c = (s.hi(k) - o(k)) / d(k);
+      if (a > c) std::swap(a, c);
+      if (a > t0) { t0 = a; ax = k; }
+      t1 = std::min(t1, c);
+      miss = t0 > t1;
+    }
+    if (miss || ax < 0 || (h.hit && t0 >= h.range)) continue;
+    h.hit = true;
+    h.range = t0;
+    h.box = static_cast<int>(spaces.size() + b);
+    h.normal = Vector3::Zero();
+    h.normal(ax) = d(ax) > 0.0 ? -1.0 : 1.0;
+  }
+  if (h.hit && h.range > max_range) h.hit = false;
+  if (h.hit) h.point = o + h.range * d;
+  return h;
+}
+
+namespace {
+// Integer hash (Wang / Jenkins mix) to a uniform [0, 1).
+double hash01(std::int64_t a, std::int64_t b, std::int64_t c) {
+  std::uint64_t x = static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(b) * 0xC2B2AE3D27D4EB4FULL ^
+                    static_cast<std::uint64_t>(c) * 0x165667B19E3779F9ULL;
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdULL;
+  x ^= x >> 33;
+  x *= 0xc4ceb9fe1a85ec53ULL;
+  x ^= x >> 33;
+  return static_cast<double>(x >> 11) * (1.0 / 9007199254740992.0);
+}
+}  // namespace
+
+double Scene::albedo(const RayHit& h) const {
+  const Material& m = material(h.box);
+  if (!m.textured) return m.albedo;
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(h.normal(k)) > std::abs(h.normal(axis))) axis = k;
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const std::int64_t face = h.box * 6 + axis * 2 + (h.normal(axis) > 0 ? 1 : 0);
+  // Two octaves of random grey blocks: large ones carry the corners, small ones add detail.
+  const double c = m.texture_cell_m;
+  const auto iu = static_cast<std::int64_t>(std::floor(h.point(u) / c)), iv = static_cast<std::int64_t>(std::floor(h.point(v) / c));
+  const auto ju = static_cast<std::int64_t>(std::floor(h.point(u) * 4.0 / c)), jv = static_cast<std::int64_t>(std::floor(h.point(v) * 4.0 / c));
+  return 0.12 + 0.7 * hash01(face, iu, iv) + 0.12 * hash01(face + 1000003, ju, jv);
+}
+
+namespace {
+Box box(const std::string& name, Vector3 lo, Vector3 hi, Material m = {}) { return Box{lo, hi, m, name}; }
+
+Material dark() {
+  Material m;
+  m.illumination = 0.02;
+  return m;
+}
+Material plain() {
+  Material m;
+  m.textured = false;
+  m.albedo = 0.55;
+  return m;
+}
+
+// Roughly 2 × 3 × 60 m; the path weaves a little so the IMU is excited.
+void corridor(Scenario& s, const Material& m) {
+  s.scene.spaces.push_back(box("corridor", {0, -1, 0}, {60, 1, 3}, m));
+  for (int i = 0; i <= 10; ++i)
+    s.waypoints.emplace_back(1.5 + 5.7 * i, (i % 2 ? 0.35 : -0.35) * (i > 0 && i < 10), 1.5 + (i % 3 - 1) * 0.3 * (i > 0 && i < 10));
+}
+
+void room(Scenario& s, const Material& m) {
+  s.scene.spaces.push_back(box("room", {0, 0, 0}, {10, 8, 4}, m));
+  s.scene.obstacles.push_back(box("pillar", {4.5, 3.5, 0}, {5.5, 4.5, 4}, m));
+  s.scene.obstacles.push_back(box("crate", {8.6, 6.8, 0}, {9.6, 7.8, 1.2}, m));
+  const std::vector<Vector3> loop = {{2, 2, 1.5}, {8, 2, 2.0}, {8, 5.5, 1.2}, {2, 6, 2.2}};
+  for (int lap = 0; lap < 2; ++lap)
+    for (const auto& p : loop) s.waypoints.push_back(p);
+  s.waypoints.emplace_back(2, 2, 1.5);
+}
+}  // namespace
+
+std::vector<std::string> scenarioNames() {
+  return {"corridor", "elevator_shaft", "room", "dark_room", "textureless_corridor", "subt_course"};
+}
+
+Scenario makeScenario(const std::string& name) {
+  Scenario s;
+  s.name = name;
+  if (name == "corridor") {
+    corridor(s, Material{});
+  } else if (name == "textureless_corridor") {
+    corridor(s, plain());
+  } else if (name == "room") {
+    room(s, Material{});
+  } else if (name == "dark_room") {
+    room(s, dark());
+  } else if (name == "elevator_shaft") {
+    // ≈ 2.5 × 2.5 × 30 m, climbed vertically: with a horizontal LiDAR, height is unobservable.
+    s.scene.spaces.push_back(box("shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 30}));
+    s.waypoints = {{0, 0, 1.0}, {0.2, 0.1, 8}, {-0.2, -0.1, 16}, {0.2, 0.1, 23}, {0, 0, 29}};
+  } else if (name == "subt_course") {
+    // room → corridor → elevator shaft (climbed) → dark room at the top.
+    s.scene.spaces.push_back(box("room", {0, -4, 0}, {10, 4, 4}));
+    s.scene.spaces.push_back(box("corridor", {9, -1, 0}, {70, 1, 3}));
+    s.scene.spaces.push_back(box("shaft", {70, -1.25, 0}, {72.5, 1.25, 31}));
+    s.scene.spaces.push_back(box("dark_room", {71, -3, 27}, {79, 3, 31}, dark()));
+    s.scene.obstacles.push_back(box("pillar", {5, -1.6, 0}, {6, -0.9, 4}));
+    s.waypoints = {{2, 0, 1.5},  {2, -2.5, 1.5}, {8, -2.5, 2.0}, {8, 2.5, 1.5}, {2, 2.5, 2.0}, {2, 0, 1.5},
+                   {3, 0, 1.5},  {9.5, 0, 1.5},   {40, 0, 1.5},   {69, 0, 1.5},  {71.25, 0, 1.8}, {71.25, 0, 15},
+                   {71.25, 0, 28.5}, {74, 0, 29}, {77, 0, 29}};
+  } else {
+    std::string all;
+    for (const auto& n : scenarioNames()) all += (all.empty() ? "" : ", ") + n;
+    throw InputError("unknown scenario '" + name + "' (" + all + "), --scenario");
+  }
+  return s;
+}
+
+}  // namespace strata::datasets::sim
