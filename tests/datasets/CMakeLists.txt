@@ -1,3 +1,7 @@
 strata_add_test(test_dataset_readers test_dataset_readers.cpp LIBS strata_frontends_datasets)
 strata_add_test(test_trajectory_eval test_trajectory_eval.cpp LIBS strata_frontends_datasets)
 strata_add_test(test_time_alignment test_time_alignment.cpp LIBS strata_frontends_datasets)
+# OpenCV only to count Shi-Tomasi corners and decode the PNGs in the simulator test.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+strata_add_test(test_simulator test_simulator.cpp LIBS strata_frontends_datasets ${OpenCV_LIBS})
+target_include_directories(test_simulator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
