@@ -138,7 +138,7 @@ TEST_CASE("All eight EuRoC ground truths read with consistent columns", "[datase
   CHECK(a[100].T_W_B.isApprox(b[100].T_W_B, 1e-12));
 }
 
-TEST_CASE("TUM and KITTI writers round-trip; TUM keeps nanosecond stamps exactly", "[datasets]") {
+TEST_CASE("TUM and KITTI writers round-trip, TUM keeps nanosecond stamps exactly", "[datasets]") {
   Trajectory t;
   for (int i = 0; i < 20; ++i) {
     Vector6 xi;
@@ -161,7 +161,7 @@ TEST_CASE("TUM and KITTI writers round-trip; TUM keeps nanosecond stamps exactly
   }
 }
 
-TEST_CASE("PCD with per-point time round-trips; ascii PCD reads too", "[datasets]") {
+TEST_CASE("PCD with per-point time round-trips, ascii PCD reads too", "[datasets]") {
   std::vector<LidarPoint> pts;
   for (int i = 0; i < 100; ++i) {
     LidarPoint p;

@@ -245,7 +245,7 @@ TEST_CASE("Fisheye rendering: textured walls have corners, the dark room has alm
   CHECK(cv::mean(lit)[0] > 60.0);
 }
 
-TEST_CASE("simulate writes a readable EuRoC-layout dataset; PNGs decode; config defaults match", "[datasets][sim]") {
+TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config defaults match", "[datasets][sim]") {
   const fs::path dir = fs::temp_directory_path() / "strata_test_sim";
   fs::remove_all(dir);
   SimConfig c = loadSimConfig(defaultSimConfigPath());
