@@ -269,6 +269,12 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
   requireInputError([&] { readPcd(pcd); }, {pcd, "truncated"});
   const std::string pcd2 = tempFile("badhdr.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   requireInputError([&] { readPcd(pcd2); }, {pcd2, "SIZE"});
+  const std::string pcd3 = tempFile("novalue.pcd", "VERSION 0.7\nFIELDS x y z\nWIDTH\n");
+  requireInputError([&] { readPcd(pcd3); }, {pcd3 + ":3", "WIDTH"});
+  const std::string y4 = tempFile("imu_textT.yaml", "T_BS:\n  cols: four\n  rows: 4\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n");
+  requireInputError([&] { readImuSensorYaml(y4); }, {y4 + ":2", "T_BS"});
+  const std::string tum3 = tempFile("ns.tum", "1403715273262142976 0 0 0 0 0 0 1\n");
+  requireInputError([&] { readTum(tum3); }, {tum3 + ":1", "nanoseconds?"});
 }
 
 TEST_CASE("The stream merger rejects duplicate and out-of-order stamps naming stream and stamp", "[datasets]") {

@@ -129,6 +129,17 @@ TEST_CASE("Ground-truth velocity and attitude agree with the spline's position",
     INFO("t = " << t << " p = " << a.T_W_B.translation().transpose());
     CHECK(s.scene.inFreeSpace(a.T_W_B.translation()));
   }
+  // Continuous acceleration and angular rate: no jumps between samples 0.1 ms apart anywhere (a
+  // cubic spline's angular rate jumps by ~0.1 rad/s at its knots; the quintic's does not).
+  double da = 0.0, dw = 0.0;
+  for (double t = 0.0; t < 60.0; t += 0.0005) {
+    const KinematicState a = traj.state(t), b = traj.state(t + 1e-4);
+    da = std::max(da, (b.a_W - a.a_W).norm());
+    dw = std::max(dw, (b.omega_B - a.omega_B).norm());
+  }
+  INFO("largest change over 0.1 ms: acceleration " << da << " m/s^2, angular rate " << dw << " rad/s");
+  CHECK(da < 2e-3);
+  CHECK(dw < 2e-3);
 }
 
 TEST_CASE("A LiDAR ray hits the wall it should", "[datasets][sim]") {

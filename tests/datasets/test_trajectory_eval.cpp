@@ -182,6 +182,23 @@ TEST_CASE("Association by time: nearest stamp within max-dt, each ground-truth p
   CHECK_THROWS_AS(evaluateTrajectory(gt, est, o), InputError);
 }
 
+TEST_CASE("KITTI files are associated by index", "[datasets][eval]") {
+  const fs::path dir = fs::temp_directory_path() / "strata_test_eval_kitti";
+  fs::create_directories(dir);
+  const Trajectory gt = wavyTrajectory(120);
+  Trajectory est = transformed(gt, someSim3(1.0));
+  est.erase(est.begin() + 100, est.end());  // a shorter estimate: the first 100 frames are compared
+  writeKitti((dir / "gt.txt").string(), gt);
+  writeKitti((dir / "est.txt").string(), est);
+  EvaluationOptions o;
+  o.associate_by_index = true;
+  const auto r = evaluateTrajectory(readTrajectory((dir / "gt.txt").string()), readTrajectory((dir / "est.txt").string()), o);
+  CHECK(r.matched == 100);
+  CHECK(r.by_index);
+  CHECK(r.ate_rmse_m < 1e-6);
+  CHECK(trajectoryPlotSvg(r, "kitti").find("pose index") != std::string::npos);
+}
+
 TEST_CASE("evaluate_trajectory program: formats, JSON keys, plot, exit codes", "[datasets][eval][program]") {
   const std::string bin = std::string(STRATA_BIN_DIR) + "/evaluate_trajectory";
   if (!fs::exists(bin)) FAIL("build the evaluate_trajectory target first: " + bin);

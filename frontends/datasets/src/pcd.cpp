@@ -71,7 +71,9 @@ LidarScan readPcd(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     const auto f = splitFields(line, false);
+    if (f.empty()) continue;
     const std::string& key = f[0];
+    if (f.size() < 2) throwInput("PCD header entry '" + key + "' has no value", where);
     auto ints = [&](std::vector<int>& out) {
       for (std::size_t i = 1; i < f.size(); ++i) out.push_back(static_cast<int>(parseInt64(f[i], key, where)));
     };
@@ -88,11 +90,11 @@ LidarScan readPcd(const std::string& path) {
     } else if (key == "COUNT") {
       ints(counts);
     } else if (key == "WIDTH") {
-      width = parseInt64(f.at(1), key, where);
+      width = parseInt64(f[1], key, where);
     } else if (key == "HEIGHT") {
-      height = parseInt64(f.at(1), key, where);
+      height = parseInt64(f[1], key, where);
     } else if (key == "POINTS") {
-      points = parseInt64(f.at(1), key, where);
+      points = parseInt64(f[1], key, where);
     } else if (key == "DATA") {
       if (f.size() != 2 || (f[1] != "ascii" && f[1] != "binary"))
         throwInput("DATA must be ascii or binary (binary_compressed is not supported)", where);

@@ -85,10 +85,14 @@ struct YamlFile {
   SE3 transform(const std::string& key) const {
     const YAML::Node n = get(key);
     if (!n.IsMap() || !n["data"]) throwInput("key '" + key + "' needs rows, cols, data", at(n));
-    if ((n["rows"] && n["rows"].as<int>() != 4) || (n["cols"] && n["cols"].as<int>() != 4))
-      throwInput("key '" + key + "' must be 4x4", at(n));
     std::vector<double> d;
-    for (const auto& e : n["data"]) d.push_back(e.as<double>());
+    try {
+      if ((n["rows"] && n["rows"].as<int>() != 4) || (n["cols"] && n["cols"].as<int>() != 4))
+        throwInput("key '" + key + "' must be 4x4", at(n));
+      for (const auto& e : n["data"]) d.push_back(e.as<double>());
+    } catch (const YAML::Exception&) {
+      throwInput("key '" + key + "' has non-numeric rows, cols or data", at(n));
+    }
     if (d.size() != 16) throwInput("key '" + key + "' data needs 16 numbers, got " + std::to_string(d.size()), at(n));
     Eigen::Matrix4d T;
     for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = d[static_cast<std::size_t>(i)];

@@ -68,6 +68,8 @@ std::vector<LidarPoint> simulateLidarScan(const Scene& scene, const SplineTrajec
   const int cols = lidarColumns(c);
   const double sweep = 1.0 / c.rate_hz;
   pts.reserve(static_cast<std::size_t>(cols * c.beams));
+  // All beams of a column fire at the column's time (a VLP-16 fires its 16 lasers within 55 µs,
+  // 0.1 mm of motion at 2 m/s).
   for (int col = 0; col < cols; ++col) {
     const double dt = sweep * col / cols;
     const SE3 T_W_L = traj.pose(t_start + dt) * c.T_B_L;

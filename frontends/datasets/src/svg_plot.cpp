@@ -145,12 +145,12 @@ std::string trajectoryPlotSvg(const EvaluationResult& r, const std::string& titl
 
   std::vector<double> t, e;
   for (std::size_t i = 0; i < r.t_ns.size(); ++i) {
-    t.push_back(1e-9 * static_cast<double>(r.t_ns[i] - r.t_ns.front()));
+    t.push_back((r.by_index ? 1.0 : 1e-9) * static_cast<double>(r.t_ns[i] - r.t_ns.front()));
     e.push_back(r.position_error_m[i]);
   }
   const double tmax = t.empty() ? 1.0 : t.back();
   const Panel err(80, 640, 1090, 220, 0.0, tmax, 0.0, std::max(r.ate_max_m, 1e-6), false);
-  err.frame(o, "position error over time", "time since first matched pose [s]", "error [m]");
+  err.frame(o, "position error over time", r.by_index ? "pose index" : "time since first matched pose [s]", "error [m]");
   err.polyline(o, t, e, "stroke='#d62728' stroke-width='1.2'");
   o << "<line x1='" << num(err.X(0)) << "' y1='" << num(err.Y(r.ate_rmse_m)) << "' x2='" << num(err.X(tmax)) << "' y2='"
     << num(err.Y(r.ate_rmse_m)) << "' stroke='black' stroke-dasharray='6,4'/>\n<text x='" << num(err.X(tmax) - 4) << "' y='"
@@ -158,7 +158,7 @@ std::string trajectoryPlotSvg(const EvaluationResult& r, const std::string& titl
   if (!t.empty())
     o << "<circle cx='" << num(err.X(t[worst])) << "' cy='" << num(err.Y(e[worst])) << "' r='6' fill='none' stroke='black'/>\n"
       << "<text x='" << num(err.X(t[worst]) + 8) << "' y='" << num(err.Y(e[worst]) + 12) << "' font-size='11'>max "
-      << num(e[worst]) << " m at " << num(t[worst]) << " s</text>\n";
+      << num(e[worst]) << " m at " << num(t[worst]) << (r.by_index ? "" : " s") << "</text>\n";
   o << "</svg>\n";
   return o.str();
 }

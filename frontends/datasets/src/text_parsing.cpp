@@ -79,7 +79,8 @@ std::int64_t parseInt64(const std::string& field, const std::string& what, const
 }
 
 std::int64_t parseSecondsToNs(const std::string& field, const std::string& where) {
-  const std::string bad = "timestamp is not a decimal number of seconds: '" + field + "'";
+  const std::string bad = "timestamp is not a decimal number of seconds: '" + field + "'" +
+                          (field.size() >= 16 && field.find('.') == std::string::npos ? " (nanoseconds? TUM stamps are seconds)" : "");
   if (field.empty()) throwInput(bad, where);
   // Exponent notation (1.4e9) is valid TUM too; it goes through double (µs precision at 1e9 s).
   if (field.find_first_of("eE") != std::string::npos) {

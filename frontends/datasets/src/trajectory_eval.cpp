@@ -182,6 +182,7 @@ EvaluationResult evaluateTrajectory(const Trajectory& gt, const Trajectory& est,
                      std::to_string(o.max_dt_s) + " s), ground truth vs estimate");
   EvaluationResult r;
   r.matched = pairs.size();
+  r.by_index = o.associate_by_index;
   std::vector<Vector3> src, dst;
   for (const auto& [g, e] : pairs) {
     dst.push_back(gt[g].T_W_B.translation());

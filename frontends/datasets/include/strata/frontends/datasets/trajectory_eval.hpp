@@ -78,6 +78,7 @@ struct EvaluationOptions {
 struct EvaluationResult {
   Similarity3 alignment;  ///< maps the estimate onto the ground truth
   std::size_t matched = 0;
+  bool by_index = false;  ///< associated by index (KITTI): t_ns holds pose indices
   double ate_rmse_m = 0.0, ate_mean_m = 0.0, ate_median_m = 0.0, ate_max_m = 0.0;
   double ate_rot_rmse_deg = 0.0;
   RelativePoseError rpe;
