@@ -3,6 +3,7 @@
 #include <random>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/time_alignment.hpp>
+#include <test_data.hpp>
 
 using namespace strata;
 using namespace strata::datasets;
@@ -91,4 +92,22 @@ TEST_CASE("Non-monotonic stamps are rejected, keeping the longest increasing run
   CHECK(f.rejected == std::vector<std::size_t>{3, 6, 8});
   CHECK(rejectNonMonotonic({}).kept.empty());
   CHECK(rejectNonMonotonic({5, 6, 7}).rejected.empty());
+}
+
+TEST_CASE("Real EuRoC V1_01: gyro vs ground-truth rotation rate are aligned, a known shift is recovered",
+          "[datasets][time][data]") {
+  const auto imu = readEurocImu(testing::requireData("euroc_v1_01_micro/mav0/imu0/data.csv"));
+  const Trajectory gt = toTrajectory(readEurocGroundTruth(testing::requireData("euroc_gt/V1_01_easy.csv")));
+  const SampledSignal gyro = gyroRateMagnitude(imu);
+  const TimeOffset aligned = estimateTimeOffset(gyro, rotationRateMagnitude(gt), 200000000LL);
+  INFO("offset " << aligned.offset_ns * 1e-6 << " ms, correlation " << aligned.correlation);
+  // The dataset's ground truth is stamped on the IMU clock: offset within a few ms (20 Hz poses).
+  CHECK(std::abs(aligned.offset_ns) < 5000000);
+  CHECK(aligned.correlation > 0.8);
+  // Stamp the ground truth 73 ms early (t_other = τ − 73 ms): the estimate says +73 ms.
+  Trajectory shifted = gt;
+  for (auto& p : shifted) p.t_ns -= 73000000;
+  const TimeOffset est = estimateTimeOffset(gyro, rotationRateMagnitude(shifted), 200000000LL);
+  INFO("shifted: offset " << est.offset_ns * 1e-6 << " ms");
+  CHECK(std::abs(est.offset_ns - aligned.offset_ns - 73000000) < 2000000);
 }
