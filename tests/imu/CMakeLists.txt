@@ -1,0 +1,5 @@
+strata_add_test(test_imu_preintegration test_imu_preintegration.cpp)
+strata_add_test(test_imu_factor test_imu_factor.cpp)
+if(TARGET strata_frontends_imu)
+  strata_add_test(test_imu_euroc test_imu_euroc.cpp LIBS strata_frontends_imu)
+endif()
