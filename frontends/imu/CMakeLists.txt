@@ -1,0 +1,11 @@
+# strata_frontends_imu — IMU data for the IMU factors: EuRoC / OpenVINS csv readers, Kalibr-style
+# sensor.yaml (yaml-cpp), and the 1 s prediction evaluation shared by tests and examples.
+find_package(yaml-cpp REQUIRED)
+add_library(strata_frontends_imu
+  src/imu_csv.cpp
+  src/imu_sensor_yaml.cpp
+  src/imu_prediction_eval.cpp)
+target_include_directories(strata_frontends_imu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(strata_frontends_imu PUBLIC strata::core strata::factors PRIVATE yaml-cpp)
+strata_set_warnings(strata_frontends_imu)
+target_link_libraries(strata_frontends INTERFACE strata_frontends_imu)

@@ -1,0 +1,76 @@
+// Real data: EuRoC V1_01 IMU (200 Hz) with the OpenVINS ground truth (20 Hz, pose, velocity,
+// biases). From the ground-truth state and biases at t_i, predict t_i + 1 s from the IMU alone for
+// every ground-truth time; the errors must be no worse than GTSAM 4.3's preintegration run the same
+// way on this machine (issue 4): median 0.091° / 0.023 m, 95th percentile 0.21° / 0.033 m. Those
+// figures are rounded to the digits shown, so the bounds are the reference plus half its last digit.
+// The zero-order hold is the scheme GTSAM integrates with and the one asserted; linear interpolation
+// is reported for comparison (on this sequence it is worse in rotation, see the report).
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <strata/core/errors.hpp>
+#include <strata/frontends/imu/imu_prediction_eval.hpp>
+#include <strata/frontends/imu/imu_sensor_yaml.hpp>
+#include <test_data.hpp>
+
+using namespace strata;
+using namespace strata::frontends;
+
+namespace {
+const std::string kImu = "euroc_v1_01_micro/mav0/imu0/data.csv";
+const std::string kYaml = "euroc_v1_01_micro/mav0/imu0/sensor.yaml";
+const std::string kGt = "euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv";
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const std::string p = (std::filesystem::temp_directory_path() / ("strata_imu_" + name)).string();
+  std::ofstream(p) << text;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("EuRoC V1_01: 1 s IMU-only prediction is at least as good as GTSAM's", "[imu][data]") {
+  const auto imu = readEurocImuCsv(testing::requireData(kImu));
+  const auto cfg = readImuSensorYaml(testing::requireData(kYaml));
+  const auto gt = readGroundTruthCsv(testing::requireData(kGt));
+  REQUIRE(imu.size() == 29120);
+  REQUIRE(gt.states.size() == 2895);
+  REQUIRE(gt.layout == "openvins");
+  CHECK(cfg.rate_hz == 200.0);
+  CHECK(cfg.params.gyro_noise_density == 1.6968e-04);
+  CHECK(cfg.params.accel_random_walk == 3.0e-3);
+  CHECK(cfg.params.T_B_S.isApprox(SE3()));
+
+  const auto stats = evaluateImuPrediction(imu, gt, cfg.params, 1'000'000'000, ImuInterpolation::kZeroOrderHold);
+  const auto linear = evaluateImuPrediction(imu, gt, cfg.params, 1'000'000'000, ImuInterpolation::kLinear);
+  for (const auto& [name, st] : {std::pair{"zero-order hold", &stats}, std::pair{"linear", &linear}})
+    std::printf("EuRoC V1_01 1 s prediction (%s, %zu starts): rotation median %.4f deg, p95 %.4f deg; "
+                "position median %.4f m, p95 %.4f m\n",
+                name, st->count, st->rot_median_deg, st->rot_p95_deg, st->pos_median_m, st->pos_p95_m);
+  // Every ground-truth time with a state 1 s later: 2895 − 20.
+  CHECK(stats.count == gt.states.size() - 20);
+  CHECK(stats.rot_median_deg <= 0.0915);
+  CHECK(stats.pos_median_m <= 0.0235);
+  CHECK(stats.rot_p95_deg <= 0.215);
+  CHECK(stats.pos_p95_m <= 0.0335);
+}
+
+TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
+  const std::string bad_imu = writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
+  CHECK_THROWS_WITH(readEurocImuCsv(bad_imu), Catch::Contains(bad_imu + ":3") && Catch::Contains("angular rate"));
+  const std::string back = writeTemp("back.csv", "100,0,0,0,0,0,9.8\n100,0,0,0,0,0,9.8\n");
+  CHECK_THROWS_WITH(readEurocImuCsv(back), Catch::Contains("not strictly increasing") && Catch::Contains(":2"));
+  const std::string short_row = writeTemp("short.csv", "100,0,0,0,0,0\n");
+  CHECK_THROWS_WITH(readEurocImuCsv(short_row), Catch::Contains("expected 7 columns"));
+  CHECK_THROWS_AS(readEurocImuCsv("/nonexistent/imu.csv"), InputError);
+
+  const std::string gt = writeTemp("gt.csv", "#time(ns),px,py,pz,qw,qx,qy,qz\n1,0,0,0,1,0,0,0\n2,0,0,0,0,0,0,0\n");
+  CHECK_THROWS_WITH(readGroundTruthCsv(gt), Catch::Contains("zero quaternion") && Catch::Contains(gt + ":3"));
+
+  const std::string yaml = writeTemp("sensor.yaml", "%YAML:1.0\ngyroscope_noise_density: 1e-4\n"
+                                                    "gyroscope_random_walk: 1e-5\naccelerometer_noise_density: 2e-3\n");
+  CHECK_THROWS_WITH(readImuSensorYaml(yaml), Catch::Contains("accelerometer_random_walk"));
+  const std::string neg = writeTemp("neg.yaml", "gyroscope_noise_density: -1\ngyroscope_random_walk: 1e-5\n"
+                                                "accelerometer_noise_density: 2e-3\naccelerometer_random_walk: 3e-3\n");
+  CHECK_THROWS_WITH(readImuSensorYaml(neg), Catch::Contains("gyro_noise_density") && Catch::Contains(neg));
+}
