@@ -25,10 +25,15 @@ void ImuPreintegrator::reset(const ImuBias& bias_hat) {
   if (!bias_hat.allFinite()) throw InputError("ImuPreintegrator: bias estimate is not finite");
   bias_hat_ = bias_hat;
   delta_t_ = 0.0;
-  delta_R_ = SO3();
+  delta_R_.setIdentity();
   delta_p_.setZero();
   delta_v_.setZero();
-  cov_.setZero();
+  cov_rr_.setZero();
+  cov_rp_.setZero();
+  cov_rv_.setZero();
+  cov_pp_.setZero();
+  cov_pv_.setZero();
+  cov_vv_.setZero();
   dR_dbg_.setZero();
   dp_dbg_.setZero();
   dp_dba_.setZero();
@@ -50,11 +55,17 @@ bool ImuPreintegrator::needsReintegration(const ImuBias& bias) const {
   return d.head<3>().norm() > params_.reintegration_gyro_bias || d.tail<3>().norm() > params_.reintegration_accel_bias;
 }
 
+Matrix9 ImuPreintegrator::covariance() const {
+  Matrix9 c;
+  c << cov_rr_, cov_rp_, cov_rv_, cov_rp_.transpose(), cov_pp_, cov_pv_, cov_rv_.transpose(), cov_pv_.transpose(), cov_vv_;
+  return c;
+}
+
 ImuDeltas ImuPreintegrator::correctedDeltas(const ImuBias& bias) const {
   const ImuBias d = bias - bias_hat_;
   const Vector3 dbg = d.head<3>(), dba = d.tail<3>();
   ImuDeltas out;
-  out.R = delta_R_ * SO3::exp(dR_dbg_ * dbg);
+  out.R = deltaR() * SO3::exp(dR_dbg_ * dbg);
   out.p = delta_p_ + dp_dbg_ * dbg + dp_dba_ * dba;
   out.v = delta_v_ + dv_dbg_ * dbg + dv_dba_ * dba;
   return out;
@@ -67,6 +78,34 @@ void ImuPreintegrator::integrateMeasurement(const Vector3& gyro, const Vector3& 
   samples_.push_back({gyro, accel, dt});
   integrate(gyro, accel, dt);
 }
+
+namespace {
+/// Exp(θ)ᵀ and Jr(θ) from one sincos of θ/2 (sin θ = 2 s c, 1 − cos θ = 2 s²):
+///   Exp(θ)ᵀ = I − (sin θ/θ) W + ((1 − cos θ)/θ²) W²,  Jr(θ) = I − ((1 − cos θ)/θ²) W + ((θ − sin θ)/θ³) W²,
+/// W = [θ]×, W² = θθᵀ − θ² I; separate SO3::exp / rightJacobian / matrix() calls would repeat the
+/// trigonometry three times.
+void expWithRightJacobian(const Vector3& theta, Matrix3& Jr, Matrix3& D) {
+  const double t2 = theta.squaredNorm();
+  double a, b, c;  // sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³
+  if (t2 < 1e-10) {
+    a = 1.0 - t2 / 6.0;
+    b = 0.5 - t2 / 24.0;
+    c = 1.0 / 6.0 - t2 / 120.0;
+  } else {
+    const double t = std::sqrt(t2);
+    const double sh = std::sin(0.5 * t), ch = std::cos(0.5 * t);
+    const double s = 2.0 * sh * ch;
+    a = s / t;
+    b = 2.0 * sh * sh / t2;
+    c = (t - s) / (t2 * t);
+  }
+  const Matrix3 W = hat3(theta);
+  Matrix3 W2 = theta * theta.transpose();
+  W2.diagonal().array() -= t2;
+  D = Matrix3::Identity() - a * W + b * W2;
+  Jr = Matrix3::Identity() - b * W + c * W2;
+}
+}  // namespace
 
 void ImuPreintegrator::integrate(const Vector3& gyro, const Vector3& accel, double dt) {
   // Bias-corrected measurement in the body frame, and its Jacobians w.r.t. the bias: ω = R_BS(ω_S − b_g),
@@ -87,10 +126,9 @@ void ImuPreintegrator::integrate(const Vector3& gyro, const Vector3& accel, doub
   }
 
   const Vector3 theta = w * dt;
-  const Matrix3 Jr = SO3::rightJacobian(theta);
-  const SO3 increment = SO3::exp(theta);
-  const Matrix3 D = increment.matrix().transpose();  // ΔR_{k,k+1}ᵀ
-  const Matrix3 R = delta_R_.matrix();
+  Matrix3 Jr, D;  // right Jacobian of Exp at θ, and Exp(θ)ᵀ
+  expWithRightJacobian(theta, Jr, D);
+  const Matrix3& R = delta_R_;
   const Vector3 Ra = R * a;
   const Matrix3 RaHat = R * hat3(a);  // ΔR_ik [â]×
   const double dt2 = dt * dt;
@@ -113,51 +151,56 @@ void ImuPreintegrator::integrate(const Vector3& gyro, const Vector3& accel, doub
     dR_dbg_ = D * dR_dbg_ - Jr * dt;
   }
 
-  // Covariance, blocks [φ, p, v]: Σ ← A Σ Aᵀ + noise, with
-  //   A = [[D, 0, 0], [P, I, dt I], [V, 0, I]],  V = −ΔR[â]× dt,  P = ½ dt V.
-  // A Σ Aᵀ is formed block-wise (T = A Σ, then T Aᵀ) to skip the zero and identity blocks.
+  // Covariance Σ ← A Σ Aᵀ + noise, blocks [φ, p, v], with
+  //   φ' = D φ,  p' = q + P φ (q = p + dt v),  v' = v + V φ,   V = −ΔR[â]× dt,  P = ½ dt V.
+  // Only the six upper blocks are formed (8 products of 3×3 matrices instead of two 9×9 ones):
+  //   U = Σrr Vᵀ, X = Σrp + dt Σrv = E[φ qᵀ],
+  //   Σ'rr = D Σrr Dᵀ, Σ'rp = D (½dt U + X), Σ'rv = D (U + Σrv),
+  //   Σ'pp = Σqq + P X + (P X)ᵀ + P Σrr Pᵀ,  Σ'pv = Σqv + Xᵀ Vᵀ + P Σrv + P Σrr Vᵀ,
+  //   Σ'vv = Σvv + V Σrv + (V Σrv)ᵀ + V Σrr Vᵀ,
+  // Σqq = Σpp + dt (Σpv + Σpvᵀ) + dt² Σvv, Σqv = Σpv + dt Σvv.
   const Matrix3 V = -dt * RaHat;
-  Eigen::Matrix<double, 3, 9> Tr, Tp, Tv;
-  const auto Sr = cov_.topRows<3>();
-  Tr.noalias() = D * Sr;
-  const Eigen::Matrix<double, 3, 9> VSr = V * Sr;
-  Tp = cov_.middleRows<3>(3) + dt * cov_.bottomRows<3>() + (0.5 * dt) * VSr;
-  Tv = cov_.bottomRows<3>() + VSr;
-  Eigen::Matrix<double, 9, 9> T;
-  T << Tr, Tp, Tv;
-  const Eigen::Matrix<double, 9, 3> TVt = T.leftCols<3>() * V.transpose();
-  cov_.leftCols<3>().noalias() = T.leftCols<3>() * D.transpose();
-  cov_.middleCols<3>(3) = T.middleCols<3>(3) + dt * T.rightCols<3>() + (0.5 * dt) * TVt;
-  cov_.rightCols<3>() = T.rightCols<3>() + TVt;
+  const double hdt = 0.5 * dt;
+  const Matrix3 U = cov_rr_ * V.transpose();
+  const Matrix3 VU = V * U;
+  const Matrix3 X = cov_rp_ + dt * cov_rv_;
+  const Matrix3 VX = V * X;
+  const Matrix3 VSrv = V * cov_rv_;
+  const Matrix3 Spv_dt = cov_pv_ + dt * cov_vv_;  // Σqv
+  cov_pp_ += dt * (cov_pv_ + cov_pv_.transpose()) + (dt * dt) * cov_vv_ + hdt * (VX + VX.transpose()) + (hdt * hdt) * VU;
+  cov_pv_ = Spv_dt + VX.transpose() + hdt * (VSrv + VU);
+  cov_vv_ += VSrv + VSrv.transpose() + VU;
+  const Matrix3 rp = D * (hdt * U + X);
+  cov_rv_ = D * (U + cov_rv_);
+  cov_rp_ = rp;
+  cov_rr_ = D * cov_rr_ * D.transpose();
 
   // Discrete noise: gyro σ_g²/dt, accel σ_a²/dt (per axis) through
   //   B_g = [Jr dt R_BS; ½dt² ΔR ∂a/∂ω; dt ΔR ∂a/∂ω],  B_a = [0; ½dt² ΔR R_BS; dt ΔR R_BS].
   if (has_lever_) {
-    Eigen::Matrix<double, 9, 3> Bg, Ba;
-    const Matrix3 R_abg = R * a_bg;
-    Bg << Jr * dt * R_B_S_, 0.5 * dt2 * R_abg, dt * R_abg;
-    const Matrix3 R_RBS = R * R_B_S_;
-    Ba << Matrix3::Zero(), 0.5 * dt2 * R_RBS, dt * R_RBS;
-    cov_.noalias() += (gyro_var_ / dt) * Bg * Bg.transpose();
-    cov_.noalias() += (accel_var_ / dt) * Ba * Ba.transpose();
+    const Matrix3 Gr = Jr * dt * R_B_S_, Gv = dt * (R * a_bg), Gp = hdt * Gv;
+    const Matrix3 Av = dt * (R * R_B_S_), Ap = hdt * Av;
+    const double qg = gyro_var_ / dt, qa = accel_var_ / dt;
+    cov_rr_ += qg * Gr * Gr.transpose();
+    cov_rp_ += qg * Gr * Gp.transpose();
+    cov_rv_ += qg * Gr * Gv.transpose();
+    cov_pp_ += qg * Gp * Gp.transpose() + qa * Ap * Ap.transpose();
+    cov_pv_ += qg * Gp * Gv.transpose() + qa * Ap * Av.transpose();
+    cov_vv_ += qg * Gv * Gv.transpose() + qa * Av * Av.transpose();
   } else {
     // Isotropic noise through rotations stays isotropic: only Jr Jrᵀ remains.
-    cov_.topLeftCorner<3, 3>().noalias() += (gyro_var_ * dt) * Jr * Jr.transpose();
+    cov_rr_.noalias() += (gyro_var_ * dt) * Jr * Jr.transpose();
     const double qa = accel_var_ * dt;
-    for (int i = 0; i < 3; ++i) {
-      cov_(3 + i, 3 + i) += 0.25 * qa * dt2;
-      cov_(3 + i, 6 + i) += 0.5 * qa * dt;
-      cov_(6 + i, 3 + i) += 0.5 * qa * dt;
-      cov_(6 + i, 6 + i) += qa;
-    }
+    cov_pp_.diagonal().array() += 0.25 * qa * dt2;
+    cov_pv_.diagonal().array() += 0.5 * qa * dt;
+    cov_vv_.diagonal().array() += qa;
   }
-  if (integration_var_ > 0.0)
-    for (int i = 0; i < 3; ++i) cov_(3 + i, 3 + i) += integration_var_ * dt;
+  if (integration_var_ > 0.0) cov_pp_.diagonal().array() += integration_var_ * dt;
 
-  // Deltas (Forster eq. 38), position first since it uses the old ΔR and Δv.
+  // Deltas (Forster eq. 38), position first since it uses the old ΔR and Δv; ΔR ← ΔR Exp(θ) = ΔR Dᵀ.
   delta_p_ += delta_v_ * dt + (0.5 * dt2) * Ra;
   delta_v_ += dt * Ra;
-  delta_R_ = delta_R_ * increment;
+  delta_R_ = delta_R_ * D.transpose();
   delta_t_ += dt;
 }
 

@@ -49,11 +49,11 @@ class ImuPreintegrator {
   ImuDeltas correctedDeltas(const ImuBias& bias) const;
 
   double deltaT() const { return delta_t_; }
-  const SO3& deltaR() const { return delta_R_; }
+  SO3 deltaR() const { return SO3(delta_R_); }
   const Vector3& deltaP() const { return delta_p_; }
   const Vector3& deltaV() const { return delta_v_; }
   /// Covariance of [δφ; δp; δv].
-  const Matrix9& covariance() const { return cov_; }
+  Matrix9 covariance() const;
   const Matrix3& dR_dbg() const { return dR_dbg_; }
   const Matrix3& dP_dbg() const { return dp_dbg_; }
   const Matrix3& dP_dba() const { return dp_dba_; }
@@ -79,9 +79,12 @@ class ImuPreintegrator {
   double gyro_var_, accel_var_, integration_var_;  // continuous-time densities squared
 
   double delta_t_ = 0.0;
-  SO3 delta_R_;
+  // ΔR as a matrix: every step needs it, and a 3×3 product drifts off SO(3) only by ~1e-16 per step,
+  // less than the quaternion round trip would cost. deltaR() projects it.
+  Matrix3 delta_R_;
   Vector3 delta_p_, delta_v_;
-  Matrix9 cov_;
+  // Covariance blocks of [δφ; δp; δv] (the lower ones are transposes): the propagation only forms these.
+  Matrix3 cov_rr_, cov_rp_, cov_rv_, cov_pp_, cov_pv_, cov_vv_;
   Matrix3 dR_dbg_, dp_dbg_, dp_dba_, dv_dbg_, dv_dba_;
   std::vector<Sample> samples_;
 };
