@@ -6,6 +6,7 @@
 #include <strata/core/factor_graph.hpp>
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/imu_factor.hpp>
+#include <strata/factors/position_prior_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
 
 #include "imu_test_motion.hpp"
@@ -108,6 +109,21 @@ TEST_CASE("BiasRandomWalkFactor: noise from the random walk densities, exact Jac
   ImuParams zero = p;
   zero.gyro_random_walk = 0.0;
   CHECK_THROWS_AS(BiasRandomWalkFactor(B(0), B(1), zero, 0.1), std::invalid_argument);
+}
+
+TEST_CASE("PositionPriorFactor constrains the translation only", "[imu]") {
+  const SE3 T(SO3::exp(Vector3(0.3, -1.2, 2.0)), Vector3(1, 2, 3));
+  const PositionPriorFactor f(X(0), Vector3(1.1, 1.9, 3.2), NoiseModel::isotropic(3, 0.1));
+  Values v;
+  v.insert(X(0), T);
+  CHECK((f.evaluate(T, nullptr) - Vector3(-0.1, 0.1, -0.2)).norm() < 1e-12);
+  CHECK(f.error(v) == Approx(0.5 * (0.01 + 0.01 + 0.04) / 0.01));
+  // A pure rotation about the body origin leaves the residual unchanged.
+  const SE3 turned = T * SE3(SO3::exp(Vector3(0.5, 0.5, 0.5)), Vector3::Zero());
+  CHECK((f.evaluate(turned, nullptr) - f.evaluate(T, nullptr)).norm() < 1e-12);
+  const auto check = testing::checkJacobians(f, v);
+  INFO(check.report);
+  CHECK(check.ok);
 }
 
 TEST_CASE("ImuFactor rejects an empty or noise-free preintegration", "[imu]") {
