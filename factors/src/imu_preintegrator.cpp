@@ -87,10 +87,12 @@ namespace {
 void expWithRightJacobian(const Vector3& theta, Matrix3& Jr, Matrix3& D) {
   const double t2 = theta.squaredNorm();
   double a, b, c;  // sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³
-  if (t2 < 1e-10) {
-    a = 1.0 - t2 / 6.0;
-    b = 0.5 - t2 / 24.0;
-    c = 1.0 / 6.0 - t2 / 120.0;
+  if (t2 < 1e-3) {
+    // Taylor series to θ⁶; the first omitted terms are below 3e-18 for θ² < 1e-3, which covers
+    // every sample of a 200 Hz IMU below 6 rad/s and saves the sqrt and sincos.
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0));
+    b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0));
+    c = 1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0));
   } else {
     const double t = std::sqrt(t2);
     const double sh = std::sin(0.5 * t), ch = std::cos(0.5 * t);
@@ -107,6 +109,10 @@ void expWithRightJacobian(const Vector3& theta, Matrix3& Jr, Matrix3& D) {
 }
 }  // namespace
 
+// flatten: GCC otherwise leaves the many 3×3 Eigen products of this large function as out-of-line calls.
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
 void ImuPreintegrator::integrate(const Vector3& gyro, const Vector3& accel, double dt) {
   // Bias-corrected measurement in the body frame, and its Jacobians w.r.t. the bias: ω = R_BS(ω_S − b_g),
   // a = R_BS(a_S − b_a) − ω×(ω×p_BS). Measurement noise enters with the opposite sign, which the
