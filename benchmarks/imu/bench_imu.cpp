@@ -74,7 +74,8 @@ void BM_ImuFactorLinearize(benchmark::State& state) {
 BENCHMARK(BM_ImuFactorLinearize)->Unit(benchmark::kNanosecond);
 
 void BM_ImuFactorEvaluate(benchmark::State& state) {
-  // The typed evaluate with all Jacobians, without the Values look-ups and dynamic output of linearize.
+  // The factor's own work: the typed, unwhitened evaluate with all five Jacobians, without the Values
+  // look-ups and the noise model's (dynamic-size) whitening that linearize adds.
   const auto samples = makeSamples();
   ImuPreintegrator pim(eurocParams(), ImuBias::Zero());
   for (const ImuSample& s : samples) pim.integrateMeasurement(s.gyro, s.accel, 5e-3);
@@ -86,7 +87,7 @@ void BM_ImuFactorEvaluate(benchmark::State& state) {
   ImuFactor::Jacobian<Vector3> Hvi, Hvj;
   ImuFactor::Jacobian<ImuBias> Hb;
   for (auto _ : state) {
-    auto r = factor.whitenedEvaluate(si.pose, si.velocity, sj.pose, sj.velocity, b, &Hpi, &Hvi, &Hpj, &Hvj, &Hb);
+    auto r = factor.evaluate(si.pose, si.velocity, sj.pose, sj.velocity, b, &Hpi, &Hvi, &Hpj, &Hvj, &Hb);
     benchmark::DoNotOptimize(r.data());
     benchmark::DoNotOptimize(Hb.data());
   }
