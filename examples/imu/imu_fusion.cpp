@@ -189,7 +189,7 @@ int run(const Options& o) {
   if (!o.output.empty()) {
     std::ofstream out(o.output);
     if (!out) throw std::runtime_error("cannot write " + o.output);
-    out << std::setprecision(9);
+    out << std::fixed << std::setprecision(9);  // ns resolution for the seconds stamp
     for (std::size_t k = 0; k < n; ++k) {
       const SE3 T = values.at<SE3>(X(k));
       const Eigen::Quaterniond q = T.quaternion();

@@ -55,6 +55,31 @@ TEST_CASE("EuRoC V1_01: 1 s IMU-only prediction is at least as good as GTSAM's",
   CHECK(stats.pos_p95_m <= 0.0335);
 }
 
+TEST_CASE("Ground truth in the EuRoC layout (', ' separators, named header) reads like OpenVINS's", "[imu]") {
+  const std::string header =
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], "
+      "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
+      "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n";
+  const std::string path = writeTemp("euroc_gt.csv", header +
+                                                         "1403715273262142976, 0.8, 2.1, 0.9, 0, 1, 0, 0, 0.1, 0.2, "
+                                                         "0.3, -0.002, 0.02, 0.07, -0.01, 0.06, 0.03\n");
+  const GroundTruth gt = readGroundTruthCsv(path);
+  REQUIRE(gt.states.size() == 1);
+  CHECK(gt.layout == "euroc");
+  CHECK(gt.has_velocity);
+  CHECK(gt.has_bias);
+  const auto& s = gt.states[0];
+  CHECK(s.t_ns == 1403715273262142976LL);
+  CHECK((s.state.pose.translation() - Vector3(0.8, 2.1, 0.9)).norm() < 1e-15);
+  CHECK(s.state.pose.rotation().isApprox(SO3(Eigen::Quaterniond(0, 1, 0, 0))));  // w first in the file
+  CHECK((s.state.velocity - Vector3(0.1, 0.2, 0.3)).norm() < 1e-15);
+  CHECK(s.bias(2) == 0.07);
+  CHECK(s.bias(5) == 0.03);
+  // Seconds with a decimal point are accepted too.
+  const std::string secs = writeTemp("secs_gt.csv", "1403715273.5 0 0 0 1 0 0 0\n");
+  CHECK(readGroundTruthCsv(secs).states[0].t_ns == 1403715273500000000LL);
+}
+
 TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
   const std::string bad_imu = writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
   CHECK_THROWS_WITH(readEurocImuCsv(bad_imu), Catch::Contains(bad_imu + ":3") && Catch::Contains("angular rate"));
