@@ -60,20 +60,23 @@ TEST_CASE("Constant angular rate: exact rotation, no velocity change when the sp
   CHECK((s1.pose.translation() - (s0.pose.translation() + s0.velocity * T)).norm() < 1e-11);
 }
 
-TEST_CASE("Constant acceleration without rotation is integrated exactly", "[imu]") {
-  const ImuParams params = noisyParams();
-  const NavState s0{SE3(SO3::exp(Vector3(-0.3, 0.6, 1.2)), Vector3(-1, 0, 2)), Vector3(0.1, 0.2, -0.3)};
-  const Vector3 a_world(0.7, -1.1, 0.4);
-  const Vector3 f = s0.pose.rotation().inverse() * (a_world - params.gravity);
-  const double T = 1.5, dt = 0.01;
-  ImuPreintegrator pim(params);
-  for (int k = 0; k < 150; ++k) pim.integrateMeasurement(Vector3::Zero(), f, dt);
-  CHECK((pim.deltaV() - f * T).norm() < 1e-12);
-  CHECK((pim.deltaP() - 0.5 * f * T * T).norm() < 1e-12);
-  const NavState s1 = predictNavState(s0, pim, ImuBias::Zero());
-  CHECK(s1.pose.rotation().localCoordinates(s0.pose.rotation()).norm() < 1e-14);
-  CHECK((s1.velocity - (s0.velocity + a_world * T)).norm() < 1e-11);
-  CHECK((s1.pose.translation() - (s0.pose.translation() + s0.velocity * T + 0.5 * a_world * T * T)).norm() < 1e-11);
+TEST_CASE("Constant acceleration without rotation is integrated exactly, Z-up and Z-down", "[imu]") {
+  for (const Vector3& gravity : {Vector3(0, 0, -9.81), Vector3(0, 0, 9.81)}) {
+    ImuParams params = noisyParams();
+    params.gravity = gravity;
+    const NavState s0{SE3(SO3::exp(Vector3(-0.3, 0.6, 1.2)), Vector3(-1, 0, 2)), Vector3(0.1, 0.2, -0.3)};
+    const Vector3 a_world(0.7, -1.1, 0.4);
+    const Vector3 f = s0.pose.rotation().inverse() * (a_world - params.gravity);
+    const double T = 1.5, dt = 0.01;
+    ImuPreintegrator pim(params);
+    for (int k = 0; k < 150; ++k) pim.integrateMeasurement(Vector3::Zero(), f, dt);
+    CHECK((pim.deltaV() - f * T).norm() < 1e-12);
+    CHECK((pim.deltaP() - 0.5 * f * T * T).norm() < 1e-12);
+    const NavState s1 = predictNavState(s0, pim, ImuBias::Zero());
+    CHECK(s1.pose.rotation().localCoordinates(s0.pose.rotation()).norm() < 1e-14);
+    CHECK((s1.velocity - (s0.velocity + a_world * T)).norm() < 1e-11);
+    CHECK((s1.pose.translation() - (s0.pose.translation() + s0.velocity * T + 0.5 * a_world * T * T)).norm() < 1e-11);
+  }
 }
 
 TEST_CASE("Coning motion matches the analytic trajectory, second-order with linear interpolation", "[imu]") {

@@ -9,8 +9,9 @@
 // The bias random walk is a separate BiasRandomWalkFactor (b_i, b_j) rather than a combined 15-dof
 // factor: the preintegrated covariance then stays the pure 9×9 measurement noise, independent of
 // how often the bias is allowed to change, and a frontend may share one bias variable across
-// several IMU factors (GTSAM's ImuFactor + BetweenFactor<imuBias> design). The combined factor's
-// gain, the bias–delta correlation within one interval, is negligible at keyframe spacings.
+// several IMU factors (GTSAM's ImuFactor + BetweenFactor<imuBias> design). What a combined factor
+// would add is the correlation between the bias drift and the deltas inside one interval (GTSAM's
+// CombinedImuFactor); over keyframe spacings of a second or less it is second order.
 #pragma once
 
 #include <strata/core/factor.hpp>
