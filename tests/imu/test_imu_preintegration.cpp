@@ -158,43 +158,50 @@ TEST_CASE("Keyframe times between samples: partial intervals are integrated for 
 
 TEST_CASE("Monte-Carlo covariance of the deltas agrees with the propagated covariance", "[imu]") {
   const ConingMotion m;
-  ImuParams params = noisyParams(1.7e-3, 2e-2);  // 10× EuRoC, so the noise dominates round-off
-  params.gravity = m.gravity;
-  const auto samples = m.samples(5 * kMs, 1 * kSec);
-  const double dt = 5e-3;
-  ImuPreintegrator reference(params);
-  for (std::size_t k = 0; k + 1 < samples.size(); ++k)
-    reference.integrateMeasurement(samples[k].gyro, samples[k].accel, dt);
+  // Without and with an extrinsic (rotation + lever arm: the gyro noise then also enters the
+  // specific force through ω×(ω×p)). The samples are fed as sensor-frame readings either way; the
+  // covariance test does not need them to be physically consistent.
+  for (const bool extrinsic : {false, true}) {
+    ImuParams params = noisyParams(1.7e-3, 2e-2);  // 10× EuRoC, so the noise dominates round-off
+    params.gravity = m.gravity;
+    if (extrinsic) params.T_B_S = SE3(SO3::exp(Vector3(0.4, -0.3, 1.0)), Vector3(0.3, -0.2, 0.1));
+    const auto samples = m.samples(5 * kMs, 1 * kSec);
+    const double dt = 5e-3;
+    ImuPreintegrator reference(params);
+    for (std::size_t k = 0; k + 1 < samples.size(); ++k)
+      reference.integrateMeasurement(samples[k].gyro, samples[k].accel, dt);
 
-  // Discrete white noise of density σ: per-sample standard deviation σ/√dt.
-  std::mt19937 rng(42);
-  std::normal_distribution<double> gyro_noise(0.0, params.gyro_noise_density / std::sqrt(dt));
-  std::normal_distribution<double> accel_noise(0.0, params.accel_noise_density / std::sqrt(dt));
-  const int runs = 2000;
-  Matrix9 sample_cov = Matrix9::Zero();
-  Eigen::Matrix<double, 9, 1> mean = Eigen::Matrix<double, 9, 1>::Zero();
-  std::vector<Eigen::Matrix<double, 9, 1>> errors;
-  for (int run = 0; run < runs; ++run) {
-    ImuPreintegrator pim(params);
-    for (std::size_t k = 0; k + 1 < samples.size(); ++k) {
-      const Vector3 ng(gyro_noise(rng), gyro_noise(rng), gyro_noise(rng));
-      const Vector3 na(accel_noise(rng), accel_noise(rng), accel_noise(rng));
-      pim.integrateMeasurement(samples[k].gyro + ng, samples[k].accel + na, dt);
+    // Discrete white noise of density σ: per-sample standard deviation σ/√dt.
+    std::mt19937 rng(42);
+    std::normal_distribution<double> gyro_noise(0.0, params.gyro_noise_density / std::sqrt(dt));
+    std::normal_distribution<double> accel_noise(0.0, params.accel_noise_density / std::sqrt(dt));
+    const int runs = 2000;
+    Matrix9 sample_cov = Matrix9::Zero();
+    Eigen::Matrix<double, 9, 1> mean = Eigen::Matrix<double, 9, 1>::Zero();
+    std::vector<Eigen::Matrix<double, 9, 1>> errors;
+    for (int run = 0; run < runs; ++run) {
+      ImuPreintegrator pim(params);
+      for (std::size_t k = 0; k + 1 < samples.size(); ++k) {
+        const Vector3 ng(gyro_noise(rng), gyro_noise(rng), gyro_noise(rng));
+        const Vector3 na(accel_noise(rng), accel_noise(rng), accel_noise(rng));
+        pim.integrateMeasurement(samples[k].gyro + ng, samples[k].accel + na, dt);
+      }
+      Eigen::Matrix<double, 9, 1> e;
+      e << reference.deltaR().localCoordinates(pim.deltaR()), pim.deltaP() - reference.deltaP(),
+          pim.deltaV() - reference.deltaV();
+      errors.push_back(e);
+      mean += e / runs;
     }
-    Eigen::Matrix<double, 9, 1> e;
-    e << reference.deltaR().localCoordinates(pim.deltaR()), pim.deltaP() - reference.deltaP(),
-        pim.deltaV() - reference.deltaV();
-    errors.push_back(e);
-    mean += e / runs;
+    for (const auto& e : errors) sample_cov += (e - mean) * (e - mean).transpose() / (runs - 1);
+    const Matrix9 propagated = reference.covariance();
+    INFO("extrinsic: " << extrinsic);
+    for (int i = 0; i < 9; ++i) {
+      INFO("diagonal " << i << ": Monte-Carlo " << sample_cov(i, i) << ", propagated " << propagated(i, i));
+      CHECK(sample_cov(i, i) == Approx(propagated(i, i)).epsilon(0.15));
+    }
+    // The position–velocity correlation is strong (≈ √3/2 per axis for accel noise); check it too.
+    for (int i = 0; i < 3; ++i) CHECK(sample_cov(3 + i, 6 + i) == Approx(propagated(3 + i, 6 + i)).epsilon(0.15));
   }
-  for (const auto& e : errors) sample_cov += (e - mean) * (e - mean).transpose() / (runs - 1);
-  const Matrix9& propagated = reference.covariance();
-  for (int i = 0; i < 9; ++i) {
-    INFO("diagonal " << i << ": Monte-Carlo " << sample_cov(i, i) << ", propagated " << propagated(i, i));
-    CHECK(sample_cov(i, i) == Approx(propagated(i, i)).epsilon(0.15));
-  }
-  // The position–velocity correlation is strong (≈ √3/2 per axis for accel noise); check it too.
-  for (int i = 0; i < 3; ++i) CHECK(sample_cov(3 + i, 6 + i) == Approx(propagated(3 + i, 6 + i)).epsilon(0.15));
 }
 
 TEST_CASE("First-order bias correction matches re-integration to second order", "[imu]") {
