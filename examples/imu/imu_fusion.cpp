@@ -14,6 +14,7 @@
 // graph is re-optimised. After each optimisation, IMU factors whose bias estimate left the
 // first-order region (ImuParams thresholds) are re-integrated at the new bias.
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -193,7 +194,12 @@ int run(const Options& o) {
     for (std::size_t k = 0; k < n; ++k) {
       const SE3 T = values.at<SE3>(X(k));
       const Eigen::Quaterniond q = T.quaternion();
-      out << p.keyframes[k].t_ns * 1e-9 << " " << T.translation().x() << " " << T.translation().y() << " "
+      // The stamp as exact decimal seconds: a double of 1.4e9 s would round away the last ~100 ns.
+      const std::int64_t t = p.keyframes[k].t_ns;
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "%lld.%09lld", static_cast<long long>(t / 1'000'000'000),
+                    static_cast<long long>(t % 1'000'000'000));
+      out << stamp << " " << T.translation().x() << " " << T.translation().y() << " "
           << T.translation().z() << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
     }
   }
