@@ -189,7 +189,7 @@ void print(const std::string& file, const std::string& solver, const std::string
 int main(int argc, char** argv) {
   std::vector<std::string> files;
   int max_it = 100, ceres_max_it = 100;
-  double rel_tol = 1e-6;
+  double rel_tol = 1e-5;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

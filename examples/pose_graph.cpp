@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
                "VERTEX2/EDGE2/VERTEX3/EDGE3). The smallest pose id is fixed."};
   std::string input, output, solver = "lm", ordering = "amd", linear = "auto", init = "chordal";
   int max_iterations = 100;
-  double rel_tol = 1e-6;
+  double rel_tol = 1e-5;
   bool json = false, verbose = false;
   app.add_option("input", input, "pose-graph file")->required();
   app.add_option("--output", output, "write the optimised graph here (g2o)");

@@ -16,9 +16,9 @@ enum class OptimizerMethod { kGaussNewton, kLevenbergMarquardt, kDogleg };
 struct OptimizerParams {
   OptimizerMethod method = OptimizerMethod::kLevenbergMarquardt;
   int max_iterations = 100;
-  /// Stop when an accepted step lowers the error by less than this fraction of it (Ceres'
-  /// function_tolerance).
-  double relative_error_tol = 1e-6;
+  /// Stop when an accepted step lowers the error by less than this fraction of it (GTSAM's
+  /// relativeErrorTol default; Ceres' function_tolerance, whose default is 1e-6).
+  double relative_error_tol = 1e-5;
   /// Stop when the error itself falls below this.
   double absolute_error_tol = 1e-10;
   /// Stop when an accepted tangent step has ‖δ‖∞ below this.
