@@ -38,7 +38,18 @@ struct Run {
     sys.retract(next, delta);
     return graph.error(next);
   }
-  void acceptStep() { std::swap(res.values, next); }
+  /// Gain-ratio test of a trial step: accepted when the error fell by enough of the predicted drop.
+  bool acceptable(double new_error, double predicted, double rho) const {
+    return std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio;
+  }
+  /// Moves to the trial point and relinearises; returns true when a stopping rule is met.
+  bool acceptStep(const Eigen::VectorXd& delta) {
+    std::swap(res.values, next);
+    ++res.iterations;
+    const double old = error;
+    error = sys.linearize(res.values);
+    return converged(old, error, delta);
+  }
 
   Run(const FactorGraph& g, const Values& init, const OptimizerParams& params)
       : graph(g), p(params), sys(g, init, params.fixed, params.linear_solver) {
@@ -85,11 +96,7 @@ struct Run {
         stop("error increased: Gauss-Newton diverges from here (try Levenberg-Marquardt)", false);
         return;
       }
-      acceptStep();
-      ++res.iterations;
-      const double old = error;
-      error = sys.linearize(res.values);
-      if (converged(old, error, delta)) return;
+      if (acceptStep(delta)) return;
     }
     stop("maximum iterations reached", false);
   }
@@ -114,14 +121,10 @@ struct Run {
         const double new_error = tryStep(delta);
         const double rho = (error - new_error) / std::max(predicted, 1e-300);
         log(it, new_error, delta.norm(), lambda, "lambda");
-        if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
+        if (acceptable(new_error, predicted, rho)) {
           lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
           nu = 2.0;
-          acceptStep();
-          ++res.iterations;
-          const double old = error;
-          error = sys.linearize(res.values);
-          if (converged(old, error, delta)) return;
+          if (acceptStep(delta)) return;
           break;
         }
         if (delta.lpNorm<Eigen::Infinity>() <= p.step_tol) {
@@ -169,12 +172,8 @@ struct Run {
         log(it, new_error, delta.norm(), radius, "radius");
         if (rho > 0.75) radius = std::max(radius, 3.0 * delta.norm());
         else if (rho < 0.25) radius = 0.5 * delta.norm();
-        if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
-          acceptStep();
-          ++res.iterations;
-          const double old = error;
-          error = sys.linearize(res.values);
-          if (converged(old, error, delta)) return;
+        if (acceptable(new_error, predicted, rho)) {
+          if (acceptStep(delta)) return;
           break;
         }
         if (radius <= p.step_tol) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <utility>
 
 namespace strata {
 
@@ -70,30 +71,15 @@ class SE2 {
   /// (x, y, θ) of the transform, θ ∈ (−π, π].
   Eigen::Vector3d vector() const { return {t_.x(), t_.y(), theta()}; }
 
-  /// Exp([v; ω]) = (R(ω), V(ω) v), V = [[sin ω/ω, −(1 − cos ω)/ω], [(1 − cos ω)/ω, sin ω/ω]].
+  /// Exp([v; ω]) = (R(ω), V(ω) v), V = [[a, −b], [b, a]], a = sin ω/ω, b = (1 − cos ω)/ω.
   static SE2 exp(const Eigen::Vector3d& xi) {
-    const double w = xi.z();
-    double a, b;  // sin ω/ω and (1 − cos ω)/ω
-    if (std::abs(w) < 1e-6) {
-      a = 1.0 - w * w / 6.0;
-      b = 0.5 * w;
-    } else {
-      a = std::sin(w) / w;
-      b = (1.0 - std::cos(w)) / w;
-    }
-    return SE2(SO2(w), Eigen::Vector2d(a * xi.x() - b * xi.y(), b * xi.x() + a * xi.y()));
+    const auto [a, b] = vCoefficients(xi.z());
+    return SE2(SO2(xi.z()), Eigen::Vector2d(a * xi.x() - b * xi.y(), b * xi.x() + a * xi.y()));
   }
   /// Log(T) = [V(θ)⁻¹ t; θ].
   Eigen::Vector3d log() const {
     const double w = theta();
-    double a, b;
-    if (std::abs(w) < 1e-6) {
-      a = 1.0 - w * w / 6.0;
-      b = 0.5 * w;
-    } else {
-      a = std::sin(w) / w;
-      b = (1.0 - std::cos(w)) / w;
-    }
+    const auto [a, b] = vCoefficients(w);
     const double det = a * a + b * b;
     return {(a * t_.x() + b * t_.y()) / det, (-b * t_.x() + a * t_.y()) / det, w};
   }
@@ -144,6 +130,12 @@ class SE2 {
   }
 
  private:
+  /// (sin ω/ω, (1 − cos ω)/ω), by Taylor series near ω = 0.
+  static std::pair<double, double> vCoefficients(double w) {
+    if (std::abs(w) < 1e-6) return {1.0 - w * w / 6.0, 0.5 * w};
+    return {std::sin(w) / w, (1.0 - std::cos(w)) / w};
+  }
+
   SO2 R_;
   Eigen::Vector2d t_;
 };
