@@ -108,7 +108,9 @@ class NoiseModelFactor : public Factor {
     noise_.whitenInPlace(r, A);
     const double cost = noise_.robustifyInPlace(r, A);
     out.b = r;
-    out.A = A;
+    // Through a dynamic-size map: GCC 12's -Warray-bounds misfires on a packet copy out of a 1 × 1
+    // fixed matrix (one-dimensional factors on a scalar).
+    out.A = Eigen::Map<const Eigen::MatrixXd>(A.data(), R, kCols);
     return cost;
   }
 

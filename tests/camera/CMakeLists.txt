@@ -1,0 +1,3 @@
+strata_add_test(test_camera_models test_camera_models.cpp)
+strata_add_test(test_camera_factors test_camera_factors.cpp)
+strata_add_test(test_triangulation test_triangulation.cpp)
