@@ -1,3 +1,4 @@
 strata_add_test(test_camera_models test_camera_models.cpp)
 strata_add_test(test_camera_factors test_camera_factors.cpp)
 strata_add_test(test_triangulation test_triangulation.cpp)
+strata_add_test(test_bundle_adjustment test_bundle_adjustment.cpp)

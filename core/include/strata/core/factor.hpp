@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <string>
@@ -107,10 +108,12 @@ class NoiseModelFactor : public Factor {
     ((A.template middleCols<Manifold<Vars>::kDim>(col) = std::get<I>(H), col += Manifold<Vars>::kDim), ...);
     noise_.whitenInPlace(r, A);
     const double cost = noise_.robustifyInPlace(r, A);
-    out.b = r;
-    // Through a dynamic-size map: GCC 12's -Warray-bounds misfires on a packet copy out of a 1 × 1
-    // fixed matrix (one-dimensional factors on a scalar).
-    out.A = Eigen::Map<const Eigen::MatrixXd>(A.data(), R, kCols);
+    // Element copies: GCC 12's -Warray-bounds misfires on Eigen's packet copy out of a 1 × 1 fixed
+    // matrix (one-dimensional factors on a scalar).
+    out.b.resize(R);
+    out.A.resize(R, kCols);
+    std::copy_n(r.data(), R, out.b.data());
+    std::copy_n(A.data(), R * kCols, out.A.data());
     return cost;
   }
 

@@ -1,0 +1,2 @@
+strata_add_example(bundle_adjustment bundle_adjustment.cpp)
+strata_add_example(make_synthetic_bal make_synthetic_bal.cpp)
