@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <type_traits>
 #include <strata/core/errors.hpp>
 #include <strata/core/schur_solver.hpp>
 #include <unordered_map>
@@ -61,9 +62,12 @@ class SchurSystem {
       : p_(p) {
     // Variables: reduced (cameras) in key order first, then eliminated ones.
     std::map<Key, int> cam_index, lm_index;
+    std::unordered_map<Key, int> dim_of;
+    dim_of.reserve(values.size());
+    for (const auto& [k, v] : values) dim_of.emplace(k, v->dim());
     for (const auto& f : graph) {
       for (Key k : f->keys()) {
-        if (!values.exists(k)) throw ValuesError("optimizeSchur: " + f->describe() + " needs variable " + keyName(k) + ", which is missing");
+        if (!dim_of.count(k)) throw ValuesError("optimizeSchur: " + f->describe() + " needs variable " + keyName(k) + ", which is missing");
         if (p.fixed.count(k)) continue;
         (eliminate(k) ? lm_index : cam_index).emplace(k, 0);
       }
@@ -71,14 +75,19 @@ class SchurSystem {
     for (auto& [k, i] : cam_index) {
       i = static_cast<int>(cam_keys_.size());
       cam_keys_.push_back(k);
-      cam_dim_.push_back(values.dim(k));
+      cam_dim_.push_back(dim_of.at(k));
       cam_off_.push_back(cdim_);
-      cdim_ += values.dim(k);
+      cdim_ += dim_of.at(k);
     }
+    // Variable kind and index: ≥ 0 reduced, < 0 eliminated as −1 − index.
+    std::unordered_map<Key, int> var_of;
+    var_of.reserve(cam_index.size() + lm_index.size());
+    for (const auto& [k, i] : cam_index) var_of.emplace(k, i);
     int off = cdim_, hoff = 0;
     for (auto& [k, i] : lm_index) {
       i = static_cast<int>(lms_.size());
-      const int d = values.dim(k);
+      var_of.emplace(k, -1 - i);
+      const int d = dim_of.at(k);
       lms_.push_back({k, d, off, hoff, {}, 0});
       off += d;
       hoff += d * d;
@@ -89,8 +98,12 @@ class SchurSystem {
 
     // Factors, their camera entries and the S block pattern.
     std::map<std::pair<int, int>, int> slot_of;  // (row var ≤ col var) → slot
-    auto slotFor = [&](int a, int b) { return slot_of.emplace(std::minmax(a, b), 0).first; };
-    std::vector<std::vector<int>> unused;
+    std::unordered_map<long long, char> seen;   // fast pre-filter of repeated pairs
+    const long long ncams = static_cast<long long>(cam_keys_.size());
+    auto slotFor = [&](int a, int b) {
+      const auto [lo, hi] = std::minmax(a, b);
+      if (seen.emplace(lo * ncams + hi, 0).second) slot_of.emplace(std::make_pair(lo, hi), 0);
+    };
     int wsize = 0;
     for (const auto& f : graph) {
       FactorEntry fe;
@@ -98,16 +111,16 @@ class SchurSystem {
       fe.cam_begin = static_cast<int>(cams_.size());
       int col = 0;
       for (Key k : f->keys()) {
-        const int d = values.dim(k);
-        if (!p.fixed.count(k)) {
-          if (auto it = lm_index.find(k); it != lm_index.end()) {
+        const int d = dim_of.at(k);
+        if (auto it = var_of.find(k); it != var_of.end()) {
+          if (it->second < 0) {
             if (fe.lm >= 0)
               throw std::invalid_argument("optimizeSchur: " + f->describe() + " touches two eliminated variables (" +
                                           keyName(lms_[fe.lm].key) + ", " + keyName(k) + ")");
-            fe.lm = it->second;
+            fe.lm = -1 - it->second;
             fe.lm_col = col;
           } else {
-            cams_.push_back({cam_index.at(k), col, -1});
+            cams_.push_back({it->second, col, -1});
           }
         }
         col += d;
@@ -154,7 +167,13 @@ class SchurSystem {
       s = static_cast<int>(slots_.size());
       slots_.push_back({col_ptr_[c0] + row_start[rc.second][pos], col_ptr_[c0 + 1] - col_ptr_[c0]});
     }
-    auto ref = [&](int a, int b) { return PairRef{slot_of.at(std::minmax(a, b)), a > b}; };
+    std::unordered_map<long long, int> slot_index;
+    slot_index.reserve(slot_of.size());
+    for (const auto& [rc, s] : slot_of) slot_index.emplace(rc.first * ncams + rc.second, s);
+    auto ref = [&](int a, int b) {
+      const auto [lo, hi] = std::minmax(a, b);
+      return PairRef{slot_index.at(lo * ncams + hi), a > b};
+    };
     for (auto& fe : factors_) {
       fe.pair_begin = static_cast<int>(factor_pairs_.size());
       for (int a = fe.cam_begin; a < fe.cam_end; ++a)
@@ -176,6 +195,8 @@ class SchurSystem {
     g_.setZero(dim_);
     hdiag_.setZero(dim_);
 
+    for (int d : cam_dim_) uniform_dc_ = (uniform_dc_ == 0 || uniform_dc_ == d) ? d : -1;
+    for (const auto& l : lms_) uniform_dl_ = (uniform_dl_ == 0 || uniform_dl_ == l.dim) ? l.dim : -1;
     dense_ = cdim_ <= p.linear_solver.dense_max_dim || p.linear_solver.type == LinearSolverType::kDense;
     if (!dense_ && cdim_ > 0) {
       cholmod_start(&cc_);
@@ -216,6 +237,12 @@ class SchurSystem {
   }
 
   double linearize(const Values& values) {
+    return dispatch<double>([&](auto dc, auto dl) { return linearizeT<decltype(dc)::value, decltype(dl)::value>(values); });
+  }
+
+  template <int DC, int DL>
+  double linearizeT(const Values& values) {
+    using MC = Eigen::Matrix<double, DC, DC>;
     std::fill(U_.begin(), U_.end(), 0.0);
     std::fill(V_.begin(), V_.end(), 0.0);
     g_.setZero();
@@ -225,35 +252,39 @@ class SchurSystem {
       LinearizedFactor& lin = lin_[fi];
       cost += fe.factor->linearize(values, lin);
       const Mat& A = lin.A;
+      const Eigen::Index rows = A.rows();
       if (fe.lm >= 0) {
         const Landmark& l = lms_[fe.lm];
-        const auto Al = A.middleCols(fe.lm_col, l.dim);
-        Eigen::Map<Mat>(&V_[l.h_off], l.dim, l.dim).noalias() += Al.transpose() * Al;
-        g_.segment(l.offset, l.dim).noalias() += Al.transpose() * lin.b;
+        const auto Al = A.template block<Eigen::Dynamic, DL>(0, fe.lm_col, rows, l.dim);
+        Eigen::Map<Eigen::Matrix<double, DL, DL>>(&V_[l.h_off], l.dim, l.dim).noalias() += Al.transpose().lazyProduct(Al);
+        g_.segment(l.offset, l.dim).noalias() += Al.transpose().lazyProduct(lin.b);
       }
       int pair = fe.pair_begin;
       for (int a = fe.cam_begin; a < fe.cam_end; ++a) {
         const CamEntry& ea = cams_[a];
         const int da = cam_dim_[ea.var];
-        const auto Aa = A.middleCols(ea.col, da);
-        g_.segment(cam_off_[ea.var], da).noalias() += Aa.transpose() * lin.b;
+        const auto Aa = A.template block<Eigen::Dynamic, DC>(0, ea.col, rows, da);
+        g_.segment(cam_off_[ea.var], da).noalias() += Aa.transpose().lazyProduct(lin.b);
         if (fe.lm >= 0) {
           const int dl = lms_[fe.lm].dim;
-          Eigen::Map<Mat>(&W_[ea.w_off], da, dl).noalias() = Aa.transpose() * A.middleCols(fe.lm_col, dl);
+          Eigen::Map<Eigen::Matrix<double, DC, DL>>(&W_[ea.w_off], da, dl).noalias() =
+              Aa.transpose().lazyProduct(A.template block<Eigen::Dynamic, DL>(0, fe.lm_col, rows, dl));
         }
         for (int b = a; b < fe.cam_end; ++b, ++pair) {
           const CamEntry& eb = cams_[b];
           const int db = cam_dim_[eb.var];
+          const auto Ab = A.template block<Eigen::Dynamic, DC>(0, eb.col, rows, db);
           const PairRef& pr = factor_pairs_[pair];
           const Slot& s = slots_[pr.slot];
+          using MapC = Eigen::Map<MC, 0, Eigen::OuterStride<>>;
           if (!pr.transposed) {
-            MapMat(&U_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() += Aa.transpose() * A.middleCols(eb.col, db);
+            MapC(&U_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() += Aa.transpose().lazyProduct(Ab);
           } else {
-            MapMat(&U_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() += A.middleCols(eb.col, db).transpose() * Aa;
+            MapC(&U_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() += Ab.transpose().lazyProduct(Aa);
           }
           // A pair of entries on the same variable adds to the diagonal block twice, in both triangles.
           if (ea.var == eb.var && a != b)
-            MapMat(&U_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() += A.middleCols(eb.col, db).transpose() * Aa;
+            MapC(&U_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() += Ab.transpose().lazyProduct(Aa);
         }
       }
     }
@@ -265,29 +296,39 @@ class SchurSystem {
 
   /// δ of (H + diag(damping)) δ = −g by elimination; false when a block is not positive definite.
   bool solve(const Eigen::VectorXd& damping, Eigen::VectorXd& delta, Key& failed) {
+    return dispatch<bool>([&](auto dc, auto dl) { return solveT<decltype(dc)::value, decltype(dl)::value>(damping, delta, failed); });
+  }
+
+  template <int DC, int DL>
+  bool solveT(const Eigen::VectorXd& damping, Eigen::VectorXd& delta, Key& failed) {
+    using ML = Eigen::Matrix<double, DL, DL>;
+    using MW = Eigen::Matrix<double, DC, DL>;
+    using MC = Eigen::Matrix<double, DC, DC>;
+    using VL = Eigen::Matrix<double, DL, 1>;
+    using MapC = Eigen::Map<MC, 0, Eigen::OuterStride<>>;
     S_ = U_;
     for (int i = 0; i < cdim_; ++i) S_[diag_idx_[i]] += damping(i);
-    Eigen::VectorXd rhs = -g_.head(cdim_);
-    Mat Y;
+    rhs_ = -g_.head(cdim_);
+    Eigen::VectorXd& rhs = rhs_;
+    std::vector<MW>& ys = ysT<MW>();
     for (const auto& l : lms_) {
-      Eigen::Map<const Mat> V(&V_[l.h_off], l.dim, l.dim);
-      Mat Vd = V;
+      ML Vd = Eigen::Map<const ML>(&V_[l.h_off], l.dim, l.dim);
       Vd.diagonal() += damping.segment(l.offset, l.dim);
-      Eigen::LLT<Mat> llt(Vd);
+      Eigen::LLT<ML> llt(Vd);
       if (llt.info() != Eigen::Success) {
         failed = l.key;
         return false;
       }
-      Eigen::Map<Mat> Vinv(&Vinv_[l.h_off], l.dim, l.dim);
-      Vinv = llt.solve(Mat::Identity(l.dim, l.dim));
-      const auto gl = g_.segment(l.offset, l.dim);
+      Eigen::Map<ML> Vinv(&Vinv_[l.h_off], l.dim, l.dim);
+      Vinv = llt.solve(ML::Identity(l.dim, l.dim));
+      const VL gl = g_.segment(l.offset, l.dim);
       const int k = static_cast<int>(l.entries.size());
-      ys_.resize(k);
+      if (static_cast<int>(ys.size()) < k) ys.resize(k);
       for (int a = 0; a < k; ++a) {
         const CamEntry& e = cams_[l.entries[a]];
         const int da = cam_dim_[e.var];
-        ys_[a].noalias() = Eigen::Map<const Mat>(&W_[e.w_off], da, l.dim) * Vinv;
-        rhs.segment(cam_off_[e.var], da).noalias() += ys_[a] * gl;
+        ys[a].noalias() = Eigen::Map<const MW>(&W_[e.w_off], da, l.dim).lazyProduct(Vinv);
+        rhs.segment(cam_off_[e.var], da).noalias() += ys[a].lazyProduct(gl);
       }
       int pair = l.pair_begin;
       for (int a = 0; a < k; ++a) {
@@ -296,16 +337,16 @@ class SchurSystem {
         for (int b = a; b < k; ++b, ++pair) {
           const CamEntry& eb = cams_[l.entries[b]];
           const int db = cam_dim_[eb.var];
-          const auto Wb = Eigen::Map<const Mat>(&W_[eb.w_off], db, l.dim);
+          const Eigen::Map<const MW> Wb(&W_[eb.w_off], db, l.dim);
           const PairRef& pr = lm_pairs_[pair];
           const Slot& s = slots_[pr.slot];
           if (!pr.transposed) {
-            MapMat(&S_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() -= ys_[a] * Wb.transpose();
+            MapC(&S_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() -= ys[a].lazyProduct(Wb.transpose());
           } else {
-            MapMat(&S_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb * ys_[a].transpose();
+            MapC(&S_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb.lazyProduct(ys[a].transpose());
           }
           if (ea.var == eb.var && a != b)
-            MapMat(&S_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb * ys_[a].transpose();
+            MapC(&S_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb.lazyProduct(ys[a].transpose());
         }
       }
     }
@@ -314,43 +355,46 @@ class SchurSystem {
       if (!factorAndSolve(rhs, delta, failed)) return false;
     }
     for (const auto& l : lms_) {
-      Eigen::VectorXd r = -g_.segment(l.offset, l.dim);
+      VL r = -g_.segment(l.offset, l.dim);
       for (int e : l.entries) {
         const CamEntry& ce = cams_[e];
         const int d = cam_dim_[ce.var];
-        r.noalias() -= Eigen::Map<const Mat>(&W_[ce.w_off], d, l.dim).transpose() * delta.segment(cam_off_[ce.var], d);
+        r.noalias() -= Eigen::Map<const MW>(&W_[ce.w_off], d, l.dim).transpose().lazyProduct(delta.segment(cam_off_[ce.var], d));
       }
-      delta.segment(l.offset, l.dim).noalias() = Eigen::Map<const Mat>(&Vinv_[l.h_off], l.dim, l.dim) * r;
+      delta.segment(l.offset, l.dim).noalias() = Eigen::Map<const ML>(&Vinv_[l.h_off], l.dim, l.dim).lazyProduct(r);
     }
     return true;
   }
 
-  /// ‖J δ‖² from the stored linearisation.
-  double jacobianNormSquared(const Eigen::VectorXd& delta) const {
-    double sum = 0.0;
-    Eigen::VectorXd Jd;
-    for (std::size_t fi = 0; fi < factors_.size(); ++fi) {
-      const FactorEntry& fe = factors_[fi];
-      const Mat& A = lin_[fi].A;
-      Jd.setZero(A.rows());
-      for (int a = fe.cam_begin; a < fe.cam_end; ++a) {
-        const int d = cam_dim_[cams_[a].var];
-        Jd.noalias() += A.middleCols(cams_[a].col, d) * delta.segment(cam_off_[cams_[a].var], d);
-      }
-      if (fe.lm >= 0) Jd.noalias() += A.middleCols(fe.lm_col, lms_[fe.lm].dim) * delta.segment(lms_[fe.lm].offset, lms_[fe.lm].dim);
-      sum += Jd.squaredNorm();
-    }
-    return sum;
-  }
-
-  void retract(Values& values, const Eigen::VectorXd& delta, double sign) const {
-    Eigen::VectorXd d = sign * delta;
+  void retract(Values& values, const Eigen::VectorXd& delta, double sign) {
+    step_buffer_ = sign * delta;
+    const Eigen::VectorXd& d = step_buffer_;
     for (std::size_t v = 0; v < cam_keys_.size(); ++v) values.retractInPlace(cam_keys_[v], d.data() + cam_off_[v]);
     for (const auto& l : lms_) values.retractInPlace(l.key, d.data() + l.offset);
   }
   Key keyOfReducedColumn(int col) const {
     const int v = static_cast<int>(std::upper_bound(cam_off_.begin(), cam_off_.end(), col) - cam_off_.begin()) - 1;
     return cam_keys_[std::max(v, 0)];
+  }
+
+  /// Calls f(integral_constant<DC>, integral_constant<DL>) with fixed block sizes when every
+  /// reduced variable has the same dimension and so has every eliminated one (BA: 9 and 3, VIO
+  /// poses and inverse depths: 6 and 1), so that the small block products are unrolled; dynamic
+  /// sizes otherwise.
+  template <class R, class F>
+  R dispatch(F&& f) {
+    using D = std::integral_constant<int, Eigen::Dynamic>;
+    if (uniform_dc_ == 9 && uniform_dl_ == 3) return f(std::integral_constant<int, 9>{}, std::integral_constant<int, 3>{});
+    if (uniform_dc_ == 6 && uniform_dl_ == 3) return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 3>{});
+    if (uniform_dc_ == 6 && uniform_dl_ == 1) return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 1>{});
+    return f(D{}, D{});
+  }
+  template <class MW>
+  std::vector<MW>& ysT() {
+    if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 9, 3>>) return ys93_;
+    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 3>>) return ys63_;
+    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 1>>) return ys61_;
+    else return ys_;
   }
 
  private:
@@ -406,7 +450,11 @@ class SchurSystem {
   std::vector<double> U_, S_, V_, Vinv_, W_;
   std::vector<LinearizedFactor> lin_;
   std::vector<Mat> ys_;
-  Eigen::VectorXd g_, hdiag_;
+  std::vector<Eigen::Matrix<double, 9, 3>> ys93_;
+  std::vector<Eigen::Matrix<double, 6, 3>> ys63_;
+  std::vector<Eigen::Matrix<double, 6, 1>> ys61_;
+  int uniform_dc_ = 0, uniform_dl_ = 0;
+  Eigen::VectorXd g_, hdiag_, rhs_, step_buffer_;
   bool dense_ = true, started_ = false;
   Mat dense_S_;
   cholmod_common cc_{};
@@ -448,7 +496,11 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
         continue;
       }
       ++res.linear_solves;
-      const double predicted = -(sys.gradient().dot(delta) + 0.5 * sys.jacobianNormSquared(delta));
+      // (H + λD)δ = −g ⇒ ½δᵀHδ = ½(−gᵀδ − λδᵀDδ): the model decrease −gᵀδ − ½δᵀHδ without a
+      // pass over the Jacobians (Madsen, Nielsen & Tingleff, "Methods for Non-Linear Least
+      // Squares Problems", 2004, eq. 3.14).
+      const double gd = sys.gradient().dot(delta);
+      const double predicted = 0.5 * (-gd + lambda * delta.dot(D.cwiseProduct(delta)));
       sys.retract(res.values, delta, 1.0);
       const double new_error = graph.error(res.values);
       const double rho = (error - new_error) / std::max(predicted, 1e-300);

@@ -1,0 +1,1 @@
+strata_add_benchmark(bench_bundle_adjustment bundle_adjustment_bench.cpp LIBS Ceres::ceres)
