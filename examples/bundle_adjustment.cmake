@@ -1,2 +1,3 @@
 strata_add_example(bundle_adjustment bundle_adjustment.cpp)
 strata_add_example(make_synthetic_bal make_synthetic_bal.cpp)
+strata_add_example(eqvio_bundle_adjustment eqvio_bundle_adjustment.cpp LIBS strata_frontends_camera)
