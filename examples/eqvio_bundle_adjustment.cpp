@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     std::printf("pose RMSE: initial %.3f deg / %.4f m, optimised %.4f deg / %.5f m (max %.4f deg / %.5f m)\n",
                 r.rot_rmse_deg_initial, r.trans_rmse_m_initial, r.rot_rmse_deg_final, r.trans_rmse_m_final, r.rot_max_deg_final,
                 r.trans_max_m_final);
-    std::printf("pose RMSE after Sim(3) alignment: %.4f deg / %.5f m\n", r.rot_rmse_deg_aligned, r.trans_rmse_m_aligned);
+    std::printf("position RMSE after Sim(3) alignment (scale drift removed): %.5f m\n", r.trans_rmse_m_aligned);
     std::printf("against BA started at ground truth (cost %.6g): %.2e deg / %.2e m\n", r.final_cost_from_truth,
                 r.recovery_rot_rmse_deg, r.recovery_trans_rmse_m);
     std::printf("cost %.6g -> %.6g in %d iterations, %.3f s; %s; %s\n", r.initial_cost, r.final_cost, r.iterations, r.time_s,
@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
           .add("trans_rmse_m_final", r.trans_rmse_m_final).add("rot_max_deg_final", r.rot_max_deg_final)
           .add("trans_max_m_final", r.trans_max_m_final)
           .add("recovery_rot_rmse_deg", r.recovery_rot_rmse_deg).add("recovery_trans_rmse_m", r.recovery_trans_rmse_m)
-          .add("rot_rmse_deg_aligned", r.rot_rmse_deg_aligned).add("trans_rmse_m_aligned", r.trans_rmse_m_aligned).add("iterations", r.iterations).add("time_s", r.time_s);
+.add("trans_rmse_m_aligned", r.trans_rmse_m_aligned).add("iterations", r.iterations).add("time_s", r.time_s);
       std::cout << j.str() << std::endl;
     }
     return 0;

@@ -195,6 +195,7 @@ class SchurSystem {
     g_.setZero(dim_);
     hdiag_.setZero(dim_);
 
+    for (const auto& f : graph) uniform_dr_ = (uniform_dr_ == 0 || uniform_dr_ == f->dim()) ? f->dim() : -1;
     for (int d : cam_dim_) uniform_dc_ = (uniform_dc_ == 0 || uniform_dc_ == d) ? d : -1;
     for (const auto& l : lms_) uniform_dl_ = (uniform_dl_ == 0 || uniform_dl_ == l.dim) ? l.dim : -1;
     dense_ = cdim_ <= p.linear_solver.dense_max_dim || p.linear_solver.type == LinearSolverType::kDense;
@@ -237,10 +238,13 @@ class SchurSystem {
   }
 
   double linearize(const Values& values) {
+    if (uniform_dr_ == 2 && uniform_dc_ == 9 && uniform_dl_ == 3) return linearizeT<9, 3, 2>(values);
+    if (uniform_dr_ == 2 && uniform_dc_ == 6 && uniform_dl_ == 3) return linearizeT<6, 3, 2>(values);
     return dispatch<double>([&](auto dc, auto dl) { return linearizeT<decltype(dc)::value, decltype(dl)::value>(values); });
   }
 
-  template <int DC, int DL>
+  /// DR: the residual dimension of every factor when they all share it (reprojections: 2).
+  template <int DC, int DL, int DR = Eigen::Dynamic>
   double linearizeT(const Values& values) {
     using MC = Eigen::Matrix<double, DC, DC>;
     std::fill(U_.begin(), U_.end(), 0.0);
@@ -255,25 +259,25 @@ class SchurSystem {
       const Eigen::Index rows = A.rows();
       if (fe.lm >= 0) {
         const Landmark& l = lms_[fe.lm];
-        const auto Al = A.template block<Eigen::Dynamic, DL>(0, fe.lm_col, rows, l.dim);
+        const auto Al = A.template block<DR, DL>(0, fe.lm_col, rows, l.dim);
         Eigen::Map<Eigen::Matrix<double, DL, DL>>(&V_[l.h_off], l.dim, l.dim).noalias() += Al.transpose().lazyProduct(Al);
-        g_.segment(l.offset, l.dim).noalias() += Al.transpose().lazyProduct(lin.b);
+        g_.segment(l.offset, l.dim).noalias() += Al.transpose().lazyProduct(lin.b.template head<DR>(rows));
       }
       int pair = fe.pair_begin;
       for (int a = fe.cam_begin; a < fe.cam_end; ++a) {
         const CamEntry& ea = cams_[a];
         const int da = cam_dim_[ea.var];
-        const auto Aa = A.template block<Eigen::Dynamic, DC>(0, ea.col, rows, da);
-        g_.segment(cam_off_[ea.var], da).noalias() += Aa.transpose().lazyProduct(lin.b);
+        const auto Aa = A.template block<DR, DC>(0, ea.col, rows, da);
+        g_.segment(cam_off_[ea.var], da).noalias() += Aa.transpose().lazyProduct(lin.b.template head<DR>(rows));
         if (fe.lm >= 0) {
           const int dl = lms_[fe.lm].dim;
           Eigen::Map<Eigen::Matrix<double, DC, DL>>(&W_[ea.w_off], da, dl).noalias() =
-              Aa.transpose().lazyProduct(A.template block<Eigen::Dynamic, DL>(0, fe.lm_col, rows, dl));
+              Aa.transpose().lazyProduct(A.template block<DR, DL>(0, fe.lm_col, rows, dl));
         }
         for (int b = a; b < fe.cam_end; ++b, ++pair) {
           const CamEntry& eb = cams_[b];
           const int db = cam_dim_[eb.var];
-          const auto Ab = A.template block<Eigen::Dynamic, DC>(0, eb.col, rows, db);
+          const auto Ab = A.template block<DR, DC>(0, eb.col, rows, db);
           const PairRef& pr = factor_pairs_[pair];
           const Slot& s = slots_[pr.slot];
           using MapC = Eigen::Map<MC, 0, Eigen::OuterStride<>>;
@@ -453,7 +457,7 @@ class SchurSystem {
   std::vector<Eigen::Matrix<double, 9, 3>> ys93_;
   std::vector<Eigen::Matrix<double, 6, 3>> ys63_;
   std::vector<Eigen::Matrix<double, 6, 1>> ys61_;
-  int uniform_dc_ = 0, uniform_dl_ = 0;
+  int uniform_dc_ = 0, uniform_dl_ = 0, uniform_dr_ = 0;
   Eigen::VectorXd g_, hdiag_, rhs_, step_buffer_;
   bool dense_ = true, started_ = false;
   Mat dense_S_;

@@ -28,7 +28,7 @@ TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tr
             << " observations; RMS px gt " << r.rms_px_ground_truth << " initial " << r.rms_px_initial << " final "
             << r.rms_px_final << "; pose RMSE initial " << r.rot_rmse_deg_initial << " deg " << r.trans_rmse_m_initial
             << " m, final " << r.rot_rmse_deg_final << " deg " << r.trans_rmse_m_final << " m; recovery "
-            << r.recovery_rot_rmse_deg << " deg " << r.recovery_trans_rmse_m << " m; aligned " << r.rot_rmse_deg_aligned << " deg " << r.trans_rmse_m_aligned << " m\n";
+            << r.recovery_rot_rmse_deg << " deg " << r.recovery_trans_rmse_m << " m; aligned " << r.trans_rmse_m_aligned << " m\n";
   REQUIRE(r.landmarks > 30);
   // The ground-truth poses explain the tracks to ~1.5 px (σ of the file: 1.93 px): the extrinsic
   // convention and the time association are right.

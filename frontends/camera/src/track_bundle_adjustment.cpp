@@ -187,7 +187,6 @@ TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const 
   rep.recovery_trans_rmse_m = er.trans_rmse_m;
   rep.final_cost_from_truth = from_truth.final_error;
   const PoseErrors ea = alignedPoseErrors(truth, r.values);
-  rep.rot_rmse_deg_aligned = ea.rot_rmse_deg;
   rep.trans_rmse_m_aligned = ea.trans_rmse_m;
   return rep;
 }

@@ -34,8 +34,8 @@ struct TrackBundleAdjustmentReport {
   double rot_rmse_deg_initial = 0.0, trans_rmse_m_initial = 0.0;
   double rot_rmse_deg_final = 0.0, trans_rmse_m_final = 0.0;
   double rot_max_deg_final = 0.0, trans_max_m_final = 0.0;
-  /// After a Sim(3) alignment of the optimised trajectory to ground truth.
-  double rot_rmse_deg_aligned = 0.0, trans_rmse_m_aligned = 0.0;
+  /// Position RMSE after the Sim(3) alignment of the optimised positions to ground truth.
+  double trans_rmse_m_aligned = 0.0;
   /// Against the minimum of the same BA started at ground truth (final cost final_cost_from_truth).
   double recovery_rot_rmse_deg = 0.0, recovery_trans_rmse_m = 0.0, final_cost_from_truth = 0.0;
   double initial_cost = 0.0, final_cost = 0.0, time_s = 0.0;
