@@ -125,6 +125,15 @@ TEST_CASE("Schur LM reaches the same minimum as the full sparse LM on bundle adj
   // Noise 0.5 px per axis: the minimum is about ½·0.25·(2·obs − unknowns).
   const double dof = 2.0 * p.observations.size() - (9.0 * 12 + 3.0 * 300 - 7.0);
   CHECK(schur.final_error == Approx(0.5 * 0.25 * dof).epsilon(0.15));
+  // One LM step: the eliminated solve is the same linear algebra as the full one.
+  OptimizerParams one = params;
+  one.max_iterations = 1;
+  const auto full1 = optimize(g, init, one), schur1 = optimizeSchur(g, init, one);
+  double worst = 0.0;
+  for (int i = 0; i < 12; ++i)
+    worst = std::max(worst, full1.values.at<BalCamera>(X(i)).localCoordinates(schur1.values.at<BalCamera>(X(i))).norm());
+  for (int j = 0; j < 300; ++j) worst = std::max(worst, (full1.values.at<Vector3>(L(j)) - schur1.values.at<Vector3>(L(j))).norm());
+  CHECK(worst < 1e-7);
   // Sparse reduced system (CHOLMOD) gives the same as dense.
   OptimizerParams sparse = params;
   sparse.linear_solver.dense_max_dim = 0;
@@ -178,6 +187,14 @@ TEST_CASE("Schur LM eliminates inverse depths between two reduced poses, with fi
   CHECK(full.final_error < 1e-8);
   for (int i = 1; i < 5; ++i) CHECK(schur.values.at<SE3>(X(i)).localCoordinates(poses[i]).norm() < 1e-5);
   CHECK(schur.values.at<SE3>(X(0)).localCoordinates(poses[0]).norm() == 0.0);
+  // One step from the start: identical to the full system's step. Here every factor has two
+  // reduced variables and each landmark meets its host pose in every factor, so the S blocks
+  // that several factors of one landmark share, on and off the diagonal, are all exercised.
+  OptimizerParams one = params;
+  one.max_iterations = 1;
+  const auto full1 = optimize(g, init, one), schur1 = optimizeSchur(g, init, one);
+  for (int i = 1; i < 5; ++i) CHECK(full1.values.at<SE3>(X(i)).localCoordinates(schur1.values.at<SE3>(X(i))).norm() < 1e-9);
+  for (int j = 0; j < 60; ++j) CHECK(full1.values.at<double>(D(j)) == Approx(schur1.values.at<double>(D(j))).epsilon(1e-9));
   // A factor on two eliminated variables is refused.
   FactorGraph two;
   two.emplace<BetweenFactor<Vector3>>(L(0), L(1), Vector3::Zero(), NoiseModel::unit(3));
