@@ -7,6 +7,7 @@
 #include <strata/factors/camera/equidistant_camera.hpp>
 #include <strata/factors/camera/pinhole_camera.hpp>
 #include <strata/factors/camera/radtan_camera.hpp>
+#include <strata/factors/camera/unproject_jacobian.hpp>
 
 using namespace strata;
 
@@ -160,4 +161,34 @@ TEST_CASE("Equidistant unprojection fails where theta_d(theta) stops increasing"
   CHECK_FALSE(cam.unproject(Vector2(300 * 0.75, 0.0)));
   Vector2 uv;
   CHECK_FALSE(cam.project(ray(1.2, 0.0), uv));  // past the fold, although inside max_theta
+}
+
+TEST_CASE("Unprojection Jacobians match numerical differences for every model, also past 90 degrees", "[camera]") {
+  const PinholeCamera pin(kEurocK);
+  const RadTanCamera rad(kEurocK, kEurocD);
+  const EquidistantCamera fish(kFisheyeK, kFisheyeD, kHalfFov);
+  auto check = [](const auto& cam, const Vector2& uv) {
+    Eigen::Matrix<double, 3, 2> H;
+    const auto b = unprojectWithJacobian(cam, uv, &H);
+    REQUIRE(b);
+    Eigen::Matrix<double, 3, 2> N;
+    const double h = 1e-4;
+    for (int i = 0; i < 2; ++i) {
+      Vector2 a = uv, c = uv;
+      a(i) += h;
+      c(i) -= h;
+      N.col(i) = (*cam.unproject(a) - *cam.unproject(c)) / (2.0 * h);
+    }
+    INFO("pixel " << uv.transpose() << "\nanalytic\n" << H << "\nnumeric\n" << N);
+    CHECK((H - N).cwiseAbs().maxCoeff() < 1e-7);
+    CHECK((b->transpose() * H).norm() < 1e-12);  // stays on the unit sphere
+  };
+  check(pin, Vector2(100.0, 400.0));
+  check(rad, Vector2(30.0, 20.0));
+  check(rad, Vector2(400.0, 250.0));
+  Vector2 uv;
+  REQUIRE(fish.project(ray(95.0 * M_PI / 180.0, 2.0), uv));
+  check(fish, uv);
+  REQUIRE(fish.project(ray(10.0 * M_PI / 180.0, -1.0), uv));
+  check(fish, uv);
 }
