@@ -191,7 +191,6 @@ class SchurSystem {
     }
     U_.assign(row_idx_.size(), 0.0);
     S_.assign(row_idx_.size(), 0.0);
-    lin_.resize(factors_.size());
     g_.setZero(dim_);
     hdiag_.setZero(dim_);
 
@@ -253,7 +252,8 @@ class SchurSystem {
     double cost = 0.0;
     for (std::size_t fi = 0; fi < factors_.size(); ++fi) {
       const FactorEntry& fe = factors_[fi];
-      LinearizedFactor& lin = lin_[fi];
+      // One scratch linearisation: everything the solve needs is accumulated into U, V, W and g.
+      LinearizedFactor& lin = scratch_;
       cost += fe.factor->linearize(values, lin);
       const Mat& A = lin.A;
       const Eigen::Index rows = A.rows();
@@ -452,7 +452,7 @@ class SchurSystem {
   std::vector<Slot> slots_;
   std::vector<int> col_ptr_, row_idx_, diag_idx_;
   std::vector<double> U_, S_, V_, Vinv_, W_;
-  std::vector<LinearizedFactor> lin_;
+  LinearizedFactor scratch_;
   std::vector<Mat> ys_;
   std::vector<Eigen::Matrix<double, 9, 3>> ys93_;
   std::vector<Eigen::Matrix<double, 6, 3>> ys63_;
