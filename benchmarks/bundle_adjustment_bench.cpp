@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::ostringstream js;
+  js.precision(12);
   js << "{\"problems\": [";
   for (std::size_t f = 0; f < files.size(); ++f) {
     BalProblem bal;
