@@ -182,3 +182,51 @@ TEST_CASE("A rank-deficient variable with factors is named", "[optimizer]") {
   v.insert(L(4), Vec3(0, 0, 0));
   CHECK_THROWS_WITH(optimize(graph, v), Catch::Contains("l4"));
 }
+
+#include <strata/core/marginals.hpp>
+
+TEST_CASE("Marginal covariances equal the blocks of the dense inverse Hessian", "[marginals]") {
+  for (int n : {6, 90}) {  // dense path and CHOLMOD path
+    const LinearProblem lp = makeLinearProblem(n, 21);
+    Values at = lp.init;
+    const Marginals m(lp.graph, at);
+    // Dense H from the stacked whitened Jacobian.
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(0, 3 * n);
+    for (const auto& f : lp.graph) {
+      LinearizedFactor lin;
+      f->linearize(at, lin);
+      Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(lin.A.rows(), 3 * n);
+      int col = 0;
+      for (Key k : f->keys()) {
+        rows.middleCols(3 * keyIndex(k), 3) = lin.A.middleCols(col, 3);
+        col += 3;
+      }
+      J.conservativeResize(J.rows() + rows.rows(), Eigen::NoChange);
+      J.bottomRows(rows.rows()) = rows;
+    }
+    const Eigen::MatrixXd cov = (J.transpose() * J).inverse();
+    const int a = 1, b = n - 2;
+    CHECK((m.covariance(L(a)) - cov.block(3 * a, 3 * a, 3, 3)).norm() < 1e-9 * cov.norm());
+    const Eigen::MatrixXd joint = m.jointCovariance({L(b), L(a)});
+    CHECK((joint.block(0, 3, 3, 3) - cov.block(3 * b, 3 * a, 3, 3)).norm() < 1e-9 * cov.norm());
+    CHECK((m.information({L(a)}) * m.covariance(L(a)) - Eigen::Matrix3d::Identity()).norm() < 1e-8);
+  }
+}
+
+TEST_CASE("A prior alone gives its own covariance; an unconstrained graph is refused", "[marginals]") {
+  FactorGraph graph;
+  Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Identity() * 0.04;
+  S(0, 1) = S(1, 0) = 0.01;
+  graph.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::covariance(S));
+  Values v;
+  v.insert(X(0), SE3());
+  CHECK((Marginals(graph, v).covariance(X(0)) - S).norm() < 1e-12);
+  FactorGraph loose;
+  loose.emplace<BetweenFactor<SE3>>(X(0), X(1), SE3(), NoiseModel::isotropic(6, 0.1));
+  v.insert(X(1), SE3());
+  CHECK_THROWS_AS(Marginals(loose, v), UnderconstrainedError);
+  // Asking for a fixed variable's marginal names it.
+  FactorGraph two = graph;
+  two.emplace<BetweenFactor<SE3>>(X(0), X(1), SE3(), NoiseModel::isotropic(6, 0.1));
+  CHECK_THROWS_WITH(Marginals(two, v, {X(0)}).covariance(X(0)), Catch::Contains("x0"));
+}
