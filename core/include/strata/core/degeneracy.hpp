@@ -1,0 +1,74 @@
+// Degeneracy analysis of a 6×6 SE(3) information matrix H (a registration's Gauss-Newton Hessian
+// JᵀJ, or a pose's marginal information), in the tangent order [rotation; translation].
+//
+// Rotation and translation have different units, so H is first scaled to
+//   H_s = D⁻¹ H D⁻¹,  D = diag(L·I₃, I₃),
+// i.e. the rotation coordinates become ω·L, the displacement (m) of a point at distance L (m)
+// from the origin. With L the scene's typical range, eigenvalues of H_s compare like for like.
+// The degenerate directions are eigenvectors v of H_s with
+//   λ < min_eigenvalue            (absolute: too little information), or
+//   λmax / λ > max_condition      (relative: much weaker than the best-constrained direction).
+// Zhang, Kaess & Singh, "On degeneracy of optimization-based state estimation problems", ICRA
+// 2016, update a solution only in the well-constrained subspace ("solution remapping"):
+//   δ' = P δ,  P = D⁻¹ V_w V_wᵀ D,
+// V_w the well-constrained eigenvectors of H_s. Since H_s is symmetric its eigenvectors are
+// orthonormal, so their V_f⁻¹ V_u is V_w V_wᵀ.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include <strata/core/se3.hpp>
+
+namespace strata {
+
+struct DegeneracyParams {
+  /// L (m): the length that converts rotation (rad) into displacement (m). 1 = no scaling.
+  double rotation_scale_m = 1.0;
+  /// Absolute threshold on the scaled eigenvalues, in the units of H (for a whitened registration
+  /// Hessian: number of unit-weight point-to-plane residuals). 1e-6 catches exact null spaces
+  /// (numerical zeros of a Hessian whose entries are O(1) or larger) and nothing else.
+  double min_eigenvalue = 1e-6;
+  /// Relative threshold λmax/λ. 100 means a direction is degenerate when its information is
+  /// under 1 % of the strongest one's — its standard deviation over 10× the best one's.
+  double max_condition = 100.0;
+};
+
+/// The analysis of one information matrix. Eigenvalues ascend. A condition number is +∞ when
+/// the smallest eigenvalue is ≤ 0.
+struct DegeneracyReport {
+  Matrix6 information;                        // H as given (unscaled)
+  Vector6 eigenvalues;                        // of H_s, ascending
+  Matrix6 eigenvectors;                       // of H_s, columns, unit length (scaled coordinates)
+  Eigen::Vector3d eigenvalues_rotation;       // of the 3×3 rotation block of H_s, ascending
+  Eigen::Vector3d eigenvalues_translation;    // of the 3×3 translation block of H, ascending
+  double condition_number = 0.0;              // λmax/λmin of H_s
+  double condition_number_rotation = 0.0;     // of the rotation block
+  double condition_number_translation = 0.0;  // of the translation block
+  /// Degenerate directions in the original tangent coordinates [ω; ρ], each unit length, in
+  /// ascending order of eigenvalue.
+  std::vector<Vector6> degenerate_directions;
+  /// Indices (into eigenvalues) of the degenerate eigenvectors.
+  std::vector<int> degenerate_indices;
+  /// P = D⁻¹ V_w V_wᵀ D: maps a tangent update onto the well-constrained subspace. Identity when
+  /// nothing is degenerate.
+  Matrix6 projector = Matrix6::Identity();
+  DegeneracyParams params;
+
+  bool degenerate() const { return !degenerate_directions.empty(); }
+  int numDegenerate() const { return static_cast<int>(degenerate_directions.size()); }
+
+  /// The Gauss-Newton step restricted to the well-constrained subspace: the δ minimising
+  /// ½δᵀHδ + gᵀδ over span(D⁻¹V_w), i.e. δ = −D⁻¹ Σ_w v vᵀ (D⁻¹ g) / λ. Well defined when H is
+  /// singular, which the plain solve −H⁻¹g is not. Equals P·(−H⁻¹g) when H is invertible.
+  Vector6 solveWellConstrained(const Vector6& gradient) const;
+};
+
+/// Analyses a symmetric 6×6 information matrix (only its lower triangle is read). Throws
+/// std::invalid_argument on a non-finite entry or a non-positive rotation scale.
+DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyParams& params = {});
+
+/// Condition number λmax/λmin of a symmetric matrix's eigenvalues (ascending); +∞ when λmin ≤ 0.
+double conditionNumber(double lambda_min, double lambda_max);
+
+}  // namespace strata
