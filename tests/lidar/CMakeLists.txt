@@ -1,0 +1,1 @@
+strata_add_test(test_point_to_plane_factor test_point_to_plane_factor.cpp)
