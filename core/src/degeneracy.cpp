@@ -23,17 +23,21 @@ Eigen::Vector3d blockEigenvalues(const Matrix3& block) {
 DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyParams& params) {
   if (!information.allFinite())
     throw std::invalid_argument("analyzeDegeneracy: the information matrix has a non-finite entry");
-  if (!(params.rotation_scale_m > 0.0 && std::isfinite(params.rotation_scale_m)))
-    throw std::invalid_argument("analyzeDegeneracy: rotation_scale_m must be positive, got " +
-                                std::to_string(params.rotation_scale_m));
+  if (!std::isfinite(params.rotation_scale_m))
+    throw std::invalid_argument("analyzeDegeneracy: rotation_scale_m must be finite");
   DegeneracyReport rep;
   rep.params = params;
   const Matrix6 H = information.selfadjointView<Eigen::Lower>();
   rep.information = H;
+  if (!(params.rotation_scale_m > 0.0)) {
+    const double tr_rot = H.topLeftCorner<3, 3>().trace(), tr_trans = H.bottomRightCorner<3, 3>().trace();
+    rep.params.rotation_scale_m = (tr_rot > 0.0 && tr_trans > 0.0) ? std::sqrt(tr_rot / tr_trans) : 1.0;
+  }
+  const DegeneracyParams& used = rep.params;
 
   // H_s = D⁻¹ H D⁻¹ with D = diag(L, L, L, 1, 1, 1).
   Vector6 dinv;
-  dinv << Eigen::Vector3d::Constant(1.0 / params.rotation_scale_m), Eigen::Vector3d::Ones();
+  dinv << Eigen::Vector3d::Constant(1.0 / used.rotation_scale_m), Eigen::Vector3d::Ones();
   const Matrix6 Hs = dinv.asDiagonal() * H * dinv.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Matrix6> es(Hs);
   rep.eigenvalues = es.eigenvalues();
@@ -50,7 +54,7 @@ DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyP
   for (int i = 0; i < 6; ++i) {
     const double l = rep.eigenvalues(i);
     const Vector6 v = rep.eigenvectors.col(i);
-    const bool weak = !(l >= params.min_eigenvalue) || conditionNumber(l, lmax) > params.max_condition;
+    const bool weak = !(l >= used.min_eigenvalue) || conditionNumber(l, lmax) > used.max_condition;
     if (weak) {
       // Back to [ω; ρ]: a scaled-coordinate direction v is the tangent D⁻¹ v.
       rep.degenerate_indices.push_back(i);

@@ -3,6 +3,7 @@
 #include <Eigen/QR>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <strata/core/degeneracy.hpp>
 
@@ -61,14 +62,17 @@ TEST_CASE("The relative threshold flags weak but non-zero directions", "[degener
   Vector6 spectrum;
   spectrum << 0.5, 3.0, 20, 100, 200, 400;  // ratios 800 and 133 exceed 100; 20 is within
   const Matrix6 H = Q * spectrum.asDiagonal() * Q.transpose();
-  const DegeneracyReport rep = analyzeDegeneracy(H);
+  DegeneracyParams strict;
+  strict.max_condition = 100.0;
+  CHECK_FALSE(analyzeDegeneracy(H).degenerate());  // the default, 1000, lets both pass
+  const DegeneracyReport rep = analyzeDegeneracy(H, strict);
   REQUIRE(rep.numDegenerate() == 2);
   CHECK(alignment(rep.degenerate_directions[0], Q.col(0)) > 1 - 1e-9);
   CHECK(alignment(rep.degenerate_directions[1], Q.col(1)) > 1 - 1e-9);
   CHECK(rep.condition_number == Approx(800.0));
   DegeneracyParams loose;
-  loose.max_condition = 1000.0;
-  CHECK_FALSE(analyzeDegeneracy(H, loose).degenerate());
+  loose.max_condition = 900.0;
+  CHECK(analyzeDegeneracy(H, loose).numDegenerate() == 0);
   DegeneracyParams absolute;
   absolute.max_condition = 1e12;
   absolute.min_eigenvalue = 10.0;
@@ -87,9 +91,9 @@ TEST_CASE("Invertible information: the restricted solve is the Gauss-Newton step
 }
 
 TEST_CASE("Rotation scaling converts rad to metres before comparing directions", "[degeneracy]") {
-  // Rotation information from points at ~20 m is ~400× the translation information: unscaled
-  // the translation looks degenerate relative to rotation; scaled by L = 20 m it does not.
-  const double L = 20.0;
+  // Rotation information from points at ~40 m is ~1600× the translation information: unscaled
+  // the translation looks degenerate relative to rotation; scaled by L = 40 m it does not.
+  const double L = 40.0;
   Vector6 d;
   d << L * L, L * L, L * L, 1.0, 1.0, 1.0;
   const Matrix6 H = d.asDiagonal();
@@ -129,6 +133,18 @@ TEST_CASE("Non-finite information and a bad scale are rejected", "[degeneracy]")
   H(2, 1) = std::nan("");
   CHECK_THROWS_AS(analyzeDegeneracy(H), std::invalid_argument);
   DegeneracyParams p;
-  p.rotation_scale_m = 0.0;
+  p.rotation_scale_m = std::numeric_limits<double>::infinity();
   CHECK_THROWS_AS(analyzeDegeneracy(Matrix6::Identity(), p), std::invalid_argument);
+}
+
+TEST_CASE("Automatic scaling balances the rotation and translation traces", "[degeneracy]") {
+  Vector6 d;
+  d << 400, 900, 200, 3, 1, 2;  // traces 1500 and 6: L = √250
+  DegeneracyParams p;
+  p.rotation_scale_m = 0.0;
+  const DegeneracyReport rep = analyzeDegeneracy(Matrix6(d.asDiagonal()), p);
+  CHECK(rep.params.rotation_scale_m == Approx(std::sqrt(250.0)));
+  CHECK(rep.eigenvalues_rotation(2) == Approx(900.0 / 250.0));
+  CHECK(rep.eigenvalues(0) == Approx(200.0 / 250.0));
+  CHECK(rep.condition_number == Approx(3.6 / 0.8));  // λmax = 900/250, λmin = 200/250
 }

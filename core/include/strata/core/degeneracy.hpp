@@ -4,7 +4,10 @@
 // Rotation and translation have different units, so H is first scaled to
 //   H_s = D⁻¹ H D⁻¹,  D = diag(L·I₃, I₃),
 // i.e. the rotation coordinates become ω·L, the displacement (m) of a point at distance L (m)
-// from the origin. With L the scene's typical range, eigenvalues of H_s compare like for like.
+// from the origin. With L the scene's typical lever arm, eigenvalues of H_s compare like for like.
+// The automatic choice (rotation_scale_m ≤ 0) is the information-balanced L = √(tr H_ωω / tr H_ρρ):
+// for a point-to-plane Hessian tr H_ρρ = Σwᵢ‖nᵢ‖² and tr H_ωω = Σwᵢ‖pᵢ×nᵢ‖², so L is the RMS
+// lever arm ‖p×n‖ of the residuals themselves — the range at which the scene measures rotation.
 // The degenerate directions are eigenvectors v of H_s with
 //   λ < min_eigenvalue            (absolute: too little information), or
 //   λmax / λ > max_condition      (relative: much weaker than the best-constrained direction).
@@ -23,15 +26,18 @@
 namespace strata {
 
 struct DegeneracyParams {
-  /// L (m): the length that converts rotation (rad) into displacement (m). 1 = no scaling.
+  /// L (m): the length that converts rotation (rad) into displacement (m). 1 = no scaling;
+  /// ≤ 0 = automatic, information-balanced (see above).
   double rotation_scale_m = 1.0;
   /// Absolute threshold on the scaled eigenvalues, in the units of H (for a whitened registration
   /// Hessian: number of unit-weight point-to-plane residuals). 1e-6 catches exact null spaces
   /// (numerical zeros of a Hessian whose entries are O(1) or larger) and nothing else.
   double min_eigenvalue = 1e-6;
-  /// Relative threshold λmax/λ. 100 means a direction is degenerate when its information is
-  /// under 1 % of the strongest one's — its standard deviation over 10× the best one's.
-  double max_condition = 100.0;
+  /// Relative threshold λmax/λ: a direction is degenerate when its information is under 0.1 %
+  /// of the strongest one's — its standard deviation over ~32× the best one's. Not lower: in a
+  /// narrow corridor the roll (lever arms ~1 m) is legitimately ~200× weaker than pitch and yaw
+  /// (lever arms of the far floor and walls, ~10 m) yet determined to a few hundredths of a degree.
+  double max_condition = 1000.0;
 };
 
 /// The analysis of one information matrix. Eigenvalues ascend. A condition number is +∞ when
@@ -53,7 +59,7 @@ struct DegeneracyReport {
   /// P = D⁻¹ V_w V_wᵀ D: maps a tangent update onto the well-constrained subspace. Identity when
   /// nothing is degenerate.
   Matrix6 projector = Matrix6::Identity();
-  DegeneracyParams params;
+  DegeneracyParams params;  // as used: rotation_scale_m holds the resolved L
 
   bool degenerate() const { return !degenerate_directions.empty(); }
   int numDegenerate() const { return static_cast<int>(degenerate_directions.size()); }
@@ -65,7 +71,7 @@ struct DegeneracyReport {
 };
 
 /// Analyses a symmetric 6×6 information matrix (only its lower triangle is read). Throws
-/// std::invalid_argument on a non-finite entry or a non-positive rotation scale.
+/// std::invalid_argument on a non-finite entry or rotation scale.
 DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyParams& params = {});
 
 /// Condition number λmax/λmin of a symmetric matrix's eigenvalues (ascending); +∞ when λmin ≤ 0.

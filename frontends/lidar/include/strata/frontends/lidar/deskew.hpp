@@ -1,0 +1,20 @@
+// Motion compensation of a sweep. With a constant body twist ξ̇ = [ω; v] (per second, in the
+// sensor frame, right-perturbation convention) the sensor pose at time τ relative to its pose
+// at the scan end t_e is T_e_τ = Exp((τ − t_e)·ξ̇), so a point p_τ measured at τ is, in the end
+// frame, p_e = Exp((τ − t_e)·ξ̇)·p_τ.
+#pragma once
+
+#include <strata/core/se3.hpp>
+#include <strata/frontends/lidar/lidar_scan.hpp>
+
+namespace strata::lidar {
+
+/// The twist that moves T_W_start to T_W_end over `duration_s`: Log(T_W_start⁻¹ T_W_end)/duration.
+Vector6 constantVelocityTwist(const SE3& T_W_start, const SE3& T_W_end, double duration_s);
+
+/// All points expressed in the sensor frame at the scan end time (scan.endOffset()). A scan
+/// without time offsets is returned unchanged. Throws InputError when the number of offsets does
+/// not match the number of points or an offset is negative or not finite.
+PointCloud deskew(const LidarScan& scan, const Vector6& body_twist_per_s);
+
+}  // namespace strata::lidar

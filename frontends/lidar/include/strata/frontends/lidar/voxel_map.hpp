@@ -1,0 +1,94 @@
+// A bounded local map for scan-to-map registration: a hash map of cubic voxels (side
+// `voxel_m`), each holding at most `max_points_per_voxel` points (a new point is also dropped
+// when it is closer than `min_point_distance_m` to one already stored), and voxels farther than
+// `max_distance_m` from the sensor are removed (removeFar). Memory is therefore bounded by
+// (voxels in a ball of max_distance_m) × max_points_per_voxel.
+//
+// Correspondences: the nearest map point within a radius (searching the 27 voxels around the
+// query, so exact up to voxel_m), and the plane through the k nearest map points of that point,
+// cached per map point and invalidated when points arrive in its neighbourhood.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include <strata/factors/point_to_plane_factor.hpp>
+#include <strata/frontends/lidar/lidar_scan.hpp>
+
+namespace strata::lidar {
+
+struct VoxelMapParams {
+  double voxel_m = 0.5;
+  int max_points_per_voxel = 20;
+  double min_point_distance_m = 0.05;
+  double max_distance_m = 100.0;
+  /// Plane fit: k nearest neighbours (at least min_plane_points of them, all within voxel_m).
+  int plane_neighbors = 8;
+  int min_plane_points = 5;
+  /// Planarity: the fit is kept when every neighbour is within plane_max_distance_m of the plane
+  /// and λ₀ ≤ max_flatness·λ₁ (eigenvalues of the neighbours' covariance, ascending): the normal
+  /// spread is small against the in-plane one, so lines and blobs are rejected.
+  double plane_max_distance_m = 0.1;
+  double max_flatness = 0.1;
+};
+
+/// A map point's plane, as cached.
+struct MapPlane {
+  Plane plane;
+  bool valid = false;
+};
+
+class VoxelMap {
+ public:
+  explicit VoxelMap(const VoxelMapParams& params = {});
+
+  const VoxelMapParams& params() const { return params_; }
+  /// Adds map-frame points (subject to the per-voxel cap and spacing).
+  void insert(const PointCloud& points_map);
+  /// Drops voxels whose centre is farther than max_distance_m from `center`.
+  void removeFar(const Eigen::Vector3d& center);
+  void clear();
+
+  std::size_t numVoxels() const { return voxels_.size(); }
+  std::size_t numPoints() const;
+  bool empty() const { return voxels_.empty(); }
+
+  /// A map point, addressed by voxel slot and index inside the voxel.
+  struct PointRef {
+    int voxel = -1;
+    int index = -1;
+    double squared_distance = 0.0;
+    bool found() const { return voxel >= 0; }
+  };
+  /// The nearest map point within max_distance (≤ voxel_m for an exact answer).
+  PointRef nearest(const Eigen::Vector3d& query, double max_distance) const;
+  /// The (cached) plane through the k nearest neighbours of a map point; `valid` is false when the
+  /// neighbourhood fails the planarity check. Not thread-safe (fills the cache).
+  const MapPlane& plane(const PointRef& ref) const;
+  const Eigen::Vector3d& point(const PointRef& ref) const { return voxels_[ref.voxel].points[ref.index]; }
+
+ private:
+  struct Voxel {
+    Eigen::Vector3i coord;
+    std::vector<Eigen::Vector3d> points;
+    mutable std::vector<MapPlane> planes;
+    mutable std::vector<std::uint8_t> plane_state;  // 0 unknown, 1 computed
+  };
+  Eigen::Vector3i coordOf(const Eigen::Vector3d& p) const;
+  int find(const Eigen::Vector3i& c) const;
+  int findOrCreate(const Eigen::Vector3i& c);
+  void rebuildIndex();
+  void invalidatePlanesAround(const Eigen::Vector3i& c);
+  MapPlane fitPlane(const Eigen::Vector3d& center) const;
+
+  VoxelMapParams params_;
+  double inv_voxel_;
+  std::vector<Voxel> voxels_;
+  // Open-addressing hash table (linear probing) from packed voxel coordinates to slots in
+  // voxels_; capacity a power of two, kept at most half full.
+  std::vector<std::uint64_t> table_keys_;
+  std::vector<int> table_slots_;
+};
+
+}  // namespace strata::lidar

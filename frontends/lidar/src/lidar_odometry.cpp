@@ -1,0 +1,67 @@
+#include <chrono>
+#include <string>
+
+#include <strata/core/errors.hpp>
+#include <strata/frontends/lidar/deskew.hpp>
+#include <strata/frontends/lidar/lidar_odometry.hpp>
+#include <strata/frontends/lidar/voxel_downsample.hpp>
+
+namespace strata::lidar {
+
+LidarOdometry::LidarOdometry(const LidarOdometryParams& params) : params_(params), map_(params.map) {}
+
+LidarOdometryResult LidarOdometry::process(const LidarScan& scan) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LidarOdometryResult out;
+  out.index = static_cast<int>(poses_.size());
+  out.stamp_ns = scan.stamp_ns + static_cast<int64_t>(scan.endOffset() * 1e9);
+  if (!stamps_.empty() && out.stamp_ns <= stamps_.back())
+    throw InputError("LidarOdometry: scan end time " + std::to_string(out.stamp_ns) + " ns is not after the previous " +
+                     std::to_string(stamps_.back()) + " ns");
+  out.raw_points = static_cast<int>(scan.points.size());
+
+  // Constant velocity from the last two poses predicts both the sweep's motion and the pose.
+  Vector6 twist = Vector6::Zero();
+  SE3 predicted;
+  if (poses_.size() >= 2) {
+    const double dt = 1e-9 * static_cast<double>(stamps_.back() - stamps_[stamps_.size() - 2]);
+    twist = constantVelocityTwist(poses_[poses_.size() - 2], poses_.back(), dt);
+    predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.stamp_ns - stamps_.back())));
+  } else if (!poses_.empty()) {
+    predicted = poses_.back();
+  }
+  const PointCloud deskewed = params_.deskew ? deskew(scan, twist) : scan.points;
+  const PointCloud source =
+      voxelDownsample(rangeFilter(deskewed, params_.min_range_m, params_.max_range_m), params_.scan_voxel_m);
+  out.registered_points = static_cast<int>(source.size());
+
+  if (map_.empty()) {
+    out.first = true;
+    out.T_map_sensor = predicted;
+  } else {
+    RegistrationParams rp = params_.registration;
+    rp.keep_correspondences = rp.keep_correspondences || params_.point_factors;
+    out.registration = registerToMap(source, map_, predicted, rp);
+    out.T_map_sensor = out.registration.T_map_source;
+    Matrix6 info = out.registration.hessian;
+    info.diagonal().array() += params_.information_ridge * std::max(1.0, out.registration.degeneracy.eigenvalues(5));
+    out.pose_factor = std::make_shared<PriorFactor<SE3>>(X(out.index), out.T_map_sensor, NoiseModel::information(info));
+    if (params_.point_factors) {
+      const NoiseModel noise = NoiseModel::isotropic(1, rp.sigma_m).robust(rp.kernel);
+      for (const Correspondence& c : out.registration.inliers)
+        out.point_factors.push_back(
+            std::make_shared<PointToPlaneFactor>(X(out.index), source[c.source_index], c.plane, noise));
+    }
+  }
+
+  PointCloud world(source.size());
+  for (std::size_t i = 0; i < source.size(); ++i) world[i] = out.T_map_sensor * source[i];
+  map_.insert(world);
+  map_.removeFar(out.T_map_sensor.translation());
+  poses_.push_back(out.T_map_sensor);
+  stamps_.push_back(out.stamp_ns);
+  out.time_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace strata::lidar

@@ -1,0 +1,244 @@
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <strata/frontends/lidar/voxel_map.hpp>
+
+namespace strata::lidar {
+
+namespace {
+constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+
+// 21 bits per axis (±1M voxels), offset to be non-negative.
+std::uint64_t packKey(const Eigen::Vector3i& c) {
+  constexpr std::int64_t kOffset = 1 << 20;
+  const auto u = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kOffset) & 0x1FFFFF; };
+  return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
+}
+std::size_t hashKey(std::uint64_t k) {
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdULL;
+  k ^= k >> 33;
+  return static_cast<std::size_t>(k);
+}
+}  // namespace
+
+VoxelMap::VoxelMap(const VoxelMapParams& params) : params_(params) {
+  if (!(params.voxel_m > 0.0)) throw std::invalid_argument("VoxelMap: voxel_m must be positive");
+  if (params.max_points_per_voxel < 1) throw std::invalid_argument("VoxelMap: max_points_per_voxel must be ≥ 1");
+  if (params.plane_neighbors < 3 || params.min_plane_points < 3 || params.min_plane_points > params.plane_neighbors)
+    throw std::invalid_argument("VoxelMap: need 3 ≤ min_plane_points ≤ plane_neighbors");
+  inv_voxel_ = 1.0 / params.voxel_m;
+  table_keys_.assign(64, kEmpty);
+  table_slots_.assign(64, -1);
+}
+
+Eigen::Vector3i VoxelMap::coordOf(const Eigen::Vector3d& p) const {
+  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_voxel_)), static_cast<int>(std::floor(p.y() * inv_voxel_)),
+                         static_cast<int>(std::floor(p.z() * inv_voxel_)));
+}
+
+int VoxelMap::find(const Eigen::Vector3i& c) const {
+  const std::uint64_t key = packKey(c);
+  const std::size_t mask = table_keys_.size() - 1;
+  for (std::size_t i = hashKey(key) & mask;; i = (i + 1) & mask) {
+    if (table_keys_[i] == key) return table_slots_[i];
+    if (table_keys_[i] == kEmpty) return -1;
+  }
+}
+
+int VoxelMap::findOrCreate(const Eigen::Vector3i& c) {
+  const int existing = find(c);
+  if (existing >= 0) return existing;
+  if (2 * (voxels_.size() + 1) > table_keys_.size()) {
+    table_keys_.assign(table_keys_.size() * 2, kEmpty);
+    table_slots_.assign(table_keys_.size(), -1);
+    rebuildIndex();
+  }
+  Voxel v;
+  v.coord = c;
+  voxels_.push_back(std::move(v));
+  const int slot = static_cast<int>(voxels_.size()) - 1;
+  const std::uint64_t key = packKey(c);
+  const std::size_t mask = table_keys_.size() - 1;
+  std::size_t i = hashKey(key) & mask;
+  while (table_keys_[i] != kEmpty) i = (i + 1) & mask;
+  table_keys_[i] = key;
+  table_slots_[i] = slot;
+  return slot;
+}
+
+void VoxelMap::rebuildIndex() {
+  std::fill(table_keys_.begin(), table_keys_.end(), kEmpty);
+  const std::size_t mask = table_keys_.size() - 1;
+  for (std::size_t s = 0; s < voxels_.size(); ++s) {
+    const std::uint64_t key = packKey(voxels_[s].coord);
+    std::size_t i = hashKey(key) & mask;
+    while (table_keys_[i] != kEmpty) i = (i + 1) & mask;
+    table_keys_[i] = key;
+    table_slots_[i] = static_cast<int>(s);
+  }
+}
+
+void VoxelMap::invalidatePlanesAround(const Eigen::Vector3i& c) {
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int s = find(c + Eigen::Vector3i(dx, dy, dz));
+        if (s >= 0) std::fill(voxels_[s].plane_state.begin(), voxels_[s].plane_state.end(), 0);
+      }
+}
+
+void VoxelMap::insert(const PointCloud& points_map) {
+  const double min_d2 = params_.min_point_distance_m * params_.min_point_distance_m;
+  std::vector<int> touched;
+  for (const Eigen::Vector3d& p : points_map) {
+    if (!p.allFinite()) continue;
+    const int s = findOrCreate(coordOf(p));
+    Voxel& v = voxels_[s];
+    if (static_cast<int>(v.points.size()) >= params_.max_points_per_voxel) continue;
+    bool too_close = false;
+    for (const Eigen::Vector3d& q : v.points)
+      if ((q - p).squaredNorm() < min_d2) {
+        too_close = true;
+        break;
+      }
+    if (too_close) continue;
+    if (v.points.empty() || touched.empty() || touched.back() != s) touched.push_back(s);
+    v.points.push_back(p);
+    v.planes.emplace_back();
+    v.plane_state.push_back(0);
+  }
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  for (int s : touched) invalidatePlanesAround(voxels_[s].coord);
+}
+
+void VoxelMap::removeFar(const Eigen::Vector3d& center) {
+  const double r2 = params_.max_distance_m * params_.max_distance_m;
+  const auto far = [&](const Voxel& v) {
+    const Eigen::Vector3d c = (v.coord.cast<double>() + Eigen::Vector3d::Constant(0.5)) * params_.voxel_m;
+    return (c - center).squaredNorm() > r2;
+  };
+  std::vector<Eigen::Vector3i> removed;
+  for (const Voxel& v : voxels_)
+    if (far(v)) removed.push_back(v.coord);
+  if (removed.empty()) return;
+  voxels_.erase(std::remove_if(voxels_.begin(), voxels_.end(), far), voxels_.end());
+  std::size_t cap = 64;
+  while (cap < 2 * voxels_.size()) cap *= 2;
+  table_keys_.assign(cap, kEmpty);
+  table_slots_.assign(cap, -1);
+  rebuildIndex();
+  // Voxels at the new border lost neighbours: their planes were fitted with them.
+  for (const Eigen::Vector3i& c : removed) invalidatePlanesAround(c);
+}
+
+void VoxelMap::clear() {
+  voxels_.clear();
+  table_keys_.assign(64, kEmpty);
+  table_slots_.assign(64, -1);
+}
+
+std::size_t VoxelMap::numPoints() const {
+  std::size_t n = 0;
+  for (const Voxel& v : voxels_) n += v.points.size();
+  return n;
+}
+
+VoxelMap::PointRef VoxelMap::nearest(const Eigen::Vector3d& query, double max_distance) const {
+  PointRef best;
+  double best_d2 = max_distance * max_distance;
+  const Eigen::Vector3i c = coordOf(query);
+  const Eigen::Vector3d local = query * inv_voxel_ - c.cast<double>();  // in [0, 1)³ voxel units
+  // Own voxel first, then neighbours in order of their distance to the query, so that most
+  // neighbours are pruned by the distance from the query to their box before any lookup.
+  std::array<std::pair<double, int>, 27> order;
+  int n = 0;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const Eigen::Vector3i d(dx, dy, dz);
+        double box2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          const double gap = d(a) < 0 ? local(a) : (d(a) > 0 ? 1.0 - local(a) : 0.0);
+          box2 += gap * gap;
+        }
+        order[n++] = {box2 * params_.voxel_m * params_.voxel_m, (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)};
+      }
+  std::sort(order.begin(), order.end());
+  for (const auto& [box2, code] : order) {
+    if (box2 >= best_d2) break;
+    const int s = find(c + Eigen::Vector3i(code / 9 - 1, (code / 3) % 3 - 1, code % 3 - 1));
+    if (s < 0) continue;
+    const auto& pts = voxels_[s].points;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double d2 = (pts[i] - query).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best.voxel = s;
+        best.index = static_cast<int>(i);
+      }
+    }
+  }
+  best.squared_distance = best_d2;
+  return best;
+}
+
+const MapPlane& VoxelMap::plane(const PointRef& ref) const {
+  const Voxel& v = voxels_[ref.voxel];
+  if (!v.plane_state[ref.index]) {
+    v.planes[ref.index] = fitPlane(v.points[ref.index]);
+    v.plane_state[ref.index] = 1;
+  }
+  return v.planes[ref.index];
+}
+
+MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
+  const int k = params_.plane_neighbors;
+  const double r2 = params_.voxel_m * params_.voxel_m;
+  // The k nearest within voxel_m, kept sorted in a small fixed buffer.
+  std::vector<std::pair<double, const Eigen::Vector3d*>> nn;
+  nn.reserve(static_cast<std::size_t>(k) + 1);
+  const Eigen::Vector3i c = coordOf(center);
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int s = find(c + Eigen::Vector3i(dx, dy, dz));
+        if (s < 0) continue;
+        for (const Eigen::Vector3d& p : voxels_[s].points) {
+          const double d2 = (p - center).squaredNorm();
+          if (d2 > r2) continue;
+          if (static_cast<int>(nn.size()) == k && d2 >= nn.back().first) continue;
+          auto pos = std::upper_bound(nn.begin(), nn.end(), d2,
+                                      [](double a, const std::pair<double, const Eigen::Vector3d*>& b) { return a < b.first; });
+          nn.insert(pos, {d2, &p});
+          if (static_cast<int>(nn.size()) > k) nn.pop_back();
+        }
+      }
+  MapPlane out;
+  if (static_cast<int>(nn.size()) < params_.min_plane_points) return out;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& e : nn) mean += *e.second;
+  mean /= static_cast<double>(nn.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& e : nn) {
+    const Eigen::Vector3d d = *e.second - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.compute(cov);  // iterative: the closed form loses ~1e-3 in the normal when λ₁ ≈ λ₂
+  const Eigen::Vector3d lambda = es.eigenvalues();
+  if (!(lambda(0) <= params_.max_flatness * lambda(1))) return out;
+  out.plane.normal = es.eigenvectors().col(0).normalized();
+  out.plane.offset = -out.plane.normal.dot(mean);
+  for (const auto& e : nn)
+    if (std::abs(out.plane.signedDistance(*e.second)) > params_.plane_max_distance_m) return out;
+  out.valid = true;
+  return out;
+}
+
+}  // namespace strata::lidar
