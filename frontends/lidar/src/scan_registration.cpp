@@ -1,6 +1,7 @@
 #include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -82,6 +83,11 @@ RegistrationResult registerToMap(const PointCloud& source, const VoxelMap& map, 
     }
     res.T_map_source = res.T_map_source * SE3::exp(step);
     res.iterations = it + 1;
+    if (params.verbose)
+      std::cerr << "iteration " << it << ": gate " << gate << " m, " << acc.count << " correspondences, rms "
+                << std::sqrt(acc.sum_r2 / acc.count) << " m, step |w| " << step.head<3>().norm() << " rad |v| "
+                << step.tail<3>().norm() << " m, degenerate " << res.degeneracy.numDegenerate() << ", condition "
+                << res.degeneracy.condition_number << "\n";
     const bool at_finest_gate = gate <= params.min_correspondence_m;
     gate = std::max(params.min_correspondence_m, gate * params.gate_decay);
     if (at_finest_gate && step.head<3>().norm() < params.rotation_tol_rad &&

@@ -15,26 +15,37 @@ double LidarScan::endOffset() const {
 PointCloud voxelDownsample(const PointCloud& points, double voxel_m) {
   if (!(voxel_m > 0.0)) throw std::invalid_argument("voxelDownsample: voxel size must be positive");
   const double inv = 1.0 / voxel_m;
-  // Sort (key, index) pairs and average runs of equal keys: no hash map, deterministic output.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
-  keyed.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d& p = points[i];
+  // Open-addressing accumulation (linear probing, ≤ 50 % full): one pass, no sort; the output is
+  // in order of each voxel's first point, so deterministic.
+  std::size_t cap = 1024;
+  while (cap < 2 * points.size()) cap *= 2;
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> keys(cap, kEmpty);
+  std::vector<std::uint32_t> slot(cap);
+  std::vector<Eigen::Vector3d> sums;
+  std::vector<std::uint32_t> counts;
+  const std::size_t mask = cap - 1;
+  for (const Eigen::Vector3d& p : points) {
     if (!p.allFinite()) continue;
     const auto q = [&](double v) {
       return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF;
     };
-    keyed.emplace_back((q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z()), static_cast<std::uint32_t>(i));
+    const std::uint64_t key = (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
+    std::uint64_t h = key * 0x9E3779B97F4A7C15ULL;
+    std::size_t i = static_cast<std::size_t>(h >> 20) & mask;
+    while (keys[i] != kEmpty && keys[i] != key) i = (i + 1) & mask;
+    if (keys[i] == kEmpty) {
+      keys[i] = key;
+      slot[i] = static_cast<std::uint32_t>(sums.size());
+      sums.push_back(p);
+      counts.push_back(1);
+    } else {
+      sums[slot[i]] += p;
+      ++counts[slot[i]];
+    }
   }
-  std::sort(keyed.begin(), keyed.end());
-  PointCloud out;
-  for (std::size_t a = 0; a < keyed.size();) {
-    std::size_t b = a;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    while (b < keyed.size() && keyed[b].first == keyed[a].first) sum += points[keyed[b++].second];
-    out.push_back(sum / static_cast<double>(b - a));
-    a = b;
-  }
+  PointCloud out(sums.size());
+  for (std::size_t k = 0; k < sums.size(); ++k) out[k] = sums[k] / static_cast<double>(counts[k]);
   return out;
 }
 

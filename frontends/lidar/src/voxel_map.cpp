@@ -1,6 +1,5 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -153,27 +152,10 @@ VoxelMap::PointRef VoxelMap::nearest(const Eigen::Vector3d& query, double max_di
   PointRef best;
   double best_d2 = max_distance * max_distance;
   const Eigen::Vector3i c = coordOf(query);
-  const Eigen::Vector3d local = query * inv_voxel_ - c.cast<double>();  // in [0, 1)³ voxel units
-  // Own voxel first, then neighbours in order of their distance to the query, so that most
-  // neighbours are pruned by the distance from the query to their box before any lookup.
-  std::array<std::pair<double, int>, 27> order;
-  int n = 0;
-  for (int dx = -1; dx <= 1; ++dx)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dz = -1; dz <= 1; ++dz) {
-        const Eigen::Vector3i d(dx, dy, dz);
-        double box2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double gap = d(a) < 0 ? local(a) : (d(a) > 0 ? 1.0 - local(a) : 0.0);
-          box2 += gap * gap;
-        }
-        order[n++] = {box2 * params_.voxel_m * params_.voxel_m, (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)};
-      }
-  std::sort(order.begin(), order.end());
-  for (const auto& [box2, code] : order) {
-    if (box2 >= best_d2) break;
-    const int s = find(c + Eigen::Vector3i(code / 9 - 1, (code / 3) % 3 - 1, code % 3 - 1));
-    if (s < 0) continue;
+  // Squared gaps from the query to the lower / upper face of its voxel, per axis (m²).
+  const Eigen::Vector3d local = (query * inv_voxel_ - c.cast<double>()) * params_.voxel_m;
+  const Eigen::Vector3d gap_lo = local.cwiseAbs2(), gap_hi = (Eigen::Vector3d::Constant(params_.voxel_m) - local).cwiseAbs2();
+  const auto scan = [&](int s) {
     const auto& pts = voxels_[s].points;
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const double d2 = (pts[i] - query).squaredNorm();
@@ -181,6 +163,23 @@ VoxelMap::PointRef VoxelMap::nearest(const Eigen::Vector3d& query, double max_di
         best_d2 = d2;
         best.voxel = s;
         best.index = static_cast<int>(i);
+      }
+    }
+  };
+  // Own voxel first: its best point usually prunes most neighbours by the distance from the
+  // query to their box, before any hash lookup.
+  if (const int s = find(c); s >= 0) scan(s);
+  for (int dx = -1; dx <= 1; ++dx) {
+    const double bx = dx < 0 ? gap_lo.x() : (dx > 0 ? gap_hi.x() : 0.0);
+    if (bx >= best_d2) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const double by = bx + (dy < 0 ? gap_lo.y() : (dy > 0 ? gap_hi.y() : 0.0));
+      if (by >= best_d2) continue;
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const double bz = by + (dz < 0 ? gap_lo.z() : (dz > 0 ? gap_hi.z() : 0.0));
+        if (bz >= best_d2) continue;
+        if (const int s = find(c + Eigen::Vector3i(dx, dy, dz)); s >= 0) scan(s);
       }
     }
   }

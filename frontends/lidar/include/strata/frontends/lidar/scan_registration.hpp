@@ -19,9 +19,9 @@ struct RegistrationParams {
   int max_iterations = 30;
   /// Correspondence gate (m): starts at max_correspondence_m and shrinks by `gate_decay` per
   /// iteration down to min_correspondence_m (coarse-to-fine: large basin first, then few outliers).
-  double max_correspondence_m = 1.5;
+  double max_correspondence_m = 2.0;
   double min_correspondence_m = 0.5;
-  double gate_decay = 0.7;
+  double gate_decay = 0.8;
   /// Point-to-plane standard deviation (m) and robust kernel (in σ units).
   double sigma_m = 0.05;
   RobustKernel kernel = RobustKernel::huber(1.345);
@@ -38,6 +38,8 @@ struct RegistrationParams {
   /// Keep the final inlier correspondences (to build raw point-to-plane factors).
   bool keep_correspondences = false;
   int min_correspondences = 20;
+  /// One line per iteration on stderr.
+  bool verbose = false;
 };
 
 struct Correspondence {

@@ -6,7 +6,7 @@
 namespace strata::lidar {
 
 /// Throws std::invalid_argument when voxel_m ≤ 0. Non-finite points are dropped. The output
-/// order is deterministic (sorted by voxel key).
+/// order is deterministic (voxels in order of their first point).
 PointCloud voxelDownsample(const PointCloud& points, double voxel_m);
 
 /// Keeps points with min_range ≤ ‖p‖ ≤ max_range (and finite).
