@@ -1,3 +1,4 @@
 strata_add_test(test_point_to_plane_factor test_point_to_plane_factor.cpp)
 strata_add_test(test_lidar_scenes test_lidar_scenes.cpp LIBS strata_frontends_lidar)
 strata_add_test(test_lidar_real_pair test_lidar_real_pair.cpp LIBS strata_frontends_lidar)
+strata_add_test(test_lidar_frontend test_lidar_frontend.cpp LIBS strata_frontends_lidar)

@@ -10,7 +10,7 @@ namespace strata::lidar {
 
 LidarOdometry::LidarOdometry(const LidarOdometryParams& params) : params_(params), map_(params.map) {}
 
-LidarOdometryResult LidarOdometry::process(const LidarScan& scan) {
+LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::optional<Vector6>& body_twist_per_s) {
   const auto t0 = std::chrono::steady_clock::now();
   LidarOdometryResult out;
   out.index = static_cast<int>(poses_.size());
@@ -23,13 +23,16 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan) {
   // Constant velocity from the last two poses predicts both the sweep's motion and the pose.
   Vector6 twist = Vector6::Zero();
   SE3 predicted;
-  if (poses_.size() >= 2) {
+  if (body_twist_per_s) {
+    if (!body_twist_per_s->allFinite())
+      throw InputError("LidarOdometry: non-finite predicted twist, scan at " + std::to_string(scan.stamp_ns) + " ns");
+    twist = *body_twist_per_s;
+  } else if (poses_.size() >= 2) {
     const double dt = 1e-9 * static_cast<double>(stamps_.back() - stamps_[stamps_.size() - 2]);
     twist = constantVelocityTwist(poses_[poses_.size() - 2], poses_.back(), dt);
-    predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.stamp_ns - stamps_.back())));
-  } else if (!poses_.empty()) {
-    predicted = poses_.back();
   }
+  if (!poses_.empty())
+    predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.stamp_ns - stamps_.back())));
   const PointCloud deskewed = params_.deskew ? deskew(scan, twist) : scan.points;
   const PointCloud source =
       voxelDownsample(rangeFilter(deskewed, params_.min_range_m, params_.max_range_m), params_.scan_voxel_m);

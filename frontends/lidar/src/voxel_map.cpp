@@ -231,7 +231,7 @@ MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.compute(cov);  // iterative: the closed form loses ~1e-3 in the normal when λ₁ ≈ λ₂
   const Eigen::Vector3d lambda = es.eigenvalues();
-  if (!(lambda(0) <= params_.max_flatness * lambda(1))) return out;
+  if (!(lambda(0) <= params_.max_flatness * lambda(1)) || !(lambda(1) >= params_.min_spread * lambda(2))) return out;
   out.plane.normal = es.eigenvectors().col(0).normalized();
   out.plane.offset = -out.plane.normal.dot(mean);
   for (const auto& e : nn)

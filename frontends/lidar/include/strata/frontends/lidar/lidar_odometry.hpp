@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <strata/core/key.hpp>
@@ -50,9 +51,12 @@ class LidarOdometry {
  public:
   explicit LidarOdometry(const LidarOdometryParams& params = {});
 
-  /// Processes the next sweep (stamps must increase). Throws InputError on bad input and
-  /// std::runtime_error when registration finds too few correspondences.
-  LidarOdometryResult process(const LidarScan& scan);
+  /// Processes the next sweep (stamps must increase). `body_twist_per_s`, when given (from an
+  /// IMU), is the sensor's motion during this sweep (deskew.hpp) and predicts the pose; otherwise
+  /// both come from the last two poses (constant velocity; none for the first two scans, whose
+  /// skew then stays in the map). Throws InputError on bad input and std::runtime_error when
+  /// registration finds too few correspondences.
+  LidarOdometryResult process(const LidarScan& scan, const std::optional<Vector6>& body_twist_per_s = std::nullopt);
 
   const VoxelMap& map() const { return map_; }
   const std::vector<SE3>& poses() const { return poses_; }

@@ -26,11 +26,13 @@ struct VoxelMapParams {
   /// Plane fit: k nearest neighbours (at least min_plane_points of them, all within voxel_m).
   int plane_neighbors = 8;
   int min_plane_points = 5;
-  /// Planarity: the fit is kept when every neighbour is within plane_max_distance_m of the plane
-  /// and λ₀ ≤ max_flatness·λ₁ (eigenvalues of the neighbours' covariance, ascending): the normal
-  /// spread is small against the in-plane one, so lines and blobs are rejected.
+  /// Planarity: the fit is kept when every neighbour is within plane_max_distance_m of the plane,
+  /// λ₀ ≤ max_flatness·λ₁ and λ₁ ≥ min_spread·λ₂ (eigenvalues of the neighbours' covariance,
+  /// ascending): thin across the plane (no blobs), wide in both in-plane directions (no lines —
+  /// the rings of a sparse scanner — whose normal would be arbitrary).
   double plane_max_distance_m = 0.1;
   double max_flatness = 0.1;
+  double min_spread = 0.05;
 };
 
 /// A map point's plane, as cached.

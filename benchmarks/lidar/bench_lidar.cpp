@@ -1,0 +1,226 @@
+// LiDAR benchmarks, one run:
+//  1. The real scan pair (lidar_small_gicp): ours (coarse-to-fine point-to-plane GN on a voxel map)
+//     vs PCL 1.13 IterativeClosestPointWithNormals and GeneralizedIterativeClosestPoint, with the
+//     same 0.25 m voxels and the identity as initial guess. Each timing covers all work after
+//     loading (downsampling, normals / covariances / target structure, registration); errors are
+//     against T_target_source.txt. The summary prints the speed ratios.
+//  2. One scan-to-map odometry update (deskew, downsampling, registration, map insertion and
+//     trimming) on a synthetic 16-beam sweep of ~30 000 points in a warehouse-like hall.
+#include <benchmark/benchmark.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <strata/frontends/lidar/lidar_odometry.hpp>
+#include <strata/frontends/lidar/pair_registration.hpp>
+#include <strata/frontends/lidar/scan_io.hpp>
+
+#include "synthetic_scenes.hpp"
+
+using namespace strata;
+using namespace strata::lidar;
+
+namespace {
+constexpr double kVoxel = 0.25;
+const std::string kDir = std::string(STRATA_DATA_DIR) + "/lidar_small_gicp/";
+
+struct Pair {
+  PointCloud source, target;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_source{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_target{new pcl::PointCloud<pcl::PointXYZ>};
+  SE3 reference;
+  bool ok = false;
+};
+
+const Pair& pair() {
+  static Pair p = [] {
+    Pair q;
+    std::ifstream in(kDir + "T_target_source.txt");
+    Eigen::Matrix4d T;
+    for (int i = 0; i < 16; ++i) in >> T(i / 4, i % 4);
+    if (!in) return q;
+    q.reference = SE3(T);
+    q.source = readScan(kDir + "source.ply").points;
+    q.target = readScan(kDir + "target.ply").points;
+    for (const auto& v : q.source) q.pcl_source->push_back(pcl::PointXYZ(float(v.x()), float(v.y()), float(v.z())));
+    for (const auto& v : q.target) q.pcl_target->push_back(pcl::PointXYZ(float(v.x()), float(v.y()), float(v.z())));
+    q.ok = true;
+    return q;
+  }();
+  return p;
+}
+
+struct Outcome {
+  double mean_s = 0.0, rot_err_deg = 0.0, trans_err_m = 0.0;
+};
+std::map<std::string, Outcome>& outcomes() {
+  static std::map<std::string, Outcome> m;
+  return m;
+}
+
+void record(benchmark::State& state, const std::string& name, const Eigen::Matrix4d& T, double total_s) {
+  const SE3 err = pair().reference.inverse() * SE3(T);
+  Outcome o;
+  o.mean_s = total_s / static_cast<double>(state.iterations());
+  o.rot_err_deg = err.rotation().log().norm() * 180.0 / M_PI;
+  o.trans_err_m = err.translation().norm();
+  outcomes()[name] = o;
+  state.counters["rot_err_deg"] = o.rot_err_deg;
+  state.counters["trans_err_m"] = o.trans_err_m;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr pclDownsample(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setLeafSize(float(kVoxel), float(kVoxel), float(kVoxel));
+  vg.setInputCloud(in);
+  vg.filter(*out);
+  return out;
+}
+
+void BM_PairOurs(benchmark::State& state) {
+  if (!pair().ok) return state.SkipWithError("lidar_small_gicp data missing");
+  Eigen::Matrix4d T;
+  double total = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PairRegistrationResult r = registerScans(pair().source, pair().target, SE3());
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    T = r.registration.T_map_source.matrix();
+    state.counters["iterations"] = r.registration.iterations;
+  }
+  record(state, "ours", T, total);
+}
+
+void BM_PairPclGicp(benchmark::State& state) {
+  if (!pair().ok) return state.SkipWithError("lidar_small_gicp data missing");
+  Eigen::Matrix4d T;
+  double total = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+    gicp.setInputSource(pclDownsample(pair().pcl_source));
+    gicp.setInputTarget(pclDownsample(pair().pcl_target));
+    gicp.setMaxCorrespondenceDistance(1.0);
+    gicp.setMaximumIterations(64);
+    gicp.setTransformationEpsilon(1e-6);
+    pcl::PointCloud<pcl::PointXYZ> aligned;
+    gicp.align(aligned, Eigen::Matrix4f::Identity());
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    T = gicp.getFinalTransformation().cast<double>();
+  }
+  record(state, "pcl_gicp", T, total);
+}
+
+pcl::PointCloud<pcl::PointNormal>::Ptr withNormals(const pcl::PointCloud<pcl::PointXYZ>::Ptr& pts) {
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  ne.setSearchMethod(tree);
+  ne.setKSearch(10);
+  ne.setInputCloud(pts);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  pcl::PointCloud<pcl::PointNormal>::Ptr out(new pcl::PointCloud<pcl::PointNormal>);
+  pcl::concatenateFields(*pts, normals, *out);
+  return out;
+}
+
+void BM_PairPclIcpNormals(benchmark::State& state) {
+  if (!pair().ok) return state.SkipWithError("lidar_small_gicp data missing");
+  Eigen::Matrix4d T;
+  double total = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
+    icp.setInputSource(withNormals(pclDownsample(pair().pcl_source)));
+    icp.setInputTarget(withNormals(pclDownsample(pair().pcl_target)));
+    icp.setMaxCorrespondenceDistance(1.0);
+    icp.setMaximumIterations(64);
+    icp.setTransformationEpsilon(1e-6);
+    pcl::PointCloud<pcl::PointNormal> aligned;
+    icp.align(aligned, Eigen::Matrix4f::Identity());
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    T = icp.getFinalTransformation().cast<double>();
+  }
+  record(state, "pcl_icp_normals", T, total);
+}
+
+// A 40 × 24 × 8 m hall with pillars and shelves: every ray of the sweep hits something.
+synthetic::Scene hall() {
+  synthetic::Scene s = synthetic::box({-20, -12, -1.8}, {20, 12, 6.2});
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -1; j <= 1; j += 2) {
+      const synthetic::Scene pillar = synthetic::box({i * 5.0 - 0.3, j * 6.0 - 0.3, -1.8}, {i * 5.0 + 0.3, j * 6.0 + 0.3, 6.2});
+      s.insert(s.end(), pillar.begin(), pillar.end());
+    }
+  const synthetic::Scene shelf = synthetic::box({-14, 8, -1.8}, {6, 9, 1.0});
+  s.insert(s.end(), shelf.begin(), shelf.end());
+  return s;
+}
+
+void BM_OdometryUpdate16Beam(benchmark::State& state) {
+  // 1.0 m/s forward and 10°/s yaw, 10 Hz sweeps of 16 × 1875 rays; the first sweep seeds the map.
+  const synthetic::Scene scene = hall();
+  synthetic::ScannerModel m;
+  m.azimuth_steps = 1875;
+  m.range_noise_m = 0.01;
+  Vector6 twist;
+  twist << 0, 0, 10.0 * M_PI / 180.0, 1.0, 0, 0;
+  const int n = static_cast<int>(state.max_iterations) + 1;
+  std::vector<LidarScan> scans;
+  std::mt19937 rng(1);
+  SE3 T = SE3::exp((Vector6() << 0, 0, 0, -8, -3, 0).finished());
+  for (int k = 0; k < n; ++k) {
+    T = T * SE3::exp(0.1 * twist);
+    LidarScan s = synthetic::scanMoving(scene, T, twist, m, &rng);
+    s.stamp_ns = 100'000'000LL * k;
+    scans.push_back(std::move(s));
+  }
+  LidarOdometry odo;
+  odo.process(scans[0]);
+  int k = 1, degenerate = 0;
+  double points = 0.0;
+  for (auto _ : state) {
+    const LidarOdometryResult r = odo.process(scans[k++]);
+    points += r.raw_points;
+    degenerate += r.registration.degeneracy.degenerate();
+  }
+  state.counters["raw_points"] = points / static_cast<double>(state.iterations());
+  state.counters["map_points"] = static_cast<double>(odo.map().numPoints());
+  state.counters["degenerate_scans"] = degenerate;
+  const SE3 err = T.inverse() * odo.poses().back();
+  const SE3 start_err = SE3::exp((Vector6() << 0, 0, 0, -8, -3, 0).finished()).inverse() * SE3::exp(0.1 * twist);
+  state.counters["final_drift_m"] = (odo.poses().front().inverse() * odo.poses().back()).translation().norm() > 0
+                                        ? (start_err.inverse() * err).translation().norm()
+                                        : 0.0;
+}
+}  // namespace
+
+BENCHMARK(BM_PairOurs)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_PairPclGicp)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_PairPclIcpNormals)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_OdometryUpdate16Beam)->Unit(benchmark::kMillisecond)->Iterations(40);
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  auto& o = outcomes();
+  if (o.count("ours")) {
+    std::printf("\nreal pair, voxel %.2f m, identity start (wall time per registration, errors vs reference):\n", kVoxel);
+    for (const auto& [name, r] : o)
+      std::printf("  %-16s %8.1f ms  rot_err %.3f deg  trans_err %.4f m\n", name.c_str(), 1e3 * r.mean_s, r.rot_err_deg,
+                  r.trans_err_m);
+    for (const char* ref : {"pcl_gicp", "pcl_icp_normals"})
+      if (o.count(ref)) std::printf("  speed-up vs %-16s %.1fx\n", ref, o[ref].mean_s / o["ours"].mean_s);
+  }
+  return 0;
+}

@@ -1,0 +1,228 @@
+// The pieces of the LiDAR frontend: downsampling, the voxel map (cap, nearest neighbour, plane
+// fits, trimming), deskew, scan readers, and odometry on a synthetic moving sensor.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <iostream>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <strata/core/errors.hpp>
+#include <strata/frontends/lidar/deskew.hpp>
+#include <strata/frontends/lidar/lidar_odometry.hpp>
+#include <strata/frontends/lidar/scan_io.hpp>
+#include <strata/frontends/lidar/voxel_downsample.hpp>
+
+#include "synthetic_scenes.hpp"
+
+using namespace strata;
+using namespace strata::lidar;
+
+namespace {
+// Distance from x to the nearest rectangle of the scene (within its bounds).
+double distanceToScene(const synthetic::Scene& scene, const Eigen::Vector3d& x) {
+  double best = 1e9;
+  for (const auto& r : scene) {
+    const Eigen::Vector3d h = x - r.center;
+    if (std::abs(h.dot(r.u)) <= r.half_u + 1e-6 && std::abs(h.dot(r.v)) <= r.half_v + 1e-6)
+      best = std::min(best, std::abs(h.dot(r.normal())));
+  }
+  return best;
+}
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("strata_lidar_" + name)).string();
+}
+}  // namespace
+
+TEST_CASE("Voxel downsampling averages the points of each voxel", "[lidar]") {
+  const PointCloud in = {{0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
+  const PointCloud out = voxelDownsample(in, 0.5);
+  REQUIRE(out.size() == 3);
+  CHECK((out[0] - Eigen::Vector3d(0.2, 0.2, 0.2)).norm() < 1e-12);  // first voxel seen first
+  CHECK((out[1] - Eigen::Vector3d(1.2, 0.1, 0.1)).norm() < 1e-12);
+  CHECK((out[2] - Eigen::Vector3d(-0.1, 0.1, 0.1)).norm() < 1e-12);  // floor(−0.2) = −1: own voxel
+  CHECK_THROWS_AS(voxelDownsample(in, 0.0), std::invalid_argument);
+  CHECK(rangeFilter(in, 0.2, 1.0).size() == 1);  // only ‖(0.3, 0.3, 0.3)‖ = 0.52 is inside
+}
+
+TEST_CASE("VoxelMap caps voxels, finds exact nearest neighbours and trims far voxels", "[lidar]") {
+  VoxelMapParams p;
+  p.voxel_m = 0.5;
+  p.max_points_per_voxel = 5;
+  p.min_point_distance_m = 0.0;
+  p.max_distance_m = 3.0;
+  VoxelMap map(p);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  PointCloud pts;
+  for (int i = 0; i < 100000; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  map.insert(pts);
+  CHECK(map.numPoints() <= 5 * map.numVoxels());
+  CHECK(map.numVoxels() == 16 * 16 * 16);
+  // Brute force over what the map kept.
+  PointCloud kept;
+  for (const auto& q : pts) {
+    const auto ref = map.nearest(q, 1e-9 + 1e-12);
+    if (ref.found() && ref.squared_distance == 0.0) kept.push_back(q);
+  }
+  REQUIRE(kept.size() == map.numPoints());
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    double best = 1e9;
+    for (const auto& k : kept) best = std::min(best, (k - q).squaredNorm());
+    const auto ref = map.nearest(q, 0.5);
+    if (best < 0.25) {
+      REQUIRE(ref.found());
+      CHECK(ref.squared_distance == Approx(best));
+    } else {
+      CHECK_FALSE(ref.found());
+    }
+  }
+  map.removeFar(Eigen::Vector3d::Zero());
+  CHECK(map.numVoxels() < 16 * 16 * 16);
+  CHECK(map.numVoxels() > 0);
+  CHECK_FALSE(map.nearest(Eigen::Vector3d(3.9, 3.9, 3.9), 0.5).found());
+}
+
+TEST_CASE("VoxelMap plane fits: planes accepted with the right normal, lines and blobs rejected", "[lidar]") {
+  VoxelMapParams p;
+  p.voxel_m = 0.5;
+  VoxelMap plane_map(p), line_map(p), blob_map(p);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.3, 1.0).normalized();
+  const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PointCloud plane, line, blob;
+  for (int i = 0; i < 2000; ++i) {
+    plane.push_back(u(rng) * a + u(rng) * b + 0.7 * n);
+    line.push_back(u(rng) * a);
+    blob.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.5);
+  }
+  plane_map.insert(plane);
+  line_map.insert(line);
+  blob_map.insert(blob);
+  const auto ref = plane_map.nearest(0.7 * n, 0.5);
+  REQUIRE(ref.found());
+  const MapPlane& mp = plane_map.plane(ref);
+  REQUIRE(mp.valid);
+  CHECK(std::abs(mp.plane.normal.dot(n)) > 1 - 1e-9);
+  CHECK(std::abs(mp.plane.signedDistance(Eigen::Vector3d::Zero())) == Approx(0.7));
+  CHECK_FALSE(line_map.plane(line_map.nearest(Eigen::Vector3d::Zero(), 0.5)).valid);
+  CHECK_FALSE(blob_map.plane(blob_map.nearest(Eigen::Vector3d::Zero(), 0.5)).valid);
+}
+
+TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan end", "[lidar]") {
+  const synthetic::Scene scene = synthetic::boxRoom();
+  synthetic::ScannerModel m;
+  m.beams = 32;
+  m.min_elevation_deg = -30;
+  m.max_elevation_deg = 30;
+  const SE3 T_end = SE3::exp((Vector6() << 0.01, 0.02, 0.3, 0.5, 0.2, 0.1).finished());
+  Vector6 twist;
+  twist << 0.05, -0.02, 0.8, 2.0, 0.5, 0.1;  // 46°/s yaw and 2 m/s: up to 8 cm of skew at 0.1 s
+  const LidarScan s = synthetic::scanMoving(scene, T_end, twist, m);
+  const PointCloud fixed = deskew(s, twist);
+  double worst_fixed = 0.0, worst_raw = 0.0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    worst_fixed = std::max(worst_fixed, distanceToScene(scene, T_end * fixed[i]));
+    worst_raw = std::max(worst_raw, distanceToScene(scene, T_end * s.points[i]));
+  }
+  CHECK(worst_fixed < 1e-5);
+  CHECK(worst_raw > 0.05);
+  LidarScan bad = s;
+  bad.time_offsets_s.pop_back();
+  CHECK_THROWS_AS(deskew(bad, twist), InputError);
+  bad = s;
+  bad.time_offsets_s[3] = -1.0f;
+  CHECK_THROWS_AS(deskew(bad, twist), InputError);
+}
+
+TEST_CASE("Scan readers: ASCII PCD with times, ASCII PLY, KITTI bin, and errors naming the file", "[lidar]") {
+  const std::string pcd = tempPath("scan.pcd"), ply = tempPath("scan.ply"), bin = tempPath("scan.bin");
+  {
+    std::ofstream f(pcd);
+    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\n"
+         "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3 0.5\n4 5 6 0.55\nnan nan nan 0.6\n";
+  }
+  {
+    std::ofstream f(ply);
+    f << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+         "end_header\n1 0 0\n0 2 0\n";
+  }
+  {
+    std::ofstream f(bin, std::ios::binary);
+    const float data[8] = {1, 2, 3, 0.5f, -1, -2, -3, 0.1f};
+    f.write(reinterpret_cast<const char*>(data), sizeof(data));
+  }
+  const LidarScan a = readScan(pcd);
+  REQUIRE(a.points.size() == 2);
+  CHECK((a.points[1] - Eigen::Vector3d(4, 5, 6)).norm() < 1e-6);
+  REQUIRE(a.time_offsets_s.size() == 2);
+  CHECK(a.time_offsets_s[1] == Approx(0.05).margin(1e-6));  // relative to the first point
+  const LidarScan b = readScan(ply);
+  REQUIRE(b.points.size() == 2);
+  CHECK((b.points[1] - Eigen::Vector3d(0, 2, 0)).norm() < 1e-6);
+  const LidarScan c = readScan(bin);
+  REQUIRE(c.points.size() == 2);
+  CHECK((c.points[1] - Eigen::Vector3d(-1, -2, -3)).norm() < 1e-6);
+  {
+    std::ofstream f(bin, std::ios::binary | std::ios::app);
+    f.write("abc", 3);
+  }
+  try {
+    readScan(bin);
+    FAIL("a truncated .bin must throw");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find(bin) != std::string::npos);
+  }
+  CHECK_THROWS_AS(readScan(tempPath("missing.pcd")), InputError);
+  CHECK_THROWS_AS(readScan(tempPath("scan.xyz")), InputError);
+  std::remove(pcd.c_str());
+  std::remove(ply.c_str());
+  std::remove(bin.c_str());
+}
+
+TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "[lidar]") {
+  const synthetic::Scene scene = synthetic::boxRoom();
+  synthetic::ScannerModel m;
+  m.beams = 32;
+  m.min_elevation_deg = -30;
+  m.max_elevation_deg = 30;
+  m.range_noise_m = 0.005;
+  Vector6 twist;
+  twist << 0.0, 0.0, 0.3, 0.8, 0.1, 0.0;
+  LidarOdometryParams p;
+  p.min_range_m = 0.5;
+  p.scan_voxel_m = 0.2;
+  p.map.voxel_m = 0.5;
+  p.point_factors = true;
+  LidarOdometry odo(p);
+  std::mt19937 rng(3);
+  SE3 truth = SE3::exp((Vector6() << 0, 0, 0, -2.0, -0.5, 0).finished());
+  const SE3 first = truth;
+  double worst = 0.0;
+  for (int k = 0; k < 15; ++k) {
+    LidarScan s = synthetic::scanMoving(scene, truth, twist, m, &rng);
+    s.stamp_ns = 100'000'000LL * k;
+    // An IMU-like motion prior for the first two sweeps only; constant velocity afterwards.
+    const LidarOdometryResult r = k < 2 ? odo.process(s, twist) : odo.process(s);
+    CHECK(r.stamp_ns == s.stamp_ns + 100'000'000LL);
+    // Poses are in the frame of the first scan.
+    const SE3 expected = first.inverse() * truth;
+    worst = std::max(worst, (r.T_map_sensor.translation() - expected.translation()).norm());
+    if (k > 0) {
+      REQUIRE(r.pose_factor);
+      CHECK_FALSE(r.registration.degeneracy.degenerate());
+      CHECK(r.point_factors.size() == static_cast<std::size_t>(r.registration.correspondences));
+      CHECK(r.pose_factor->keys()[0] == X(k));
+      // The pose factor's information is the registration Hessian.
+      CHECK((r.pose_factor->noiseModel().information() - r.registration.hessian).norm() <
+            1e-6 * r.registration.hessian.norm());
+    }
+    truth = truth * SE3::exp(0.1 * twist);
+  }
+  CHECK(worst < 0.01);
+  LidarScan late;
+  late.points = {{1, 0, 0}};
+  late.stamp_ns = 0;
+  CHECK_THROWS_AS(odo.process(late), InputError);
+}
