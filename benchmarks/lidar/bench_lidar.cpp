@@ -176,6 +176,7 @@ void BM_OdometryUpdate16Beam(benchmark::State& state) {
   twist << 0, 0, 10.0 * M_PI / 180.0, 1.0, 0, 0;
   const int n = static_cast<int>(state.max_iterations) + 1;
   std::vector<LidarScan> scans;
+  std::vector<SE3> truth;
   std::mt19937 rng(1);
   SE3 T = SE3::exp((Vector6() << 0, 0, 0, -8, -3, 0).finished());
   for (int k = 0; k < n; ++k) {
@@ -183,9 +184,10 @@ void BM_OdometryUpdate16Beam(benchmark::State& state) {
     LidarScan s = synthetic::scanMoving(scene, T, twist, m, &rng);
     s.stamp_ns = 100'000'000LL * k;
     scans.push_back(std::move(s));
+    truth.push_back(T);
   }
   LidarOdometry odo;
-  odo.process(scans[0]);
+  odo.process(scans[0], twist);  // an IMU-like motion prior for the first sweep only
   int k = 1, degenerate = 0;
   double points = 0.0;
   for (auto _ : state) {
@@ -196,11 +198,10 @@ void BM_OdometryUpdate16Beam(benchmark::State& state) {
   state.counters["raw_points"] = points / static_cast<double>(state.iterations());
   state.counters["map_points"] = static_cast<double>(odo.map().numPoints());
   state.counters["degenerate_scans"] = degenerate;
-  const SE3 err = T.inverse() * odo.poses().back();
-  const SE3 start_err = SE3::exp((Vector6() << 0, 0, 0, -8, -3, 0).finished()).inverse() * SE3::exp(0.1 * twist);
-  state.counters["final_drift_m"] = (odo.poses().front().inverse() * odo.poses().back()).translation().norm() > 0
-                                        ? (start_err.inverse() * err).translation().norm()
-                                        : 0.0;
+  // Odometry poses are in the frame of the first sweep.
+  const SE3 expected = truth.front().inverse() * truth[k - 1];
+  state.counters["final_err_m"] = (expected.inverse() * odo.poses().back()).translation().norm();
+  state.counters["path_m"] = expected.translation().norm();
 }
 }  // namespace
 

@@ -31,8 +31,7 @@ VoxelMap::VoxelMap(const VoxelMapParams& params) : params_(params) {
   if (params.plane_neighbors < 3 || params.min_plane_points < 3 || params.min_plane_points > params.plane_neighbors)
     throw std::invalid_argument("VoxelMap: need 3 ≤ min_plane_points ≤ plane_neighbors");
   inv_voxel_ = 1.0 / params.voxel_m;
-  table_keys_.assign(64, kEmpty);
-  table_slots_.assign(64, -1);
+  table_.assign(64, Entry{kEmpty, -1});
 }
 
 Eigen::Vector3i VoxelMap::coordOf(const Eigen::Vector3d& p) const {
@@ -42,19 +41,19 @@ Eigen::Vector3i VoxelMap::coordOf(const Eigen::Vector3d& p) const {
 
 int VoxelMap::find(const Eigen::Vector3i& c) const {
   const std::uint64_t key = packKey(c);
-  const std::size_t mask = table_keys_.size() - 1;
+  const std::size_t mask = table_.size() - 1;
   for (std::size_t i = hashKey(key) & mask;; i = (i + 1) & mask) {
-    if (table_keys_[i] == key) return table_slots_[i];
-    if (table_keys_[i] == kEmpty) return -1;
+    const Entry& e = table_[i];
+    if (e.key == key) return e.slot;
+    if (e.key == kEmpty) return -1;
   }
 }
 
 int VoxelMap::findOrCreate(const Eigen::Vector3i& c) {
   const int existing = find(c);
   if (existing >= 0) return existing;
-  if (2 * (voxels_.size() + 1) > table_keys_.size()) {
-    table_keys_.assign(table_keys_.size() * 2, kEmpty);
-    table_slots_.assign(table_keys_.size(), -1);
+  if (2 * (voxels_.size() + 1) > table_.size()) {
+    table_.assign(table_.size() * 2, Entry{kEmpty, -1});
     rebuildIndex();
   }
   Voxel v;
@@ -62,23 +61,21 @@ int VoxelMap::findOrCreate(const Eigen::Vector3i& c) {
   voxels_.push_back(std::move(v));
   const int slot = static_cast<int>(voxels_.size()) - 1;
   const std::uint64_t key = packKey(c);
-  const std::size_t mask = table_keys_.size() - 1;
+  const std::size_t mask = table_.size() - 1;
   std::size_t i = hashKey(key) & mask;
-  while (table_keys_[i] != kEmpty) i = (i + 1) & mask;
-  table_keys_[i] = key;
-  table_slots_[i] = slot;
+  while (table_[i].key != kEmpty) i = (i + 1) & mask;
+  table_[i] = Entry{key, slot};
   return slot;
 }
 
 void VoxelMap::rebuildIndex() {
-  std::fill(table_keys_.begin(), table_keys_.end(), kEmpty);
-  const std::size_t mask = table_keys_.size() - 1;
+  std::fill(table_.begin(), table_.end(), Entry{kEmpty, -1});
+  const std::size_t mask = table_.size() - 1;
   for (std::size_t s = 0; s < voxels_.size(); ++s) {
     const std::uint64_t key = packKey(voxels_[s].coord);
     std::size_t i = hashKey(key) & mask;
-    while (table_keys_[i] != kEmpty) i = (i + 1) & mask;
-    table_keys_[i] = key;
-    table_slots_[i] = static_cast<int>(s);
+    while (table_[i].key != kEmpty) i = (i + 1) & mask;
+    table_[i] = Entry{key, static_cast<int>(s)};
   }
 }
 
@@ -113,7 +110,8 @@ void VoxelMap::insert(const PointCloud& points_map) {
   }
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-  for (int s : touched) invalidatePlanesAround(voxels_[s].coord);
+  if (any_plane_)
+    for (int s : touched) invalidatePlanesAround(voxels_[s].coord);
 }
 
 void VoxelMap::removeFar(const Eigen::Vector3d& center) {
@@ -129,8 +127,7 @@ void VoxelMap::removeFar(const Eigen::Vector3d& center) {
   voxels_.erase(std::remove_if(voxels_.begin(), voxels_.end(), far), voxels_.end());
   std::size_t cap = 64;
   while (cap < 2 * voxels_.size()) cap *= 2;
-  table_keys_.assign(cap, kEmpty);
-  table_slots_.assign(cap, -1);
+  table_.assign(cap, Entry{kEmpty, -1});
   rebuildIndex();
   // Voxels at the new border lost neighbours: their planes were fitted with them.
   for (const Eigen::Vector3i& c : removed) invalidatePlanesAround(c);
@@ -138,8 +135,8 @@ void VoxelMap::removeFar(const Eigen::Vector3d& center) {
 
 void VoxelMap::clear() {
   voxels_.clear();
-  table_keys_.assign(64, kEmpty);
-  table_slots_.assign(64, -1);
+  table_.assign(64, Entry{kEmpty, -1});
+  any_plane_ = false;
 }
 
 std::size_t VoxelMap::numPoints() const {
@@ -192,6 +189,7 @@ const MapPlane& VoxelMap::plane(const PointRef& ref) const {
   if (!v.plane_state[ref.index]) {
     v.planes[ref.index] = fitPlane(v.points[ref.index]);
     v.plane_state[ref.index] = 1;
+    any_plane_ = true;
   }
   return v.planes[ref.index];
 }

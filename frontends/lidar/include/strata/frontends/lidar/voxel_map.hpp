@@ -88,9 +88,15 @@ class VoxelMap {
   double inv_voxel_;
   std::vector<Voxel> voxels_;
   // Open-addressing hash table (linear probing) from packed voxel coordinates to slots in
-  // voxels_; capacity a power of two, kept at most half full.
-  std::vector<std::uint64_t> table_keys_;
-  std::vector<int> table_slots_;
+  // voxels_; capacity a power of two, kept at most half full. Key and slot side by side: one
+  // cache line per probe.
+  struct Entry {
+    std::uint64_t key;
+    int slot;
+  };
+  std::vector<Entry> table_;
+  // Planes fitted since the last clear: while none is, insertion has nothing to invalidate.
+  mutable bool any_plane_ = false;
 };
 
 }  // namespace strata::lidar
