@@ -48,10 +48,16 @@ int main(int argc, char** argv) {
   app.add_option("--period", period, "scan period in s when file names are not ns stamps (default 0.1)");
   app.add_option("--scan-voxel", params.scan_voxel_m, "voxel size of the registered scan in m (default 0.5)");
   app.add_option("--max-range", params.max_range_m, "maximum point range in m (default 100)");
+  app.add_option("--map-voxel", params.map.voxel_m, "voxel size of the local map in m (default 1.0)");
+  app.add_option("--max-condition", params.registration.degeneracy.max_condition,
+                 "eigenvalue ratio beyond which a direction is degenerate (default 1000)");
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&]() {
     if (!(period > 0.0)) throw examples::BadInput("period must be positive", "--period");
     if (!(params.scan_voxel_m > 0.0)) throw examples::BadInput("voxel size must be positive", "--scan-voxel");
+    if (!(params.map.voxel_m > 0.0)) throw examples::BadInput("voxel size must be positive", "--map-voxel");
+    if (!(params.registration.degeneracy.max_condition > 1.0))
+      throw examples::BadInput("must be greater than 1", "--max-condition");
     const std::string folder = scanFolder(input);
     if (!fs::is_directory(folder)) throw examples::BadInput("input folder not found", input);
     const std::vector<std::string> files = listScans(folder);

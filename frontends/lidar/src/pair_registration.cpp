@@ -30,6 +30,11 @@ PairRegistrationResult registerScans(const PointCloud& source, const PointCloud&
     RegistrationParams rp = params.registration;
     rp.min_correspondence_m *= std::ldexp(1.0, level);
     if (level != params.levels - 1) rp.max_correspondence_m = std::max(rp.min_correspondence_m, params.refine_gate_m);
+    if (level > 0) {
+      // A coarse level only has to land in the fine level's basin.
+      rp.rotation_tol_rad *= 10.0;
+      rp.translation_tol_m *= 10.0;
+    }
     out.registration = registerToMap(s, map, T, rp);
     T = out.registration.T_map_source;
     iterations += out.registration.iterations;

@@ -29,10 +29,12 @@ struct VoxelMapParams {
   /// Planarity: the fit is kept when every neighbour is within plane_max_distance_m of the plane,
   /// λ₀ ≤ max_flatness·λ₁ and λ₁ ≥ min_spread·λ₂ (eigenvalues of the neighbours' covariance,
   /// ascending): thin across the plane (no blobs), wide in both in-plane directions (no lines —
-  /// the rings of a sparse scanner — whose normal would be arbitrary).
+  /// the rings of a sparse scanner — whose normal would be arbitrary, or tilted towards the
+  /// ring's curvature: with 0.05 a 16-beam corridor map leaked 1/300 of the strongest
+  /// information into the corridor axis, with 0.2 under 1/1500).
   double plane_max_distance_m = 0.1;
   double max_flatness = 0.1;
-  double min_spread = 0.05;
+  double min_spread = 0.2;
 };
 
 /// A map point's plane, as cached.

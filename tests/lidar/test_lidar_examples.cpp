@@ -1,0 +1,127 @@
+// The example programs end to end: lidar_registration on the real pair (JSON keys and answer) and
+// lidar_odometry on a folder of synthetic KITTI .bin sweeps in a corridor (every scan after the
+// first must be reported degenerate).
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <strata/core/se3.hpp>
+#include <test_data.hpp>
+
+#include "synthetic_scenes.hpp"
+
+using namespace strata;
+using namespace strata::lidar;
+namespace fs = std::filesystem;
+
+namespace {
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+Run run(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path();
+  const std::string out = (dir / "strata_lidar_example.out").string(), err = (dir / "strata_lidar_example.err").string();
+  Run r;
+  const int status = std::system((std::string(STRATA_BIN_DIR) + "/" + args + " > " + out + " 2> " + err).c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  std::stringstream so, se;
+  so << o.rdbuf();
+  se << e.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+std::string lastLine(const std::string& s) {
+  std::string t = s;
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  return t.substr(t.find_last_of('\n') == std::string::npos ? 0 : t.find_last_of('\n') + 1);
+}
+// The numbers of a flat JSON array value `"key": [ ... ]`.
+std::vector<double> jsonArray(const std::string& json, const std::string& key) {
+  const std::size_t k = json.find("\"" + key + "\": [");
+  REQUIRE(k != std::string::npos);
+  std::stringstream ss(json.substr(json.find('[', k) + 1, json.find(']', k) - json.find('[', k) - 1));
+  std::vector<double> v;
+  std::string item;
+  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
+  return v;
+}
+double jsonNumber(const std::string& json, const std::string& key) {
+  const std::size_t k = json.find("\"" + key + "\": ");
+  REQUIRE(k != std::string::npos);
+  return std::stod(json.substr(k + key.size() + 4));
+}
+}  // namespace
+
+TEST_CASE("lidar_registration --json on the real pair", "[lidar][examples]") {
+  const std::string dir = testing::requireData("lidar_small_gicp");
+  const Run r = run("lidar_registration " + dir + "/source.ply " + dir + "/target.ply --json");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string json = lastLine(r.out);
+  for (const char* key : {"\"T\"", "\"iterations\"", "\"time_s\"", "\"correspondences\"", "\"condition_number\"",
+                          "\"condition_number_translation\"", "\"condition_number_rotation\"", "\"degenerate_directions\""})
+    CHECK(json.find(key) != std::string::npos);
+  const std::vector<double> T = jsonArray(json, "T");
+  REQUIRE(T.size() == 16);
+  std::ifstream ref(dir + "/T_target_source.txt");
+  Eigen::Matrix4d R, E;
+  for (int i = 0; i < 16; ++i) ref >> R(i / 4, i % 4);
+  for (int i = 0; i < 16; ++i) E(i / 4, i % 4) = T[i];
+  const SE3 err = SE3(R).inverse() * SE3(E);
+  CHECK(err.rotation().log().norm() * 180.0 / M_PI < 0.5);
+  CHECK(err.translation().norm() < 0.05);
+  CHECK(jsonNumber(json, "condition_number") >= 1.0);
+
+  const Run bad = run("lidar_registration " + dir + "/source.ply " + dir + "/target.ply --init 1,2");
+  CHECK(bad.code == 2);
+  CHECK(bad.err.rfind("error: ", 0) == 0);
+  CHECK(bad.err.find("--init") != std::string::npos);
+}
+
+TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan degenerate", "[lidar][examples]") {
+  const fs::path dir = fs::temp_directory_path() / "strata_lidar_corridor";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const synthetic::Scene scene = synthetic::corridor();
+  // 2 mm range noise: the map is built from the sparse 16-beam sweeps themselves, and with 1 cm
+  // noise its plane normals leak 1/250–1/1200 of the strongest information into the corridor
+  // axis, straddling the default threshold (1000); the synthetic scene tests cover detection with a
+  // dense map, this one the program's plumbing.
+  synthetic::ScannerModel m;
+  m.range_noise_m = 0.002;
+  std::mt19937 rng(6);
+  const int n = 6;
+  for (int k = 0; k < n; ++k) {
+    const SE3 T(SO3::exp(Eigen::Vector3d(0, 0, 0.02 * k)), Eigen::Vector3d(0.3 * k, 0.05, 0.0));
+    const LidarScan s = synthetic::scan(scene, T, m, &rng);
+    std::ofstream f(dir / ("scan_" + std::to_string(k) + ".bin"), std::ios::binary);
+    for (const auto& p : s.points) {
+      const float rec[4] = {float(p.x()), float(p.y()), float(p.z()), 0.0f};
+      f.write(reinterpret_cast<const char*>(rec), sizeof(rec));
+    }
+  }
+  const std::string traj = (dir / "traj.tum").string(), csv = (dir / "scans.csv").string();
+  const Run r = run("lidar_odometry " + dir.string() + " --trajectory " + traj + " --csv " + csv +
+                      " --scan-voxel 0.25 --map-voxel 0.5 --json");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string json = lastLine(r.out);
+  CHECK(jsonNumber(json, "scans") == n);
+  CHECK(jsonNumber(json, "degenerate_scans") == n - 1);
+  CHECK(jsonNumber(json, "max_ms") >= jsonNumber(json, "mean_ms"));
+  std::ifstream t(traj), c(csv);
+  int lines = 0;
+  for (std::string line; std::getline(t, line);) ++lines;
+  CHECK(lines == n);
+  int rows = 0;
+  for (std::string line; std::getline(c, line);) ++rows;
+  CHECK(rows == n + 1);  // header
+  if (std::getenv("STRATA_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir);
+
+  const Run missing = run("lidar_odometry " + (dir / "nothing").string());
+  CHECK(missing.code == 2);
+}
