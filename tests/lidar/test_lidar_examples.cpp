@@ -87,10 +87,10 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   fs::remove_all(dir);
   fs::create_directories(dir);
   const synthetic::Scene scene = synthetic::corridor();
-  // 2 mm range noise: the map is built from the sparse 16-beam sweeps themselves, and with 1 cm
-  // noise its plane normals leak 1/250–1/1200 of the strongest information into the corridor
-  // axis, straddling the default threshold (1000); the synthetic scene tests cover detection with a
-  // dense map, this one the program's plumbing.
+  // The map is built from the sparse 16-beam sweeps themselves: planes fitted to single ring
+  // arcs leak information into the corridor axis (voxel_map.hpp, min_spread), so this sequence
+  // runs with the ring-rejecting --min-plane-spread 0.2 and 2 mm range noise. The synthetic scene
+  // tests cover detection with a dense map; this one the program's plumbing.
   synthetic::ScannerModel m;
   m.range_noise_m = 0.002;
   std::mt19937 rng(6);
@@ -106,7 +106,7 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   }
   const std::string traj = (dir / "traj.tum").string(), csv = (dir / "scans.csv").string();
   const Run r = run("lidar_odometry " + dir.string() + " --trajectory " + traj + " --csv " + csv +
-                      " --scan-voxel 0.25 --map-voxel 0.5 --json");
+                      " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --json");
   INFO(r.err);
   REQUIRE(r.code == 0);
   const std::string json = lastLine(r.out);

@@ -28,13 +28,16 @@ struct VoxelMapParams {
   int min_plane_points = 5;
   /// Planarity: the fit is kept when every neighbour is within plane_max_distance_m of the plane,
   /// λ₀ ≤ max_flatness·λ₁ and λ₁ ≥ min_spread·λ₂ (eigenvalues of the neighbours' covariance,
-  /// ascending): thin across the plane (no blobs), wide in both in-plane directions (no lines —
-  /// the rings of a sparse scanner — whose normal would be arbitrary, or tilted towards the
-  /// ring's curvature: with 0.05 a 16-beam corridor map leaked 1/300 of the strongest
-  /// information into the corridor axis, with 0.2 under 1/1500).
+  /// ascending): thin across the plane (no blobs), wide in both in-plane directions (no lines,
+  /// whose normal would be arbitrary). A single ring arc of a sparse scanner is nearly a line: its
+  /// normal tilts, with range noise, about the arc's tangent. Far down a corridor that tangent is
+  /// across the axis, so such planes leak information into the degenerate axis (1/300 of the
+  /// strongest with 0.05 in the 16-beam example test, under 1/1500 with 0.2). 0.2, however,
+  /// drops the floor rings that pin height in a large hall (7 cm drift over 4 m in the benchmark
+  /// against 2 mm with 0.05), hence the default 0.05.
   double plane_max_distance_m = 0.1;
   double max_flatness = 0.1;
-  double min_spread = 0.2;
+  double min_spread = 0.05;
 };
 
 /// A map point's plane, as cached.
