@@ -2,7 +2,7 @@
 option(STRATA_BUILD_TESTS "Build the test suite" ON)
 option(STRATA_BUILD_EXAMPLES "Build the example programs" ON)
 option(STRATA_BUILD_BENCHMARKS "Build the benchmarks (needs Ceres, Google Benchmark)" ON)
-option(STRATA_BUILD_FRONTENDS "Build the sensor frontends (needs OpenCV, PCL)" ON)
+option(STRATA_BUILD_FRONTENDS "Build the sensor frontends (need PCL, yaml-cpp, zlib)" ON)
 option(STRATA_WERROR "Treat warnings as errors on Strata's code" ON)
 option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STRATA_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)

@@ -1,3 +1,5 @@
 strata_add_example(bundle_adjustment bundle_adjustment.cpp)
 strata_add_example(make_synthetic_bal make_synthetic_bal.cpp)
-strata_add_example(eqvio_bundle_adjustment eqvio_bundle_adjustment.cpp LIBS strata_frontends_camera)
+if(TARGET strata_frontends_camera)
+  strata_add_example(eqvio_bundle_adjustment eqvio_bundle_adjustment.cpp LIBS strata_frontends_camera)
+endif()

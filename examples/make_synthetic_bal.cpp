@@ -53,13 +53,17 @@ int main(int argc, char** argv) {
       // Inside the ring, opposite the middle of the run of cameras that see it.
       const double a = 2.0 * M_PI * (c0 + 0.5 * (views - 1)) / cameras + 0.02 * N(rng);
       const double rad = 15.0 + 20.0 * U(rng);
-      const Vector3 X(rad * std::cos(a), rad * std::sin(a), 10.0 * (U(rng) - 0.5));
-      p.points.push_back(X + point_perturb * Vector3(N(rng), N(rng), N(rng)));
+      const double height = 10.0 * (U(rng) - 0.5);
+      const Vector3 X(rad * std::cos(a), rad * std::sin(a), height);
+      Vector3 e;  // one draw per statement: argument order is unspecified
+      for (int k = 0; k < 3; ++k) e(k) = N(rng);
+      p.points.push_back(X + point_perturb * e);
       for (int k = 0; k < views; ++k) {
         const int ci = (c0 + k) % cameras;
         const BalReprojectionFactor f(0, 0, Eigen::Vector2d::Zero());
         const Eigen::Vector2d uv = f.evaluate(truth[ci], X, nullptr, nullptr);
-        p.observations.push_back({ci, j, uv + noise_px * Eigen::Vector2d(N(rng), N(rng))});
+        const double nu = N(rng), nv = N(rng);
+        p.observations.push_back({ci, j, uv + noise_px * Eigen::Vector2d(nu, nv)});
       }
     }
     for (const auto& c : truth) {

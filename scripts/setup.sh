@@ -12,7 +12,7 @@ sanitize="${STRATA_SANITIZE:-OFF}"
 jobs="${JOBS:-$(nproc)}"
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsuitesparse-dev libopenblas0-serial
-  libceres-dev libopencv-dev libpcl-dev catch2 libbenchmark-dev libyaml-cpp-dev libnanoflann-dev
+  libceres-dev libopencv-dev libpcl-dev catch2 libbenchmark-dev libyaml-cpp-dev
   libcli11-dev zlib1g-dev)
 
 missing=()

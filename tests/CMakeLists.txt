@@ -10,14 +10,16 @@ target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DAT
   STRATA_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 # strata_add_test(name sources... [LIBS libs...]): a test executable whose TEST_CASEs become ctest
-# tests named "<name>:<case>". Exit code 4 (support/test_data.hpp) marks a skip for missing data.
+# tests named "<name>:<case>". A case that needs missing shared data prints the skip message of
+# support/test_data.hpp, which ctest reports as skipped.
 function(strata_add_test name)
   cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE strata_test_main ${T_LIBS})
   strata_set_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES SKIP_RETURN_CODE 4)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:"
+    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found")
 endfunction()
 
 file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

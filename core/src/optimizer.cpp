@@ -193,7 +193,13 @@ OptimizerResult optimize(const FactorGraph& graph, const Values& initial, const 
   Run run(graph, initial, params);
   run.error = run.sys.linearize(run.res.values);
   run.res.initial_error = run.error;
-  if (!std::isfinite(run.error)) throw std::runtime_error("optimize: the initial error is not finite (NaN/Inf in a residual)");
+  if (!std::isfinite(run.error)) {
+    for (const auto& f : graph)
+      if (!std::isfinite(f->error(initial)))
+        throw std::invalid_argument("optimize: factor " + f->describe() +
+                                    " has a non-finite error at the initial values (NaN/Inf in its variables or measurement)");
+    throw std::invalid_argument("optimize: the initial error is not finite");
+  }
   if (params.check_underconstrained && run.sys.dim() > 0 && !run.sys.factorize())
     run.sys.throwUnderconstrained("at the initial estimate");
   switch (params.method) {

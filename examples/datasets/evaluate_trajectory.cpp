@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--align", align, "alignment: se3, sim3, posyaw (4-DoF, for VIO), none")->capture_default_str();
   app.add_option("--format", format, "format of EST (and of GT unless --gt-format): auto, tum, kitti, euroc")->capture_default_str();
   app.add_option("--gt-format", gt_format, "format of GT: auto, tum, kitti, euroc")->capture_default_str();
-  app.add_option("--max-dt", max_dt, "largest stamp difference of a matched pair [s]")->capture_default_str();
+  app.add_option("--max-dt", max_dt, "largest stamp difference of a matched pair [s]")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--rpe-lengths", lengths, "RPE sub-trajectory lengths [m] (default 10..50 % of the path)");
   app.add_option("--plot", plot, "write an SVG with top / side views and the error over time");
   app.add_flag("--json", json, "print one JSON object as the last line");

@@ -119,7 +119,9 @@ int run(const Options& o) {
     Keyframe kf{t, i};
     if (t >= next_fix) {
       kf.has_fix = true;
-      kf.fix = gt.states[i].state.pose.translation() + Vector3(noise(rng), noise(rng), noise(rng));
+      Vector3 e;  // one draw per statement: argument order is unspecified
+      for (int k = 0; k < 3; ++k) e(k) = noise(rng);
+      kf.fix = gt.states[i].state.pose.translation() + e;
       next_fix = (next_fix == std::numeric_limits<std::int64_t>::min() ? t : next_fix) + fix_period_ns;
       while (next_fix <= t) next_fix += fix_period_ns;
     }

@@ -90,6 +90,8 @@ int main(int argc, char** argv) {
       LidarOdometryResult r;
       try {
         r = odometry.process(scan);
+      } catch (const InputError& e) {
+        throw examples::BadInput(e.what(), files[k]);  // bad data in this scan: exit code 2
       } catch (const std::runtime_error& e) {
         throw std::runtime_error(std::string(e.what()) + ", " + files[k]);
       }

@@ -83,6 +83,10 @@ int runProgram(CLI::App& app, int argc, char** argv, const std::function<int()>&
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const std::invalid_argument& e) {
+    // A parameter the library refused (a sigma of zero, an empty range): bad input too.
+    std::cerr << "error: " << e.what() << ", command line or configuration\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -42,7 +42,8 @@ std::string jsonNumber(double v);
 std::string jsonString(const std::string& s);
 
 /// Parses the command line with CLI11 and runs `body`, mapping errors to the exit codes above:
-/// CLI11 usage errors, strata::InputError and BadInput → 2; any other exception → 1.
+/// CLI11 usage errors, strata::InputError, BadInput and std::invalid_argument (parameters the
+/// library refuses) → 2; any other exception → 1.
 int runProgram(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
 /// The shared data folder (../shared/data), compiled in by CMake.

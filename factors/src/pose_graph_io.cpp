@@ -18,7 +18,7 @@ class LineReader {
  public:
   LineReader(const std::string& path, int line, const std::string& text) : path_(path), line_(line), in_(text) {}
   [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(path_ + ":" + std::to_string(line_) + ": " + what);
+    throw InputError(what + ", " + path_ + ":" + std::to_string(line_));
   }
   double number(const char* what) {
     std::string tok;
@@ -94,7 +94,7 @@ Matrix6 swapBlocks(const Matrix6& m) {
 
 PoseGraphFile readPoseGraph(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError("cannot open file, " + path);
   PoseGraphFile f;
   f.path = path;
   bool seen2d = false, seen3d = false;
@@ -103,7 +103,7 @@ PoseGraphFile readPoseGraph(const std::string& path) {
   while (std::getline(in, text)) {
     ++line;
     if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (text.find('\0') != std::string::npos) throw InputError(path + ":" + std::to_string(line) + ": binary data");
+    if (text.find('\0') != std::string::npos) throw InputError("binary data, " + path + ":" + std::to_string(line));
     std::istringstream probe(text);
     std::string tag;
     if (!(probe >> tag) || tag[0] == '#') continue;
@@ -202,13 +202,13 @@ PoseGraphFile readPoseGraph(const std::string& path) {
              "EDGE_SE3:QUAT, VERTEX2, EDGE2, VERTEX3, EDGE3, FIX, EQUIV)");
     }
   }
-  if (in.bad()) throw InputError(path + ": read error");
+  if (in.bad()) throw InputError("read error, " + path);
   f.is3d = seen3d;
-  if (f.numEdges() == 0) throw InputError(path + ": no edges (not a pose graph?)");
+  if (f.numEdges() == 0) throw InputError("no edges (not a pose graph?), " + path);
   if (!f.vertices.empty()) {
     auto check = [&](std::uint64_t id, int l) {
       if (!f.vertices.exists(X(id)))
-        throw InputError(path + ":" + std::to_string(l) + ": edge refers to vertex " + std::to_string(id) + ", which is not defined");
+        throw InputError("edge refers to vertex " + std::to_string(id) + ", which is not defined, " + path + ":" + std::to_string(l));
     };
     for (const auto& e : f.edges2) check(e.from, e.line), check(e.to, e.line);
     for (const auto& e : f.edges3) check(e.from, e.line), check(e.to, e.line);
@@ -304,7 +304,7 @@ std::vector<Key> PoseGraphFile::unreachableFrom(Key anchor) const {
 
 void writeG2o(const std::string& path, const PoseGraphFile& file, const Values& values) {
   std::ofstream out(path);
-  if (!out) throw InputError(path + ": cannot write file");
+  if (!out) throw InputError("cannot write file, " + path);
   out << std::setprecision(17);
   for (Key k : file.poseKeys()) {
     if (!values.exists(k)) continue;
@@ -335,7 +335,7 @@ void writeG2o(const std::string& path, const PoseGraphFile& file, const Values& 
       for (int j = i; j < 6; ++j) out << ' ' << g2o(i, j);
     out << '\n';
   }
-  if (!out) throw InputError(path + ": write failed");
+  if (!out) throw InputError("write failed, " + path);
 }
 
 }  // namespace strata

@@ -43,4 +43,10 @@ TEST_CASE("pose_graph --json on w100 prints one object as the last line and writ
   // The output is a valid input whose error is the optimised one.
   const auto again = runProgram("pose_graph", out + " --json --init odometry --max-iterations 1");
   REQUIRE(again.exit_code == 0);
+  auto number = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(json.substr(at + key.size() + 4));
+  };
+  CHECK(number(again.lastLine(), "initial_error") == Approx(number(j, "final_error")).epsilon(1e-6));
 }

@@ -47,22 +47,25 @@ TEST_CASE("Malformed pose-graph lines are reported with file and line", "[io]") 
     const char* expect;
   };
   const Case cases[] = {
-      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", ":2: missing theta"},
-      {"VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", ":2: edge refers to vertex 1"},
-      {"EDGE_SE2 0 1 1 0 zero 1 0 0 1 0 1\n", ":1: bad number 'zero'"},
-      {"EDGE_SE2 0 1 1 0 0 1 0 0 -1 0 1\n", ":1: information matrix is not positive definite"},
-      {"EDGE_SE2 0 1 1 0 nan 1 0 0 1 0 1\n", ":1: bad number 'nan'"},
-      {"EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 0 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n", ":1: quaternion has zero norm"},
-      {"EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1 7\n", ":1: unexpected extra field '7'"},
-      {"LANDMARK 3 4\n", ":1: unsupported record 'LANDMARK'"},
-      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE3:QUAT 1 0 0 0 0 0 0 1\n", ":2: 3D record in a 2D pose graph"},
-      {"# only a comment\n", "no edges"},
+      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", "missing theta, |:2"},
+      {"VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", "edge refers to vertex 1|:2"},
+      {"EDGE_SE2 0 1 1 0 zero 1 0 0 1 0 1\n", "bad number 'zero'|:1"},
+      {"EDGE_SE2 0 1 1 0 0 1 0 0 -1 0 1\n", "information matrix is not positive definite|:1"},
+      {"EDGE_SE2 0 1 1 0 nan 1 0 0 1 0 1\n", "bad number 'nan'|:1"},
+      {"EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 0 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n", "quaternion has zero norm|:1"},
+      {"EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1 7\n", "unexpected extra field '7'|:1"},
+      {"LANDMARK 3 4\n", "unsupported record 'LANDMARK'|:1"},
+      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE3:QUAT 1 0 0 0 0 0 0 1\n", "3D record in a 2D pose graph|:2"},
+      {"# only a comment\n", "no edges|"},
   };
   int n = 0;
   for (const Case& c : cases) {
     const std::string p = writeTemp("bad" + std::to_string(n++) + ".g2o", c.text);
     INFO(c.text);
-    CHECK_THROWS_WITH(readPoseGraph(p), Catch::Contains(p) && Catch::Contains(c.expect));
+    // "<what>, <file>:<line>": the message, then where.
+    const std::string expect = c.expect;
+    const std::string what = expect.substr(0, expect.find('|')), line = expect.substr(expect.find('|') + 1);
+    CHECK_THROWS_WITH(readPoseGraph(p), Catch::Contains(what) && Catch::EndsWith(p + line));
   }
   CHECK_THROWS_WITH(readPoseGraph("/nonexistent/graph.g2o"), Catch::Contains("cannot open"));
 }

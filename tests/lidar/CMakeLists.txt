@@ -1,5 +1,11 @@
 strata_add_test(test_point_to_plane_factor test_point_to_plane_factor.cpp)
+if(NOT TARGET strata_frontends_lidar)
+  return()  # the factor test above needs no frontend
+endif()
 strata_add_test(test_lidar_scenes test_lidar_scenes.cpp LIBS strata_frontends_lidar)
 strata_add_test(test_lidar_real_pair test_lidar_real_pair.cpp LIBS strata_frontends_lidar)
 strata_add_test(test_lidar_frontend test_lidar_frontend.cpp LIBS strata_frontends_lidar)
-strata_add_test(test_lidar_examples test_lidar_examples.cpp LIBS strata_frontends_lidar)
+if(TARGET lidar_registration AND TARGET lidar_odometry)
+  strata_add_test(test_lidar_examples test_lidar_examples.cpp LIBS strata_frontends_lidar)
+  add_dependencies(test_lidar_examples lidar_registration lidar_odometry)
+endif()

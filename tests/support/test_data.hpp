@@ -1,5 +1,6 @@
 // Access to ../shared/data from tests: a test that needs a missing file is reported as skipped
-// (exit code 4, registered as SKIP_RETURN_CODE), with a message saying which file.
+// (ctest's SKIP_REGULAR_EXPRESSION matches the message below; the exit code stays non-zero so that
+// a test run without that property fails rather than passing silently).
 #pragma once
 
 #include <cstdlib>
@@ -18,7 +19,7 @@ inline std::string requireData(const std::string& relative) {
   const std::string p = dataPath(relative);
   if (!std::filesystem::exists(p)) {
     std::cerr << "SKIPPED: shared data file not found: " << p << "\n";
-    std::exit(4);
+    std::exit(1);
   }
   return p;
 }

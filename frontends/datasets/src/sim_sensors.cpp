@@ -7,7 +7,13 @@ ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std:
                           bool noise) {
   ImuSimulation out;
   std::normal_distribution<double> n01(0.0, 1.0);
-  auto gauss3 = [&] { return Vector3(n01(rng), n01(rng), n01(rng)); };
+  auto gauss3 = [&] {
+    // One draw per statement: argument evaluation order is unspecified, and the sequence must
+    // not depend on the compiler for a simulation to be deterministic per seed.
+    Vector3 v;
+    for (int i = 0; i < 3; ++i) v(i) = n01(rng);
+    return v;
+  };
   const double dt = 1.0 / c.rate_hz;
   // Discrete-time equivalents of the continuous densities: white noise σ_d = σ / √Δt, bias random
   // walk step σ_b = σ_rw · √Δt (Kalibr wiki, "IMU Noise Model").

@@ -50,7 +50,7 @@ struct PoseGraphFile {
   std::vector<Key> unreachableFrom(Key anchor) const;
 };
 
-/// Throws InputError("<file>:<line>: <what>") on a malformed or unsupported line, a non-finite
+/// Throws InputError("<what>, <file>:<line>") on a malformed or unsupported line, a non-finite
 /// number, a zero quaternion, a non-positive-definite information matrix, or an edge between
 /// unknown poses when the file has vertices.
 PoseGraphFile readPoseGraph(const std::string& path);
