@@ -1,0 +1,2 @@
+strata_add_test(test_marginalization test_marginalization.cpp)
+strata_add_test(test_fixed_lag_smoother test_fixed_lag_smoother.cpp)

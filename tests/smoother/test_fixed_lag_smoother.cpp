@@ -1,0 +1,223 @@
+// FixedLagSmoother: exact on linear-Gaussian problems (marginalisation loses nothing there), equal
+// to a batch solve of the window with its marginal prior on nonlinear ones, windows by count and
+// by time, bad input, and bounded size over a long run.
+#include <catch2/catch.hpp>
+#include <random>
+#include <strata/core/errors.hpp>
+#include <strata/core/fixed_lag_smoother.hpp>
+#include <strata/core/linearized_prior_factor.hpp>
+#include <strata/core/optimizer.hpp>
+#include <strata/core/se3.hpp>
+#include <strata/factors/between_factor.hpp>
+#include <strata/factors/position_prior_factor.hpp>
+#include <strata/factors/prior_factor.hpp>
+
+using namespace strata;
+
+namespace {
+
+Eigen::VectorXd randomVector(std::mt19937& rng, int n, double sigma) {
+  std::normal_distribution<double> g(0.0, sigma);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v(i) = g(rng);
+  return v;
+}
+
+// A synthetic SE3 trajectory step: new pose i with odometry from i − 1, a loop-like edge to i − 3
+// every 4th step, and a position fix every 5th step. Measurements are noisy; the guess is the
+// previous estimate composed with the odometry.
+struct Se3Stream {
+  std::mt19937 rng{17};
+  std::vector<SE3> truth;
+  Vector6 motion = (Vector6() << 0.02, -0.01, 0.05, 0.5, 0.1, 0.0).finished();
+
+  void step(int i, FactorGraph& factors, Values& values, const Values& estimate) {
+    if (i == 0) {
+      truth.push_back(SE3());
+      factors.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 1e-3));
+      values.insert(X(0), SE3().retract(Vector6(randomVector(rng, 6, 0.01))));
+      return;
+    }
+    truth.push_back(truth.back() * SE3::exp(motion + Vector6(randomVector(rng, 6, 0.01))));
+    auto relative = [&](int a, int b) {
+      return (truth[a].inverse() * truth[b]).retract(Vector6(randomVector(rng, 6, 0.01)));
+    };
+    const SE3 odom = relative(i - 1, i);
+    factors.emplace<BetweenFactor<SE3>>(X(i - 1), X(i), odom, NoiseModel::isotropic(6, 0.01));
+    if (i >= 3 && i % 4 == 0)
+      factors.emplace<BetweenFactor<SE3>>(X(i - 3), X(i), relative(i - 3, i), NoiseModel::isotropic(6, 0.02));
+    if (i % 5 == 0)
+      factors.emplace<PositionPriorFactor>(X(i), Vector3(truth[i].translation() + randomVector(rng, 3, 0.1)),
+                                           NoiseModel::isotropic(3, 0.1));
+    values.insert(X(i), estimate.at<SE3>(X(i - 1)) * odom);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("on a linear-Gaussian chain the fixed-lag estimate equals the full batch solution") {
+  // Marginalisation is exact for linear factors, whatever the linearisation point: the window's
+  // estimates must equal those of a batch solve over every factor ever added.
+  std::mt19937 rng(42);
+  FixedLagSmootherParams params;
+  params.max_states = 5;
+  params.optimizer.method = OptimizerMethod::kGaussNewton;  // one exact step on a linear problem
+  FixedLagSmoother smoother(params);
+  FactorGraph all;
+  Values all_values;
+  for (int i = 0; i < 40; ++i) {
+    FactorGraph f;
+    Values v;
+    v.insert(L(i), Vector3(randomVector(rng, 3, 5.0)));  // a poor guess: the problem is linear
+    if (i == 0 || i % 7 == 0)
+      f.emplace<PriorFactor<Vector3>>(L(i), Vector3(randomVector(rng, 3, 1.0)), NoiseModel::isotropic(3, 0.5));
+    if (i > 0)
+      f.emplace<BetweenFactor<Vector3>>(L(i - 1), L(i), Vector3(randomVector(rng, 3, 1.0)),
+                                        NoiseModel::diagonal(Eigen::Vector3d(0.1, 0.2, 0.3)));
+    if (i > 2 && i % 3 == 0)
+      f.emplace<BetweenFactor<Vector3>>(L(i - 3), L(i), Vector3(randomVector(rng, 3, 1.0)), NoiseModel::isotropic(3, 0.4));
+    const FixedLagUpdateResult r = smoother.update(f, v);
+    all.add(f);
+    all_values.insert(v);
+    CHECK(r.num_variables == std::min(i + 1, 5));
+
+    OptimizerParams batch_params;
+    batch_params.method = OptimizerMethod::kGaussNewton;
+    const Values batch = optimize(all, all_values, batch_params).values;
+    for (Key k : smoother.estimate().keys()) {
+      INFO("step " << i << ", " << keyName(k));
+      CHECK((smoother.estimate<Vector3>(k) - batch.at<Vector3>(k)).norm() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("fixed-lag SE3 estimates equal a batch solve of the window with its marginal prior") {
+  FixedLagSmootherParams params;
+  params.max_states = 6;
+  params.optimizer.relative_error_tol = 1e-12;  // converged, to compare with the reference
+  FixedLagSmoother smoother(params);
+  Se3Stream stream;
+  FactorGraph added;  // every factor given to the smoother, to rebuild the window independently
+  std::mt19937 rng(5);
+  for (int i = 0; i < 30; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    const FixedLagUpdateResult r = smoother.update(f, v);
+    added.add(f);
+    CHECK(r.num_variables == std::min(i + 1, 6));
+    if (i >= 6) CHECK(r.marginalized == std::vector<Key>{X(i - 6)});
+
+    // Reference problem: the added factors whose variables are all in the window, plus the one
+    // marginal prior, solved from a perturbed start.
+    FactorGraph window;
+    std::shared_ptr<const LinearizedPriorFactor> prior;
+    for (const auto& fac : smoother.factors())
+      if (auto p = std::dynamic_pointer_cast<const LinearizedPriorFactor>(fac)) {
+        CHECK(!prior);
+        prior = p;
+      }
+    for (const auto& fac : added)
+      if (std::all_of(fac->keys().begin(), fac->keys().end(), [&](Key k) { return smoother.estimate().exists(k); }))
+        window.add(fac);
+    if (i >= 6) {
+      REQUIRE(prior);
+      for (Key k : prior->keys()) CHECK(smoother.estimate().exists(k));
+      window.add(std::const_pointer_cast<LinearizedPriorFactor>(prior));
+    }
+    CHECK(window.size() == smoother.factors().size());
+    Values start = smoother.estimate();
+    for (Key k : start.keys()) {
+      const Eigen::VectorXd d = randomVector(rng, 6, 0.05);
+      start.retractInPlace(k, d.data());
+    }
+    OptimizerParams batch_params;
+    batch_params.relative_error_tol = 1e-12;
+    const Values batch = optimize(window, start, batch_params).values;
+    for (Key k : smoother.estimate().keys()) {
+      INFO("step " << i << ", " << keyName(k));
+      CHECK(batch.at<SE3>(k).localCoordinates(smoother.estimate<SE3>(k)).norm() < 1e-5);
+    }
+  }
+}
+
+TEST_CASE("fixed-lag window by time keeps the variables within the lag of the newest stamp") {
+  FixedLagSmootherParams params;
+  params.lag_ns = 450'000'000;  // 0.45 s at 10 Hz: five states
+  FixedLagSmoother smoother(params);
+  Se3Stream stream;
+  for (int i = 0; i < 25; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    const std::int64_t t = 1'000'000'000 + std::int64_t{i} * 100'000'000;
+    const FixedLagUpdateResult r = smoother.update(f, v, {{X(i), t}});
+    CHECK(r.num_variables == std::min(i + 1, 5));
+    for (const auto& [k, stamp] : smoother.timestamps()) CHECK(stamp >= t - params.lag_ns);
+    CHECK(smoother.estimate().exists(X(i)));
+  }
+}
+
+TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
+  CHECK_THROWS_AS(FixedLagSmoother(FixedLagSmootherParams{}), std::invalid_argument);
+  FixedLagSmootherParams params;
+  params.max_states = 3;
+  FixedLagSmoother smoother(params);
+  Se3Stream stream;
+  for (int i = 0; i < 6; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    smoother.update(f, v);
+  }
+  const std::size_t factors_before = smoother.factors().size();
+  const SE3 x5 = smoother.estimate<SE3>(X(5));
+
+  FactorGraph stale;  // X(0) left the window
+  stale.emplace<BetweenFactor<SE3>>(X(0), X(5), SE3(), NoiseModel::isotropic(6, 0.1));
+  try {
+    smoother.update(stale, Values{});
+    FAIL("no exception");
+  } catch (const ValuesError& e) {
+    CHECK(std::string(e.what()).find(keyName(X(0))) != std::string::npos);
+  }
+  Values duplicate;
+  duplicate.insert(X(5), SE3());
+  CHECK_THROWS_AS(smoother.update(FactorGraph{}, duplicate), ValuesError);
+  CHECK_THROWS_AS(smoother.update(FactorGraph{}, Values{}, {{X(9), 3}}), ValuesError);
+  // An unconstrained new variable makes the optimiser throw; the window must be as before.
+  FactorGraph loose;
+  loose.emplace<BetweenFactor<SE3>>(X(7), X(8), SE3(), NoiseModel::isotropic(6, 0.1));
+  Values loose_values;
+  loose_values.insert(X(7), SE3());
+  loose_values.insert(X(8), SE3());
+  CHECK_THROWS_AS(smoother.update(loose, loose_values), UnderconstrainedError);
+  CHECK(smoother.factors().size() == factors_before);
+  CHECK(smoother.estimate().size() == 3);
+  CHECK(smoother.estimate<SE3>(X(5)).isApprox(x5));
+}
+
+TEST_CASE("a 10000-step fixed-lag run keeps the window's variables and factors bounded") {
+  FixedLagSmootherParams params;
+  params.max_states = 10;
+  FixedLagSmoother smoother(params);
+  Se3Stream stream;
+  int max_vars = 0, max_factors = 0, max_prior_dim = 0;
+  for (int i = 0; i < 10000; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    const FixedLagUpdateResult r = smoother.update(f, v);
+    max_vars = std::max(max_vars, r.num_variables);
+    max_factors = std::max(max_factors, r.num_factors);
+    max_prior_dim = std::max(max_prior_dim, r.prior_dim);
+  }
+  CHECK(max_vars == 10);
+  // Per state at most odometry, one loop edge and one position fix, plus the one marginal prior.
+  CHECK(max_factors <= 3 * 10 + 1);
+  // The prior is on the blanket of the oldest states: at most the 3 poses a loop edge reaches.
+  CHECK(max_prior_dim <= 18);
+  // The estimate stays near the truth (position fixes bound the drift).
+  const SE3 last = smoother.estimate<SE3>(X(9999));
+  CHECK((last.translation() - stream.truth.back().translation()).norm() < 1.0);
+}
