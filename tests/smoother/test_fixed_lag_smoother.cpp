@@ -12,6 +12,8 @@
 #include <strata/factors/position_prior_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
 
+#include "se3_stream.hpp"
+
 using namespace strata;
 
 namespace {
@@ -22,36 +24,6 @@ Eigen::VectorXd randomVector(std::mt19937& rng, int n, double sigma) {
   for (int i = 0; i < n; ++i) v(i) = g(rng);
   return v;
 }
-
-// A synthetic SE3 trajectory step: new pose i with odometry from i − 1, a loop-like edge to i − 3
-// every 4th step, and a position fix every 5th step. Measurements are noisy; the guess is the
-// previous estimate composed with the odometry.
-struct Se3Stream {
-  std::mt19937 rng{17};
-  std::vector<SE3> truth;
-  Vector6 motion = (Vector6() << 0.02, -0.01, 0.05, 0.5, 0.1, 0.0).finished();
-
-  void step(int i, FactorGraph& factors, Values& values, const Values& estimate) {
-    if (i == 0) {
-      truth.push_back(SE3());
-      factors.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 1e-3));
-      values.insert(X(0), SE3().retract(Vector6(randomVector(rng, 6, 0.01))));
-      return;
-    }
-    truth.push_back(truth.back() * SE3::exp(motion + Vector6(randomVector(rng, 6, 0.01))));
-    auto relative = [&](int a, int b) {
-      return (truth[a].inverse() * truth[b]).retract(Vector6(randomVector(rng, 6, 0.01)));
-    };
-    const SE3 odom = relative(i - 1, i);
-    factors.emplace<BetweenFactor<SE3>>(X(i - 1), X(i), odom, NoiseModel::isotropic(6, 0.01));
-    if (i >= 3 && i % 4 == 0)
-      factors.emplace<BetweenFactor<SE3>>(X(i - 3), X(i), relative(i - 3, i), NoiseModel::isotropic(6, 0.02));
-    if (i % 5 == 0)
-      factors.emplace<PositionPriorFactor>(X(i), Vector3(truth[i].translation() + randomVector(rng, 3, 0.1)),
-                                           NoiseModel::isotropic(3, 0.1));
-    values.insert(X(i), estimate.at<SE3>(X(i - 1)) * odom);
-  }
-};
 
 }  // namespace
 
@@ -96,7 +68,7 @@ TEST_CASE("fixed-lag SE3 estimates equal a batch solve of the window with its ma
   params.max_states = 6;
   params.optimizer.relative_error_tol = 1e-12;  // converged, to compare with the reference
   FixedLagSmoother smoother(params);
-  Se3Stream stream;
+  testing::Se3Stream stream;
   FactorGraph added;  // every factor given to the smoother, to rebuild the window independently
   std::mt19937 rng(5);
   for (int i = 0; i < 30; ++i) {
@@ -145,7 +117,7 @@ TEST_CASE("fixed-lag window by time keeps the variables within the lag of the ne
   FixedLagSmootherParams params;
   params.lag_ns = 450'000'000;  // 0.45 s at 10 Hz: five states
   FixedLagSmoother smoother(params);
-  Se3Stream stream;
+  testing::Se3Stream stream;
   for (int i = 0; i < 25; ++i) {
     FactorGraph f;
     Values v;
@@ -163,7 +135,7 @@ TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
   FixedLagSmootherParams params;
   params.max_states = 3;
   FixedLagSmoother smoother(params);
-  Se3Stream stream;
+  testing::Se3Stream stream;
   for (int i = 0; i < 6; ++i) {
     FactorGraph f;
     Values v;
@@ -201,7 +173,7 @@ TEST_CASE("a 10000-step fixed-lag run keeps the window's variables and factors b
   FixedLagSmootherParams params;
   params.max_states = 10;
   FixedLagSmoother smoother(params);
-  Se3Stream stream;
+  testing::Se3Stream stream;
   int max_vars = 0, max_factors = 0, max_prior_dim = 0;
   for (int i = 0; i < 10000; ++i) {
     FactorGraph f;

@@ -1,0 +1,87 @@
+// Fixed-lag smoother on the synthetic SE3 stream of the tests (odometry, a loop edge every 4th
+// pose, a position fix every 5th): one update in steady state, and a whole 10 000-step run.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <strata/core/fixed_lag_smoother.hpp>
+#include <unistd.h>
+
+#include "se3_stream.hpp"
+
+using namespace strata;
+
+namespace {
+
+FixedLagSmoother makeSmoother(int window) {
+  FixedLagSmootherParams params;
+  params.max_states = window;
+  return FixedLagSmoother(params);
+}
+
+void step(FixedLagSmoother& smoother, testing::Se3Stream& stream, int i, FixedLagUpdateResult* out = nullptr) {
+  FactorGraph f;
+  Values v;
+  stream.step(i, f, v, smoother.estimate());
+  FixedLagUpdateResult r = smoother.update(f, v);
+  if (out) *out = std::move(r);
+}
+
+double residentMiB() {
+  std::ifstream statm("/proc/self/statm");
+  long pages_total = 0, pages_resident = 0;
+  statm >> pages_total >> pages_resident;
+  return static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// One update (add a pose and its factors, optimise the window, marginalise the oldest pose),
+// after the window has filled.
+void BM_FixedLagUpdate(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  FixedLagSmoother smoother = makeSmoother(window);
+  testing::Se3Stream stream;
+  int i = 0;
+  for (; i < 2 * window; ++i) step(smoother, stream, i);
+  FixedLagUpdateResult r;
+  for (auto _ : state) step(smoother, stream, i++, &r);
+  state.counters["variables"] = r.num_variables;
+  state.counters["factors"] = r.num_factors;
+}
+BENCHMARK(BM_FixedLagUpdate)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
+
+// A 10 000-step run: mean update time over the first and the last 1000 steps, the slowest update,
+// the largest window, and resident memory after 1000 and after 10 000 steps.
+void BM_FixedLagRun10000(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    FixedLagSmoother smoother = makeSmoother(window);
+    testing::Se3Stream stream;
+    double first = 0.0, last = 0.0, slowest = 0.0, rss_1000 = 0.0;
+    int max_vars = 0, max_factors = 0;
+    FixedLagUpdateResult r;
+    for (int i = 0; i < 10000; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      step(smoother, stream, i, &r);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (i < 1000) first += s;
+      if (i >= 9000) last += s;
+      slowest = std::max(slowest, s);
+      max_vars = std::max(max_vars, r.num_variables);
+      max_factors = std::max(max_factors, r.num_factors);
+      if (i == 999) rss_1000 = residentMiB();
+    }
+    state.counters["mean_first1000_ms"] = first;  // s / 1000 steps = ms per step
+    state.counters["mean_last1000_ms"] = last;
+    state.counters["max_step_ms"] = 1e3 * slowest;
+    state.counters["max_variables"] = max_vars;
+    state.counters["max_factors"] = max_factors;
+    state.counters["rss_1000_MiB"] = rss_1000;
+    state.counters["rss_10000_MiB"] = residentMiB();
+  }
+}
+BENCHMARK(BM_FixedLagRun10000)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
