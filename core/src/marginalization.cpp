@@ -81,8 +81,12 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   Hb = (0.5 * (Hb + Hb.transpose())).eval();
   const Eigen::VectorXd gb = g.tail(dim_b) - Hbm * (Hmm_inv * g.head(dim_m));
 
-  result.prior = std::make_shared<LinearizedPriorFactor>(result.blanket, values, Hb, gb);
-  result.graph.add(result.prior);
+  auto prior = std::make_shared<LinearizedPriorFactor>(result.blanket, values, Hb, gb);
+  // Factors that carried no information to the blanket (all of rank zero there) leave no prior.
+  if (prior->dim() > 0) {
+    result.prior = std::move(prior);
+    result.graph.add(result.prior);
+  }
   return result;
 }
 

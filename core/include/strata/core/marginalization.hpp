@@ -9,7 +9,8 @@
 // LinearizedPriorFactor frozen at the current values of B. H_mm⁺ is the pseudo-inverse (eigen-
 // decomposition, relative threshold): a direction of M no factor constrains has H_bm·v = 0 (H is
 // positive semi-definite), so it carries nothing to B and is dropped rather than failing. Any
-// variable can be removed, not only leaves of an elimination tree.
+// variable can be removed, not only leaves of an elimination tree. Robust factors enter with
+// their IRLS weights at `values` (the weight is frozen in the prior with the linearisation).
 #pragma once
 
 #include <memory>
@@ -24,7 +25,8 @@ namespace strata {
 struct MarginalizationResult {
   /// The factors that touch no removed variable, followed by `prior` (if any).
   FactorGraph graph;
-  /// The marginal on the blanket; null when the removed variables share no factor with the rest.
+  /// The marginal on the blanket; null when the removed variables share no factor with the rest
+  /// (or those factors carry no information to it).
   std::shared_ptr<LinearizedPriorFactor> prior;
   /// Keys of the prior, sorted.
   std::vector<Key> blanket;
