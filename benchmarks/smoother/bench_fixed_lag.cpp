@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <strata/core/fixed_lag_smoother.hpp>
+#include <strata/core/optimizer.hpp>
 #include <unistd.h>
 
 #include "se3_stream.hpp"
@@ -81,6 +82,38 @@ void BM_FixedLagRun10000(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FixedLagRun10000)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// Accuracy of the approximation (not a timing): every 50th of 1000 steps, the newest pose of the
+// fixed-lag estimate against a batch solve of every factor so far (what the smoother would give
+// with an unbounded window). Differences come from the frozen linearisation of the prior.
+void BM_FixedLagVsFullBatch(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    FixedLagSmoother smoother = makeSmoother(window);
+    testing::Se3Stream stream;
+    FactorGraph all;
+    Values all_values;
+    double max_pos = 0.0, max_rot = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+      FactorGraph f;
+      Values v;
+      stream.step(i, f, v, smoother.estimate());
+      smoother.update(f, v);
+      all.add(f);
+      all_values.insert(v);
+      if (i % 50 != 49) continue;
+      OptimizerParams params;
+      params.relative_error_tol = 1e-10;
+      all_values = optimize(all, all_values, params).values;
+      const SE3 batch = all_values.at<SE3>(X(i)), lag = smoother.estimate<SE3>(X(i));
+      max_pos = std::max(max_pos, (batch.translation() - lag.translation()).norm());
+      max_rot = std::max(max_rot, batch.localCoordinates(lag).head<3>().norm());
+    }
+    state.counters["max_newest_pos_diff_mm"] = 1e3 * max_pos;  // plain numbers: no SI prefix
+    state.counters["max_newest_rot_diff_mrad"] = 1e3 * max_rot;
+  }
+}
+BENCHMARK(BM_FixedLagVsFullBatch)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
