@@ -37,7 +37,7 @@ struct FixedLagUpdateResult {
 
 class FixedLagSmoother {
  public:
-  /// Throws std::invalid_argument unless exactly one or both of the window rules is positive.
+  /// Throws std::invalid_argument when neither window rule is set or one is negative.
   explicit FixedLagSmoother(const FixedLagSmootherParams& params);
 
   /// Adds the factors and variables, optimises the window and marginalises what left it.
