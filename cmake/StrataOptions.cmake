@@ -13,6 +13,11 @@ function(strata_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   if(STRATA_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    if(STRATA_SANITIZE)
+      # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++ (std::regex,
+      # std::function) once ASan instruments them; keep the warning, not the error, there.
+      target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    endif()
   endif()
 endfunction()
 
