@@ -45,7 +45,7 @@ BalProblem syntheticBal(int nc, int np, unsigned seed, bool perturb) {
     p.points.push_back(X);
     for (int k = 0; k < 4; ++k) {
       const int ci = (c0 + k) % nc;
-      const BalReprojectionFactor f(X(ci), L(j), Eigen::Vector2d::Zero());
+      const BalReprojectionFactor f(strata::X(ci), L(j), Eigen::Vector2d::Zero());
       const Eigen::Vector2d uv = f.evaluate(cams[ci], X, nullptr, nullptr);
       p.observations.push_back({ci, j, uv + 0.5 * Eigen::Vector2d(N(rng), N(rng))});
     }
@@ -75,7 +75,7 @@ TEST_CASE("BalReprojectionFactor follows BAL's convention and has exact Jacobian
   const Eigen::Vector2d p = -P.head<2>() / P.z();
   const double r2 = p.squaredNorm();
   const Eigen::Vector2d uv = 500.0 * (1.0 - 0.1 * r2 + 0.02 * r2 * r2) * p;
-  const BalReprojectionFactor f(X(0), L(0), Eigen::Vector2d(10.0, -20.0));
+  const BalReprojectionFactor f(strata::X(0), L(0), Eigen::Vector2d(10.0, -20.0));
   CHECK((f.evaluate(cam, X, nullptr, nullptr) - (uv - Eigen::Vector2d(10.0, -20.0))).norm() < 1e-9);
   CHECK((balCameraToParams(cam) - params).norm() < 1e-12);
   Values v;
