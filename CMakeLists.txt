@@ -12,6 +12,8 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 include(StrataOptions)
+# Before any target: their INSTALL_INTERFACE include paths use CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
