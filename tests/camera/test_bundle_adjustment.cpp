@@ -79,7 +79,7 @@ TEST_CASE("BalReprojectionFactor follows BAL's convention and has exact Jacobian
   CHECK((f.evaluate(cam, X, nullptr, nullptr) - (uv - Eigen::Vector2d(10.0, -20.0))).norm() < 1e-9);
   CHECK((balCameraToParams(cam) - params).norm() < 1e-12);
   Values v;
-  v.insert(X(0), cam);
+  v.insert(strata::X(0), cam);
   v.insert(L(0), X);
   const auto check = testing::checkJacobians(f, v);
   INFO(check.report);
