@@ -1,6 +1,15 @@
-// pose_graph: optimises a 2D or 3D pose graph (g2o or TORO file) with the batch solvers.
+// pose_graph: optimises a 2D or 3D pose graph (g2o or TORO file) with the batch solvers, or
+// replays it one pose at a time through the incremental (or fixed-lag) smoother.
 //
 //   pose_graph INPUT [--output OUT.g2o] [--solver gn|lm|dogleg] [--max-iterations N] [--json]
+//   pose_graph INPUT --incremental [--lag N] [--json]
+//
+// Incremental replay: each step adds the next pose (increasing id) with the odometry-chain guess
+// from the current estimate and all edges whose newest pose it is; the first pose gets a tight
+// prior (the gauge). A step's time covers the update and reading the newest pose's estimate. The
+// final error is that of the full estimate after the last step, on the file's edges only. With
+// --lag N the FixedLagSmoother keeps the newest N poses; edges to poses that already left the
+// window are dropped (and counted), and a pose keeps the estimate it had when it left.
 //
 // The smallest pose id is held fixed (the gauge), as are FIX'ed vertices. By default the initial
 // guess comes from chordal relaxation (--init odometry uses the file's vertices instead). Errors follow GTSAM's
@@ -10,12 +19,92 @@
 #include <iostream>
 #include <map>
 #include <strata/core/errors.hpp>
+#include <strata/core/fixed_lag_smoother.hpp>
+#include <strata/core/incremental_smoother.hpp>
 #include <strata/core/optimizer.hpp>
+#include <strata/factors/pose_graph_replay.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
 
 using namespace strata;
 using namespace strata::examples;
+
+namespace {
+
+struct ReplayOptions {
+  int lag = 0;
+  std::size_t max_steps = 0;
+  IncrementalSmootherParams params;
+  bool verbose = false;
+};
+
+struct ReplayStats {
+  double final_error = 0.0, total_s = 0.0, max_step_s = 0.0;
+  std::size_t steps = 0, max_step_index = 0;
+  long dropped_edges = 0;
+  long relinearized = 0, reeliminated = 0, rejected_steps = 0;
+  int max_clique_dim = 0;
+};
+
+template <class T>
+ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
+  PoseGraphReplay replay(file);
+  ReplayStats st;
+  Values full;
+  std::unique_ptr<IncrementalSmoother> isam;
+  std::unique_ptr<FixedLagSmoother> window;
+  if (opt.lag > 0) {
+    FixedLagSmootherParams p;
+    p.max_states = opt.lag;
+    window = std::make_unique<FixedLagSmoother>(p);
+  } else {
+    isam = std::make_unique<IncrementalSmoother>(opt.params);
+  }
+  const std::size_t steps = opt.max_steps > 0 ? std::min(opt.max_steps, replay.numSteps()) : replay.numSteps();
+  for (std::size_t i = 0; i < steps; ++i) {
+    const Values& current = isam ? isam->estimate() : window->estimate();
+    PoseGraphReplay::Step step = replay.step(i, current);
+    st.dropped_edges += step.dropped_edges;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (isam) {
+      const IncrementalUpdateResult r = isam->update(step.factors, step.values);
+      st.relinearized += r.variables_relinearized;
+      st.reeliminated += r.variables_reeliminated;
+      st.rejected_steps += r.step_accepted ? 0 : 1;
+      if (opt.verbose)
+        std::cerr << "step " << i << ": relinearised " << r.variables_relinearized << ", re-eliminated "
+                  << r.variables_reeliminated << " (" << r.cliques_reeliminated << " cliques), solved "
+                  << r.variables_solved << ", moved " << r.variables_moved << ", tries " << r.trust_region_tries
+                  << (r.step_accepted ? (r.full_step ? "" : " (cut)") : " (carried over)") << ", radius "
+                  << r.trust_region_radius << ", touched error " << r.touched_error_before
+                  << " -> " << r.touched_error_after << "\n";
+      (void)isam->estimate<T>(step.pose);
+    } else {
+      window->update(step.factors, step.values);
+      (void)window->estimate<T>(step.pose);
+    }
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    st.total_s += dt;
+    if (dt > st.max_step_s) st.max_step_s = dt, st.max_step_index = i;
+    if (window)
+      for (const auto& kv : window->estimate()) full.insertOrAssign(kv.first, window->estimate().at<T>(kv.first));
+    if (opt.verbose && (i % 500 == 0 || i + 1 == steps))
+      std::cerr << "step " << i << " (" << keyName(step.pose) << "): " << dt * 1e3 << " ms\n";
+  }
+  st.steps = steps;
+  if (isam) {
+    full = isam->estimate();
+    st.max_clique_dim = isam->maxCliqueDim();
+  }
+  for (const auto& f : replay.fileFactors()) {
+    bool present = true;
+    for (Key k : f->keys()) present = present && full.exists(k);
+    if (present) st.final_error += f->error(full);  // all of them unless --steps cut the replay
+  }
+  return st;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Optimise a pose graph (g2o VERTEX_SE2/EDGE_SE2/VERTEX_SE3:QUAT/EDGE_SE3:QUAT or TORO "
@@ -37,6 +126,24 @@ int main(int argc, char** argv) {
                  "initial guess: chordal (rotations by chordal relaxation, then translations; the default) or "
                  "odometry (the file's vertices, or the odometry chain when it has none)")
       ->check(CLI::IsMember({"chordal", "odometry"}));
+  bool incremental = false, no_trust_region = false;
+  ReplayOptions replay_opt;
+  app.add_flag("--incremental", incremental,
+               "replay the file one pose at a time through the incremental smoother (iSAM2-class)");
+  app.add_option("--lag", replay_opt.lag,
+                 "with --incremental: fixed-lag smoothing over the newest N poses (0: keep all)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--relinearize-threshold", replay_opt.params.relinearize_threshold,
+                 "with --incremental: relinearise a pose when a tangent component of its delta exceeds this")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--relinearize-skip", replay_opt.params.relinearize_skip,
+                 "with --incremental: relinearise only in every N-th update (GTSAM's relinearizeSkip)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
+                 "with --incremental: stop back-substitution where the solution moved less than this")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--steps", replay_opt.max_steps, "with --incremental: replay only the first N poses");
+  app.add_flag("--no-trust-region", no_trust_region, "with --incremental: plain Gauss-Newton updates (no dogleg)");
   app.add_flag("--json", json, "print one JSON object as the last line of stdout");
   app.add_flag("--verbose", verbose, "progress per iteration on stderr");
 
@@ -55,6 +162,41 @@ int main(int argc, char** argv) {
     }
     if (file.ignored_equivalences > 0)
       std::cerr << "warning: " << file.ignored_equivalences << " EQUIV records ignored, " << input << "\n";
+    if (incremental) {
+      replay_opt.params.use_trust_region = !no_trust_region;
+      replay_opt.verbose = verbose;
+      const ReplayStats st = file.is3d ? replay<SE3>(file, replay_opt) : replay<SE2>(file, replay_opt);
+      const double mean = st.steps ? st.total_s / static_cast<double>(st.steps) : 0.0;
+      std::cout << input << ": " << st.steps << " poses, " << file.numEdges() << " edges ("
+                << (file.is3d ? "3D" : "2D") << "), "
+                << (replay_opt.lag > 0 ? "fixed-lag smoother (" + std::to_string(replay_opt.lag) + " poses)"
+                                       : std::string("incremental smoother"))
+                << ": final error " << st.final_error << ", total " << st.total_s << " s, mean step "
+                << mean * 1e3 << " ms, max step " << st.max_step_s * 1e3 << " ms (step " << st.max_step_index
+                << ")";
+      if (replay_opt.lag > 0) std::cout << ", " << st.dropped_edges << " edges to poses outside the window dropped";
+      else
+        std::cout << ", " << st.relinearized << " relinearisations, " << st.rejected_steps
+                  << " steps carried over, largest clique " << st.max_clique_dim;
+      std::cout << "\n";
+      if (json) {
+        JsonObject j;
+        j.add("final_error", st.final_error)
+            .add("steps", st.steps)
+            .add("total_s", st.total_s)
+            .add("mean_step_s", mean)
+            .add("max_step_s", st.max_step_s)
+            .add("max_step_index", st.max_step_index)
+            .add("lag", replay_opt.lag)
+            .add("dropped_edges", st.dropped_edges)
+            .add("relinearized", st.relinearized)
+            .add("reeliminated", st.reeliminated)
+            .add("carried_over_steps", st.rejected_steps)
+            .add("max_clique_dim", st.max_clique_dim);
+        std::cout << j.str() << "\n";
+      }
+      return 0;
+    }
     const FactorGraph graph = file.factors();
     const auto t_init = std::chrono::steady_clock::now();
     const Values odometry = file.initialGuess();

@@ -1,2 +1,3 @@
 strata_add_test(test_marginalization test_marginalization.cpp)
 strata_add_test(test_fixed_lag_smoother test_fixed_lag_smoother.cpp)
+strata_add_test(test_incremental_smoother test_incremental_smoother.cpp)

@@ -2,6 +2,8 @@
 // to a batch solve of the window with its marginal prior on nonlinear ones, windows by count and
 // by time, bad input, and bounded size over a long run.
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <unistd.h>
 #include <random>
 #include <strata/core/errors.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
@@ -23,6 +25,14 @@ Eigen::VectorXd randomVector(std::mt19937& rng, int n, double sigma) {
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) v(i) = g(rng);
   return v;
+}
+
+/// Resident set size of this process (Linux /proc/self/statm), MiB.
+double residentMiB() {
+  std::ifstream statm("/proc/self/statm");
+  long pages_total = 0, pages_resident = 0;
+  statm >> pages_total >> pages_resident;
+  return static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
 }  // namespace
@@ -169,13 +179,15 @@ TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
   CHECK(smoother.estimate<SE3>(X(5)).isApprox(x5));
 }
 
-TEST_CASE("a 10000-step fixed-lag run keeps the window's variables and factors bounded") {
+TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the memory bounded") {
   FixedLagSmootherParams params;
   params.max_states = 10;
   FixedLagSmoother smoother(params);
   testing::Se3Stream stream;
   int max_vars = 0, max_factors = 0, max_prior_dim = 0;
-  for (int i = 0; i < 10000; ++i) {
+  double rss_at_10k = 0.0;
+  constexpr int kSteps = 100000;
+  for (int i = 0; i < kSteps; ++i) {
     FactorGraph f;
     Values v;
     stream.step(i, f, v, smoother.estimate());
@@ -183,13 +195,20 @@ TEST_CASE("a 10000-step fixed-lag run keeps the window's variables and factors b
     max_vars = std::max(max_vars, r.num_variables);
     max_factors = std::max(max_factors, r.num_factors);
     max_prior_dim = std::max(max_prior_dim, r.prior_dim);
+    if (i == 10000) rss_at_10k = residentMiB();
   }
+  // Memory: the smoother holds a window; what grows is the stream's ground truth (100 000 SE3s,
+  // 5 MiB) and allocator slack, not the smoother. (The per-update time is measured flat by the
+  // fixed-lag benchmark; tests assert no timings.)
+  const double growth = residentMiB() - rss_at_10k;
+  INFO("resident memory grew by " << growth << " MiB from step 10000 to " << kSteps);
+  CHECK(growth < 16.0);
   CHECK(max_vars == 10);
   // Per state at most odometry, one loop edge and one position fix, plus the one marginal prior.
   CHECK(max_factors <= 3 * 10 + 1);
   // The prior is on the blanket of the oldest states: at most the 3 poses a loop edge reaches.
   CHECK(max_prior_dim <= 18);
   // The estimate stays near the truth (position fixes bound the drift).
-  const SE3 last = smoother.estimate<SE3>(X(9999));
+  const SE3 last = smoother.estimate<SE3>(X(kSteps - 1));
   CHECK((last.translation() - stream.truth.back().translation()).norm() < 1.0);
 }

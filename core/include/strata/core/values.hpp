@@ -129,6 +129,10 @@ class Values {
   std::vector<Key> keys() const;
   std::string typeNameOf(Key k) const { return base(k).typeName(); }
 
+  /// The type-erased variable under k, for solvers that keep a pointer per variable: it stays
+  /// valid while k is in this Values (inserting or erasing other keys does not move it).
+  detail::ValueBase& variable(Key k) { return mutableBase(k); }
+
   /// x_k ← x_k ⊕ d (d of length dim(k)).
   void retractInPlace(Key k, const double* d) { mutableBase(k).retractInPlace(d); }
   /// other_k ⊖ this_k into out (length dim(k)).

@@ -1,0 +1,135 @@
+// Incremental smoothing (iSAM2: Kaess et al., "iSAM2: Incremental smoothing and mapping using the
+// Bayes tree", IJRR 2012), with a trust-region step in each update.
+//
+// The smoother keeps the square-root information matrix of the linearised problem as a Bayes
+// tree: each clique holds the Gaussian conditional p(F | S) of its frontal variables F given its
+// separator S, as an upper-triangular R, a coupling block T and a right-hand side d,
+//     R δ_F + T δ_S = d,
+// and the marginal it passed to its parent when it was eliminated (the Schur complement on S).
+// An update
+//   1. relinearises only the variables whose applied delta from the linearisation point exceeds
+//      a per-type threshold (fluid relinearisation), with the factors that touch them;
+//   2. removes the cliques that hold a variable of a new, removed or relinearised factor, with
+//      their ancestors up to the root, and re-eliminates just those variables: the factors that
+//      lie entirely among them plus the cached marginals of the orphaned subtrees, in a
+//      constrained COLAMD ordering (SuiteSparse CCOLAMD) that puts the variables of the new
+//      factors last, so that the next update touches little of the tree;
+//   3. back-substitutes top-down and stops descending where the solution changed less than a
+//      threshold (wildfire, partial back-substitution);
+//   4. moves the estimate towards the new Gauss-Newton solution with Powell's dogleg (trust
+//      region in the max norm), restricted to the variables whose delta changes: the step is accepted when the actual error
+//      reduction of the factors it touches is a fair share of the reduction the linear model
+//      predicts, otherwise the trust region shrinks (Rosen, Kaess, Leonard, "RISE: An
+//      incremental trust-region method for robust online sparse least-squares estimation",
+//      T-RO 2014, do the same on the whole gradient). A part of the step that was cut is carried
+//      over to later updates.
+// So from a poor guess the estimate never jumps where the linearisation is not valid, and a
+// numerically ill-conditioned but well-posed system is never reported as singular; a system
+// that really is singular raises UnderconstrainedError naming the variable (and its part of the
+// graph when that part has no prior), and leaves the smoother as it was.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <strata/core/factor_graph.hpp>
+#include <strata/core/values.hpp>
+
+namespace strata {
+
+namespace incremental {
+struct State;
+}
+
+struct IncrementalSmootherParams {
+  /// A variable is relinearised when some component of its applied delta (tangent, CONVENTIONS
+  /// order) exceeds this in absolute value (GTSAM's relinearizeThreshold, same default).
+  double relinearize_threshold = 0.1;
+  /// Per-type thresholds by key symbol ('x' poses, 'v' velocities, 'b' biases, ...), overriding
+  /// `relinearize_threshold` for the variables of that symbol.
+  std::map<char, double> relinearize_threshold_by_symbol;
+  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip); in between, the
+  /// variables past their threshold wait, and their estimate is still θ ⊕ δ. Larger is faster on
+  /// large graphs with loops and a little less accurate.
+  int relinearize_skip = 1;
+  /// Back-substitution does not descend below a clique whose solution moved by less than this
+  /// (max abs component); 0 solves the whole tree every update.
+  double wildfire_threshold = 1e-3;
+  /// Dogleg trust region, in the max norm: the largest tangent component (rad, m) of the step of
+  /// any variable in one update. It grows after steps the model predicts well, shrinks otherwise.
+  bool use_trust_region = true;
+  double trust_region_initial = 1.0;
+  double trust_region_max = 1e6;
+  /// A step is accepted when actual / predicted reduction of the error exceeds this.
+  double min_gain_ratio = 1e-3;
+  /// Dogleg tries per update before the step is carried over in full to the next update.
+  int max_trust_region_tries = 8;
+  /// A pivot of the clique Cholesky below this fraction of its diagonal entry means the factors
+  /// do not determine that direction: UnderconstrainedError.
+  double rank_tolerance = 1e-12;
+};
+
+struct IncrementalUpdateResult {
+  /// Indices of the new factors, for `factors_to_remove` in a later update.
+  std::vector<std::size_t> new_factor_indices;
+  int variables_relinearized = 0;
+  int variables_reeliminated = 0;
+  int cliques_reeliminated = 0;
+  int factors_recomputed = 0;  ///< linearised in this update (new or relinearised)
+  int variables_solved = 0;    ///< back-substituted (the rest kept their solution)
+  int variables_moved = 0;     ///< whose estimate changed
+  int trust_region_tries = 0;  ///< dogleg evaluations; 0 when nothing moved
+  bool step_accepted = true;   ///< false: the step was carried over to the next update
+  bool full_step = true;       ///< the whole Gauss-Newton step was taken (not cut by the region)
+  double trust_region_radius = 0.0;  ///< after the update
+  /// Error of the factors the step touched, before and after it.
+  double touched_error_before = 0.0, touched_error_after = 0.0;
+  double time_s = 0.0;
+};
+
+class IncrementalSmoother {
+ public:
+  explicit IncrementalSmoother(const IncrementalSmootherParams& params = {});
+  ~IncrementalSmoother();
+  IncrementalSmoother(IncrementalSmoother&&) noexcept;
+  IncrementalSmoother& operator=(IncrementalSmoother&&) noexcept;
+
+  /// Adds factors and variables (each new variable must be in `new_values` with its initial
+  /// guess, and every factor's keys must be known after the update), removes the factors whose
+  /// indices are listed, and updates the estimate. Throws ValuesError (a key missing or added
+  /// twice), std::invalid_argument (an unknown or already removed factor index, a non-finite
+  /// factor error or Jacobian) or UnderconstrainedError (a new variable without a factor, or a
+  /// direction no factor determines); the smoother is unchanged then.
+  IncrementalUpdateResult update(const FactorGraph& new_factors = {}, const Values& new_values = {},
+                                 const std::vector<std::size_t>& factors_to_remove = {});
+
+  /// θ_lin ⊕ δ for every variable.
+  const Values& estimate() const;
+  template <class T>
+  const T& estimate(Key k) const {
+    return estimate().at<T>(k);
+  }
+  /// Linearisation points.
+  const Values& linearizationPoint() const;
+  /// Marginal covariance of a variable in its tangent space (at the linearisation point), from
+  /// the Bayes tree: one solve along the path from its clique to the root. Throws ValuesError
+  /// for an unknown key.
+  Eigen::MatrixXd marginalCovariance(Key k) const;
+
+  /// The factors currently in the problem (removed ones excluded) and their total error at the
+  /// estimate.
+  FactorGraph factors() const;
+  double error() const;
+  std::size_t numVariables() const;
+  std::size_t numCliques() const;
+  /// Largest clique (frontal + separator scalar dimension), for diagnostics.
+  int maxCliqueDim() const;
+
+ private:
+  std::unique_ptr<incremental::State> s_;
+};
+
+}  // namespace strata

@@ -1,0 +1,295 @@
+// Partial re-elimination of the Bayes tree (iSAM2, Kaess et al. IJRR 2012, Alg. 4-5): ordering of
+// the affected variables by constrained COLAMD, symbolic elimination into cliques (fundamental
+// supernodes of the elimination tree), then dense Cholesky per clique in information form.
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <ccolamd.h>
+#include <stdexcept>
+#include <string>
+
+#include "incremental_state.hpp"
+
+namespace strata::incremental {
+
+namespace {
+
+/// One row of the elimination problem: a factor lying among the affected variables, or the cached
+/// marginal of an orphaned subtree (on its separator).
+struct Row {
+  int factor = -1;  // factor index, or −1 for an orphan
+  int orphan = -1;  // clique index of the orphan
+  std::vector<int> locals;
+};
+
+/// Elimination order (local indices) by CCOLAMD on the row/variable incidence, the variables marked
+/// in `last` in a second constraint set so they come after all others.
+std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const std::vector<char>& last) {
+  std::vector<int> order(m);
+  for (int i = 0; i < m; ++i) order[i] = i;
+  if (m <= 2 || rows.empty()) {
+    std::stable_partition(order.begin(), order.end(), [&](int i) { return !last[i]; });
+    return order;
+  }
+  std::vector<int> count(m + 1, 0);
+  int nnz = 0;
+  for (const Row& r : rows) {
+    for (int j : r.locals) ++count[j + 1];
+    nnz += static_cast<int>(r.locals.size());
+  }
+  const int n_row = static_cast<int>(rows.size());
+  const std::size_t alen = ccolamd_recommended(nnz, n_row, m);
+  if (alen == 0) throw std::runtime_error("IncrementalSmoother: CCOLAMD refused the problem size");
+  std::vector<int> A(alen), p(m + 1, 0), fill(m, 0), cmember(m);
+  for (int j = 0; j < m; ++j) p[j + 1] = p[j] + count[j + 1];
+  for (int r = 0; r < n_row; ++r)
+    for (int j : rows[r].locals) A[p[j] + fill[j]++] = r;
+  bool any_first = false, any_last = false;
+  for (int j = 0; j < m; ++j) {
+    cmember[j] = last[j] ? 1 : 0;
+    (last[j] ? any_last : any_first) = true;
+  }
+  if (!any_first || !any_last) std::fill(cmember.begin(), cmember.end(), 0);
+  int stats[CCOLAMD_STATS];
+  if (!ccolamd(n_row, m, static_cast<int>(alen), A.data(), p.data(), nullptr, stats, cmember.data()))
+    throw std::runtime_error("IncrementalSmoother: CCOLAMD failed (status " + std::to_string(stats[CCOLAMD_STATUS]) +
+                             ")");
+  std::copy(p.begin(), p.begin() + m, order.begin());
+  return order;
+}
+
+/// Row index i of the frontal block of a clique → the variable and its direction.
+std::pair<int, int> frontalAt(const State& s, const Clique& c, int i) {
+  for (int v : c.frontals) {
+    if (i < s.vars[v].dim) return {v, i};
+    i -= s.vars[v].dim;
+  }
+  return {c.frontals.back(), 0};
+}
+
+/// Index of the first pivot of the Cholesky of H that falls below tol·H_ii (scalar, on a copy:
+/// only run to name the culprit after the blocked factorisation failed).
+int firstBadPivot(Eigen::MatrixXd H, double tol) {
+  const int n = static_cast<int>(H.rows());
+  for (int k = 0; k < n; ++k) {
+    const double diag = H(k, k);
+    const double pivot = diag - H.row(k).head(k).squaredNorm();
+    const double ref = std::max(diag, 0.0);
+    if (!(pivot > tol * ref) || !(pivot > 0.0)) return k;
+    const double l = std::sqrt(pivot);
+    H(k, k) = l;
+    for (int i = k + 1; i < n; ++i) H(i, k) = (H(i, k) - H.row(i).head(k).dot(H.row(k).head(k))) / l;
+  }
+  return -1;
+}
+
+}  // namespace
+
+EliminationResult eliminate(State& s, const std::vector<int>& affected, const std::vector<int>& orphans,
+                            const std::vector<char>& constrained_last, Journal& journal) {
+  const int m = static_cast<int>(affected.size());
+  const int st = s.nextStamp();
+  for (int i = 0; i < m; ++i) {
+    s.stamp[affected[i]] = st;
+    s.local[affected[i]] = i;
+  }
+
+  // Rows: the active factors all of whose variables are affected (a factor with a variable outside
+  // is summarised by the marginal of the orphan that eliminated it), then the orphans.
+  std::vector<Row> rows;
+  const int fst = s.nextFactorStamp();
+  for (int v : affected)
+    for (int fi : s.vars[v].factors) {
+      if (s.factor_stamp[fi] == fst) continue;
+      s.factor_stamp[fi] = fst;
+      const FactorSlot& f = s.factors[fi];
+      if (!f.active) continue;
+      bool inside = true;
+      for (int u : f.vars) inside = inside && s.stamp[u] == st;
+      if (!inside) continue;
+      Row r;
+      r.factor = fi;
+      for (int u : f.vars) r.locals.push_back(s.local[u]);
+      rows.push_back(std::move(r));
+    }
+  for (int o : orphans) {
+    Row r;
+    r.orphan = o;
+    for (int u : s.cliques[o].separator) {
+      if (s.stamp[u] != st)
+        throw std::logic_error("IncrementalSmoother: orphan separator outside the affected set (" +
+                               keyName(s.vars[u].key) + ")");
+      r.locals.push_back(s.local[u]);
+    }
+    rows.push_back(std::move(r));
+  }
+
+  const std::vector<int> order = constrainedColamd(m, rows, constrained_last);
+  std::vector<int> pos(m);
+  for (int k = 0; k < m; ++k) pos[order[k]] = k;
+
+  // Symbolic elimination. struct_[k]: positions of the variables eliminated after position k that
+  // its conditional depends on (the row structure of R), built from its rows and its children in
+  // the elimination tree: struct(k) = ∪ rows(k) ∪ ∪_children struct(c) \ {k}.
+  std::vector<std::vector<int>> rows_at(m), children_at(m), struct_(m);
+  for (int r = 0; r < static_cast<int>(rows.size()); ++r) {
+    int first = m;
+    for (int j : rows[r].locals) first = std::min(first, pos[j]);
+    if (first < m) rows_at[first].push_back(r);
+  }
+  // Cliques as fundamental supernodes: k joins the clique of its child c when struct(c) = {k} ∪
+  // struct(k), i.e. nothing new enters (GTSAM's merge rule for the Bayes tree).
+  std::vector<std::vector<int>> clique_frontals;  // positions
+  std::vector<int> clique_parent;
+  std::vector<int> clique_at(m, -1);
+  for (int k = 0; k < m; ++k) {
+    std::vector<int>& sk = struct_[k];
+    for (int r : rows_at[k])
+      for (int j : rows[r].locals)
+        if (pos[j] > k) sk.push_back(pos[j]);
+    for (int c : children_at[k])
+      for (int q : struct_[c])
+        if (q > k) sk.push_back(q);
+    std::sort(sk.begin(), sk.end());
+    sk.erase(std::unique(sk.begin(), sk.end()), sk.end());
+    if (!sk.empty()) children_at[sk.front()].push_back(k);
+
+    int merge = -1;
+    for (int c : children_at[k])
+      if (struct_[c].size() == sk.size() + 1) {
+        merge = c;
+        break;
+      }
+    if (merge >= 0) {
+      clique_at[k] = clique_at[merge];
+      clique_frontals[clique_at[k]].push_back(k);
+    } else {
+      clique_at[k] = static_cast<int>(clique_frontals.size());
+      clique_frontals.push_back({k});
+      clique_parent.push_back(-1);
+    }
+    for (int c : children_at[k])
+      if (c != merge) clique_parent[clique_at[c]] = clique_at[k];
+  }
+
+  // Allocate the new cliques (journaled first, so that a throw below frees them).
+  const int nc = static_cast<int>(clique_frontals.size());
+  EliminationResult out;
+  out.new_cliques.resize(nc);
+  for (int q = 0; q < nc; ++q) {
+    out.new_cliques[q] = s.allocateClique();
+    journal.new_cliques.push_back(out.new_cliques[q]);
+  }
+  out.clique_of.resize(m);
+  for (int i = 0; i < m; ++i) out.clique_of[i] = out.new_cliques[clique_at[pos[i]]];
+  for (int q = 0; q < nc; ++q) {
+    Clique& c = s.cliques[out.new_cliques[q]];
+    for (int k : clique_frontals[q]) {
+      c.frontals.push_back(affected[order[k]]);
+      c.frontal_dim += s.vars[affected[order[k]]].dim;
+    }
+    for (int k : struct_[clique_frontals[q].back()]) {
+      c.separator.push_back(affected[order[k]]);
+      c.separator_dim += s.vars[affected[order[k]]].dim;
+    }
+    c.parent = clique_parent[q] >= 0 ? out.new_cliques[clique_parent[q]] : -1;
+    if (c.parent >= 0) s.cliques[c.parent].children.push_back(out.new_cliques[q]);
+  }
+  out.orphan_parent.resize(orphans.size());
+  std::vector<std::vector<int>> orphans_of(nc);
+  for (std::size_t i = 0; i < orphans.size(); ++i) {
+    int first = m;
+    for (int u : s.cliques[orphans[i]].separator) first = std::min(first, pos[s.local[u]]);
+    const int q = clique_at[first];
+    out.orphan_parent[i] = out.new_cliques[q];
+    s.cliques[out.new_cliques[q]].children.push_back(orphans[i]);
+  }
+
+  // Numeric elimination, children before parents: a parent's last frontal comes after its child's.
+  std::vector<int> by_last(nc);
+  for (int q = 0; q < nc; ++q) by_last[q] = q;
+  std::sort(by_last.begin(), by_last.end(),
+            [&](int a, int b) { return clique_frontals[a].back() < clique_frontals[b].back(); });
+  std::vector<int> scalar(m, -1);  // offset of an affected variable inside the current clique
+  Eigen::MatrixXd H;
+  Eigen::VectorXd y;
+  for (int q : by_last) {
+    Clique& c = s.cliques[out.new_cliques[q]];
+    const int nf = c.frontal_dim, ns = c.separator_dim, n = nf + ns;
+    int off = 0;
+    for (int v : c.frontals) scalar[s.local[v]] = off, off += s.vars[v].dim;
+    for (int v : c.separator) scalar[s.local[v]] = off, off += s.vars[v].dim;
+    H.setZero(n, n);
+    y.setZero(n);
+    // Factors: H += AᵀA, y −= Aᵀb (cost ½‖Aδ + b‖², normal equations H δ = y).
+    for (int k : clique_frontals[q])
+      for (int r : rows_at[k]) {
+        if (rows[r].factor < 0) continue;
+        const FactorSlot& f = s.factors[rows[r].factor];
+        const Eigen::MatrixXd& A = f.lin.A;
+        int ca = 0;
+        for (std::size_t a = 0; a < f.vars.size(); ++a) {
+          const int da = s.vars[f.vars[a]].dim, oa = scalar[s.local[f.vars[a]]];
+          int cb = 0;
+          for (std::size_t b = 0; b < f.vars.size(); ++b) {
+            const int db = s.vars[f.vars[b]].dim, ob = scalar[s.local[f.vars[b]]];
+            if (ob <= oa) H.block(oa, ob, da, db).noalias() += A.middleCols(ca, da).transpose() * A.middleCols(cb, db);
+            cb += db;
+          }
+          y.segment(oa, da).noalias() -= A.middleCols(ca, da).transpose() * f.lin.b;
+          ca += da;
+        }
+      }
+    // Children (new, already eliminated, and orphans): their marginals on their separators.
+    for (int ch : c.children) {
+      const Clique& child = s.cliques[ch];
+      std::vector<int> o;
+      std::vector<int> d;
+      for (int v : child.separator) o.push_back(scalar[s.local[v]]), d.push_back(s.vars[v].dim);
+      // Both hold only their lower triangles; an orphan's separator may come in another order.
+      int ra = 0;
+      for (std::size_t a = 0; a < o.size(); ++a) {
+        int rb = 0;
+        for (std::size_t b = 0; b < o.size(); ++b) {
+          if (o[b] < o[a] || a == b) {
+            if (rb <= ra)
+              H.block(o[a], o[b], d[a], d[b]) += child.msg_H.block(ra, rb, d[a], d[b]);
+            else
+              H.block(o[a], o[b], d[a], d[b]) += child.msg_H.block(rb, ra, d[b], d[a]).transpose();
+          }
+          rb += d[b];
+        }
+        y.segment(o[a], d[a]) += child.msg_y.segment(ra, d[a]);
+        ra += d[a];
+      }
+    }
+
+    // H_FF = L Lᵀ; conditional R = Lᵀ, T = L⁻¹ H_FS, d = L⁻¹ y_F; marginal on S:
+    // H_SS − Tᵀ T, y_S − Tᵀ d (the Schur complement of H_FF).
+    Eigen::LLT<Eigen::MatrixXd> llt(H.topLeftCorner(nf, nf));
+    int bad = -1;
+    if (llt.info() != Eigen::Success) {
+      bad = firstBadPivot(H.topLeftCorner(nf, nf), s.params.rank_tolerance);
+      if (bad < 0) bad = 0;
+    } else {
+      const Eigen::MatrixXd& L = llt.matrixLLT();
+      for (int i = 0; i < nf && bad < 0; ++i)
+        if (!(L(i, i) * L(i, i) > s.params.rank_tolerance * H(i, i)) || !std::isfinite(L(i, i))) bad = i;
+    }
+    if (bad >= 0) {
+      const auto [v, dir] = frontalAt(s, c, bad);
+      throwUnderconstrained(s, v, dir);
+    }
+    c.R = llt.matrixU();
+    c.T = H.bottomLeftCorner(ns, nf).transpose();
+    llt.matrixL().solveInPlace(c.T);
+    c.d = y.head(nf);
+    llt.matrixL().solveInPlace(c.d);
+    c.msg_H = H.bottomRightCorner(ns, ns);
+    if (ns > 0) c.msg_H.selfadjointView<Eigen::Lower>().rankUpdate(c.T.transpose(), -1.0);
+    c.msg_y = y.tail(ns);
+    c.msg_y.noalias() -= c.T.transpose() * c.d;
+  }
+  return out;
+}
+
+}  // namespace strata::incremental

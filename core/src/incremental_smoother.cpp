@@ -1,0 +1,289 @@
+// IncrementalSmoother::update: validation, new variables and factors, fluid relinearisation, the
+// part of the Bayes tree to re-eliminate, commit (or roll back), back-substitution and step.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <strata/core/errors.hpp>
+#include <strata/core/incremental_smoother.hpp>
+
+#include "incremental_state.hpp"
+
+namespace strata {
+
+using incremental::Clique;
+using incremental::FactorSlot;
+using incremental::Journal;
+using incremental::State;
+using incremental::Variable;
+
+namespace {
+
+bool allFinite(const LinearizedFactor& l) { return l.A.allFinite() && l.b.allFinite(); }
+
+/// Linearises factor fi at θ; throws std::invalid_argument naming it when the result is not finite.
+void linearizeFactor(State& s, int fi) {
+  FactorSlot& f = s.factors[fi];
+  f.factor->linearize(s.theta, f.lin);
+  if (!allFinite(f.lin))
+    throw std::invalid_argument("IncrementalSmoother: factor " + f.factor->describe() +
+                                " has a non-finite residual or Jacobian at its linearisation point");
+}
+
+void rollback(State& s, Journal& j) {
+  for (int c : j.new_cliques) s.freeClique(c);
+  for (int fi : j.deactivated) s.factors[fi].active = true;
+  for (std::size_t fi = s.factors.size(); fi-- > j.num_factors;)
+    for (int v : s.factors[fi].vars) s.vars[v].factors.pop_back();
+  s.factors.resize(j.num_factors);
+  for (auto& [fi, lin] : j.lin) s.factors[fi].lin = std::move(lin);
+  for (auto& [v, old] : j.theta) {
+    s.vars[v].theta->assign(*old);
+    if (!s.relinearize[v]) s.relinearize[v] = 1, s.relinearize_list.push_back(v);
+  }
+  for (auto& [v, d] : j.delta) s.deltaOf(v) = d;
+  for (auto& [v, d] : j.delta_gn) s.deltaGnOf(v) = d;
+  for (std::size_t v = j.num_vars; v < s.vars.size(); ++v) {
+    s.theta.erase(s.vars[v].key);
+    s.estimate.erase(s.vars[v].key);
+    s.index.erase(s.vars[v].key);
+  }
+  if (j.num_vars < s.vars.size()) {
+    const std::size_t dims = static_cast<std::size_t>(s.vars[j.num_vars].offset);
+    s.delta.resize(dims);
+    s.delta_gn.resize(dims);
+    s.vars.resize(j.num_vars);
+    s.lagging.resize(j.num_vars);
+    s.relinearize.resize(j.num_vars);
+  }
+}
+
+}  // namespace
+
+IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params) : s_(std::make_unique<State>()) {
+  if (!(params.relinearize_threshold >= 0.0) || !(params.wildfire_threshold >= 0.0) ||
+      !(params.trust_region_initial > 0.0) || !(params.trust_region_max >= params.trust_region_initial) ||
+      params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0))
+    throw std::invalid_argument(
+        "IncrementalSmoother: thresholds must be ≥ 0, trust_region_initial > 0, trust_region_max ≥ "
+        "trust_region_initial, max_trust_region_tries ≥ 1 and relinearize_skip ≥ 1");
+  for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)
+    if (!(thr >= 0.0))
+      throw std::invalid_argument(std::string("IncrementalSmoother: relinearize threshold for '") + symbol +
+                                  "' must be ≥ 0");
+  s_->params = params;
+  s_->radius = params.trust_region_initial;
+}
+IncrementalSmoother::~IncrementalSmoother() = default;
+IncrementalSmoother::IncrementalSmoother(IncrementalSmoother&&) noexcept = default;
+IncrementalSmoother& IncrementalSmoother::operator=(IncrementalSmoother&&) noexcept = default;
+
+IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_factors, const Values& new_values,
+                                                    const std::vector<std::size_t>& factors_to_remove) {
+  const auto t0 = std::chrono::steady_clock::now();
+  State& s = *s_;
+  IncrementalUpdateResult result;
+
+  // Validation first: nothing below changes the smoother until the journal is open.
+  for (const auto& kv : new_values)
+    if (s.index.count(kv.first))
+      throw ValuesError("IncrementalSmoother::update: variable " + keyName(kv.first) + " exists already");
+  std::set<Key> observed;
+  for (const auto& f : new_factors) {
+    if (!f) throw std::invalid_argument("IncrementalSmoother::update: null factor");
+    for (Key k : f->keys()) {
+      if (!s.index.count(k) && !new_values.exists(k))
+        throw ValuesError("IncrementalSmoother::update: factor " + f->describe() + " needs variable " + keyName(k) +
+                          ", which is neither in the smoother nor in the new values");
+      observed.insert(k);
+    }
+  }
+  for (const auto& kv : new_values)
+    if (!observed.count(kv.first))
+      throw UnderconstrainedError("IncrementalSmoother::update: new variable " + keyName(kv.first) +
+                                      " has no factor in this update: add the factors that constrain it",
+                                  {kv.first});
+  const std::set<std::size_t> removal(factors_to_remove.begin(), factors_to_remove.end());
+  for (std::size_t i : removal)
+    if (i >= s.factors.size() || !s.factors[i].active)
+      throw std::invalid_argument("IncrementalSmoother::update: factor index " + std::to_string(i) +
+                                  " is not an active factor of the smoother");
+
+  Journal j;
+  j.num_vars = s.vars.size();
+  j.num_factors = s.factors.size();
+  std::vector<int> removed_cliques, affected, orphans;
+  std::vector<char> constrained;
+  incremental::EliminationResult er;
+  try {
+    // New variables: linearisation point and estimate at the initial guess, delta 0.
+    s.theta.insert(new_values);
+    s.estimate.insert(new_values);
+    for (const auto& kv : new_values) {
+      Variable var;
+      var.key = kv.first;
+      var.dim = kv.second->dim();
+      var.offset = static_cast<int>(s.delta.size());
+      const auto thr = s.params.relinearize_threshold_by_symbol.find(keySymbol(kv.first));
+      var.relinearize_threshold =
+          thr != s.params.relinearize_threshold_by_symbol.end() ? thr->second : s.params.relinearize_threshold;
+      var.theta = &s.theta.variable(kv.first);
+      var.estimate = &s.estimate.variable(kv.first);
+      s.index[kv.first] = static_cast<int>(s.vars.size());
+      s.vars.push_back(std::move(var));
+      s.delta.resize(s.delta.size() + kv.second->dim(), 0.0);
+      s.delta_gn.resize(s.delta.size(), 0.0);
+      s.lagging.push_back(0);
+      s.relinearize.push_back(0);
+    }
+
+    // Fluid relinearisation: θ_v ← θ_v ⊕ δ_v for the variables whose delta passed the threshold
+    // in an earlier step; every factor touching them is linearised again.
+    std::vector<int> relin;
+    if (++s.updates % s.params.relinearize_skip == 0 || s.force_relinearize) {
+      s.force_relinearize = false;
+      relin = std::move(s.relinearize_list);
+      s.relinearize_list.clear();
+    }
+    std::vector<int> touched;  // variables whose cliques must be re-eliminated
+    const int fst = s.nextFactorStamp();
+    for (int v : relin) {
+      s.relinearize[v] = 0;
+      j.theta.emplace_back(v, s.vars[v].theta->clone());
+      j.delta.emplace_back(v, s.deltaOf(v));
+      j.delta_gn.emplace_back(v, s.deltaGnOf(v));
+      s.vars[v].theta->assign(*s.vars[v].estimate);
+      s.deltaOf(v).setZero();
+      s.deltaGnOf(v).setZero();
+    }
+    for (int v : relin)
+      for (int fi : s.vars[v].factors) {
+        if (s.factor_stamp[fi] == fst) continue;
+        s.factor_stamp[fi] = fst;
+        j.lin.emplace_back(fi, std::move(s.factors[fi].lin));
+        s.factors[fi].lin = LinearizedFactor{};
+        linearizeFactor(s, fi);
+        for (int u : s.factors[fi].vars) touched.push_back(u);
+      }
+    result.variables_relinearized = static_cast<int>(relin.size());
+    result.factors_recomputed = static_cast<int>(j.lin.size());
+
+    // New factors.
+    for (const auto& f : new_factors) {
+      FactorSlot slot;
+      slot.factor = f;
+      for (Key k : f->keys()) slot.vars.push_back(s.index.at(k));
+      const int fi = static_cast<int>(s.factors.size());
+      s.factors.push_back(std::move(slot));
+      for (int v : s.factors[fi].vars) s.vars[v].factors.push_back(fi);
+      linearizeFactor(s, fi);
+      s.factors[fi].error = f->error(s.estimate);
+      if (!std::isfinite(s.factors[fi].error))
+        throw std::invalid_argument("IncrementalSmoother: factor " + f->describe() +
+                                    " has a non-finite error at the initial guess");
+      for (int v : s.factors[fi].vars) touched.push_back(v);
+      result.new_factor_indices.push_back(static_cast<std::size_t>(fi));
+    }
+    result.factors_recomputed += static_cast<int>(new_factors.size());
+    for (std::size_t fi : removal) {
+      s.factors[fi].active = false;
+      j.deactivated.push_back(static_cast<int>(fi));
+      for (int v : s.factors[fi].vars) touched.push_back(v);
+    }
+
+    // The cliques holding a touched variable and all their ancestors are re-eliminated; the
+    // subtrees hanging below them (orphans) keep their conditionals and enter through their
+    // cached marginals.
+    std::vector<char> removed(s.cliques.size(), 0);
+    for (int v : touched)
+      for (int c = s.vars[v].clique; c >= 0 && !removed[c]; c = s.cliques[c].parent) {
+        removed[c] = 1;
+        removed_cliques.push_back(c);
+      }
+    for (int c : removed_cliques)
+      for (int v : s.cliques[c].frontals) affected.push_back(v);
+    for (std::size_t v = j.num_vars; v < s.vars.size(); ++v) affected.push_back(static_cast<int>(v));
+    for (int c : removed_cliques)
+      for (int ch : s.cliques[c].children)
+        if (!removed[ch]) orphans.push_back(ch);
+    constrained.assign(affected.size(), 0);
+    for (std::size_t i = 0; i < affected.size(); ++i)
+      constrained[i] = observed.count(s.vars[affected[i]].key) > 0;
+    if (!affected.empty()) er = incremental::eliminate(s, affected, orphans, constrained, j);
+  } catch (...) {
+    rollback(s, j);
+    throw;
+  }
+
+  // Commit: the new cliques replace the removed top of the tree.
+  for (int c : removed_cliques) s.freeClique(c);
+  for (std::size_t i = 0; i < affected.size(); ++i) s.vars[affected[i]].clique = er.clique_of[i];
+  for (std::size_t i = 0; i < orphans.size(); ++i) s.cliques[orphans[i]].parent = er.orphan_parent[i];
+  s.roots.erase(std::remove_if(s.roots.begin(), s.roots.end(), [&](int c) { return !s.cliques[c].alive; }),
+                s.roots.end());
+  for (int c : er.new_cliques)
+    if (s.cliques[c].parent < 0) s.roots.push_back(c);
+  for (int fi : j.deactivated) {
+    FactorSlot& f = s.factors[fi];
+    for (int v : f.vars) {
+      auto& list = s.vars[v].factors;
+      list.erase(std::remove(list.begin(), list.end(), fi), list.end());
+    }
+    f.lin = LinearizedFactor{};
+  }
+  result.variables_reeliminated = static_cast<int>(affected.size());
+  result.cliques_reeliminated = static_cast<int>(er.new_cliques.size());
+
+  // Back-substitution, then the step towards the new solution.
+  std::vector<char> is_new(s.cliques.size(), 0);
+  for (int c : er.new_cliques) is_new[c] = 1;
+  std::vector<int> moving = incremental::backSubstitute(s, is_new, result.variables_solved);
+  const int st = s.nextStamp();
+  for (int v : moving) s.stamp[v] = st;
+  for (int v : s.lagging_list)
+    if (s.stamp[v] != st) s.stamp[v] = st, moving.push_back(v);
+  for (std::size_t v = j.num_vars; v < s.vars.size(); ++v)
+    if (s.stamp[v] != st) s.stamp[v] = st, moving.push_back(static_cast<int>(v));
+  incremental::takeStep(s, moving, result);
+
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+const Values& IncrementalSmoother::estimate() const { return s_->estimate; }
+const Values& IncrementalSmoother::linearizationPoint() const { return s_->theta; }
+
+Eigen::MatrixXd IncrementalSmoother::marginalCovariance(Key k) const {
+  const auto it = s_->index.find(k);
+  if (it == s_->index.end())
+    throw ValuesError("IncrementalSmoother::marginalCovariance: variable " + keyName(k) + " is not in the smoother");
+  return incremental::marginalCovariance(*s_, it->second);
+}
+
+FactorGraph IncrementalSmoother::factors() const {
+  FactorGraph g;
+  for (const FactorSlot& f : s_->factors)
+    if (f.active) g.add(f.factor);
+  return g;
+}
+
+double IncrementalSmoother::error() const {
+  double e = 0.0;
+  for (const FactorSlot& f : s_->factors)
+    if (f.active) e += f.factor->error(s_->estimate);
+  return e;
+}
+
+std::size_t IncrementalSmoother::numVariables() const { return s_->vars.size(); }
+
+std::size_t IncrementalSmoother::numCliques() const { return s_->cliques.size() - s_->free_cliques.size(); }
+
+int IncrementalSmoother::maxCliqueDim() const {
+  int m = 0;
+  for (const Clique& c : s_->cliques)
+    if (c.alive) m = std::max(m, c.frontal_dim + c.separator_dim);
+  return m;
+}
+
+}  // namespace strata

@@ -1,0 +1,333 @@
+// Solving with the Bayes tree: partial (wildfire) back-substitution, the dogleg step that moves
+// the estimate towards the Gauss-Newton solution, marginal covariances, and the error for a
+// singular system.
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include <strata/core/errors.hpp>
+
+#include "incremental_state.hpp"
+
+namespace strata::incremental {
+
+std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique, int& variables_solved) {
+  const double thr = s.params.wildfire_threshold;
+  std::vector<int> moved;
+  std::vector<int> stack(s.roots.begin(), s.roots.end());
+  Eigen::VectorXd xs, x;
+  while (!stack.empty()) {
+    const int ci = stack.back();
+    stack.pop_back();
+    Clique& c = s.cliques[ci];
+    // Solve a clique when it is new or when its separator's solution moved by more than the
+    // threshold since the clique was last solved (not since the last update: small changes would
+    // otherwise add up unseen over many updates).
+    xs.resize(c.separator_dim);
+    int off = 0;
+    for (int v : c.separator) xs.segment(off, s.vars[v].dim) = s.deltaGnOf(v), off += s.vars[v].dim;
+    bool solve = is_new_clique[ci] != 0 || c.solved_separator.size() != xs.size();
+    if (!solve && c.separator_dim > 0) {
+      const double change = (xs - c.solved_separator).cwiseAbs().maxCoeff();
+      solve = change > thr || !std::isfinite(change);
+    }
+    if (!solve) continue;
+    c.solved_separator = xs;
+    x = c.d;
+    if (c.separator_dim > 0) x.noalias() -= c.T * xs;
+    c.R.triangularView<Eigen::Upper>().solveInPlace(x);
+    off = 0;
+    for (int v : c.frontals) {
+      auto old = s.deltaGnOf(v);
+      const auto seg = x.segment(off, s.vars[v].dim);
+      if ((seg - old).cwiseAbs().maxCoeff() > 0.0) moved.push_back(v);
+      old = seg;
+      off += s.vars[v].dim;
+    }
+    variables_solved += static_cast<int>(c.frontals.size());
+    for (int ch : c.children) stack.push_back(ch);
+  }
+  return moved;
+}
+
+void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
+  const IncrementalSmootherParams& P = s.params;
+  // A variable within the wildfire threshold of its Gauss-Newton solution stays where it is (the
+  // same approximation as the partial back-substitution; with threshold 0 every change moves).
+  std::vector<int> moving;
+  for (int v : candidates) {
+    if ((s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold) moving.push_back(v);
+    else s.lagging[v] = 0;
+  }
+  if (moving.empty()) {
+    std::vector<int>& lag = s.lagging_list;
+    lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+    return;
+  }
+  // Local layout of the moving variables.
+  const int st = s.nextStamp();
+  int n = 0;
+  for (int v : moving) {
+    s.stamp[v] = st;
+    s.local[v] = n;
+    n += s.vars[v].dim;
+  }
+  Eigen::VectorXd p(n), delta0(n);
+  for (int v : moving) {
+    delta0.segment(s.local[v], s.vars[v].dim) = s.deltaOf(v);
+    p.segment(s.local[v], s.vars[v].dim) = s.deltaGnOf(v) - s.deltaOf(v);
+  }
+  // The factors the step touches; the linear model of each, ½‖A δ + b‖², at the current delta.
+  std::vector<int> touched;
+  const int fst = s.nextFactorStamp();
+  for (int v : moving)
+    for (int fi : s.vars[v].factors)
+      if (s.factor_stamp[fi] != fst && s.factors[fi].active) {
+        s.factor_stamp[fi] = fst;
+        touched.push_back(fi);
+      }
+  // grad = Σ A_Cᵀ (A δ + b): the model gradient on the moving variables; Jp, Jg: J times the
+  // Gauss-Newton and gradient directions (zero outside the moving variables).
+  Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
+  std::vector<Eigen::VectorXd> Jp(touched.size()), Jg(touched.size());
+  double error_before = 0.0;
+  for (std::size_t t = 0; t < touched.size(); ++t) {
+    const FactorSlot& f = s.factors[touched[t]];
+    Eigen::VectorXd r = f.lin.b;
+    Jp[t] = Eigen::VectorXd::Zero(f.lin.b.size());
+    int col = 0;
+    for (int v : f.vars) {
+      const int d = s.vars[v].dim;
+      r.noalias() += f.lin.A.middleCols(col, d) * s.deltaOf(v);
+      if (s.stamp[v] == st) Jp[t].noalias() += f.lin.A.middleCols(col, d) * p.segment(s.local[v], d);
+      col += d;
+    }
+    col = 0;
+    for (int v : f.vars) {
+      const int d = s.vars[v].dim;
+      if (s.stamp[v] == st) grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose() * r;
+      col += d;
+    }
+    error_before += f.error;
+  }
+  double pJJp = 0.0, gJJg = 0.0, pJJg = 0.0;
+  for (std::size_t t = 0; t < touched.size(); ++t) {
+    const FactorSlot& f = s.factors[touched[t]];
+    Jg[t] = Eigen::VectorXd::Zero(f.lin.b.size());
+    int col = 0;
+    for (int v : f.vars) {
+      const int d = s.vars[v].dim;
+      if (s.stamp[v] == st) Jg[t].noalias() += f.lin.A.middleCols(col, d) * grad.segment(s.local[v], d);
+      col += d;
+    }
+    pJJp += Jp[t].squaredNorm();
+    gJJg += Jg[t].squaredNorm();
+    pJJg += Jp[t].dot(Jg[t]);
+  }
+  const double gg = grad.squaredNorm(), gp = grad.dot(p);
+  result.touched_error_before = error_before;
+
+  // Powell's dogleg (Nocedal & Wright §4.1) on s = β₁ p + β₂ g, with the trust region in the
+  // max norm (the largest tangent component of any variable's step: what decides whether a
+  // linearisation is still valid, and unlike the Euclidean norm it does not grow with the number
+  // of variables that move): the Gauss-Newton step when it lies in the region, else the Cauchy
+  // point −(gᵀg / gᵀJᵀJg) g cut to the region, else the point where the segment Cauchy →
+  // Gauss-Newton leaves it. Model reduction of a step s: −gᵀs − ½‖Js‖².
+  const double alpha = gJJg > 0.0 ? gg / gJJg : 0.0;
+  // Each update is a new problem (new factors, new linearisation points): the region restarts no
+  // smaller than its initial size, so one bad update does not cut the steps of all later ones.
+  s.radius = std::max(s.radius, P.trust_region_initial);
+  const double p_max = p.cwiseAbs().maxCoeff(), g_max = grad.cwiseAbs().maxCoeff();
+  // With a partial back-substitution p only approximates the model's minimiser; when it is not
+  // even a descent direction of the model, the step is along the gradient alone.
+  const bool p_descends = -gp - 0.5 * pJJp > 0.0;
+  std::vector<double> trial_error(touched.size());
+  Eigen::VectorXd step(n);
+  for (int attempt = 0;; ++attempt) {
+    double b1 = 1.0, b2 = 0.0;
+    if (P.use_trust_region && (p_max > s.radius || !p_descends) && g_max > 0.0) {
+      if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
+        // The Cauchy point cut to the region; none when the model has no curvature along g
+        // (a gradient of round-off at the solution).
+        b1 = 0.0;
+        b2 = -std::min(s.radius / g_max, std::max(alpha, 0.0));
+      } else {
+        // Largest τ ∈ [0, 1] with |c_i + τ u_i| ≤ radius for every component, c = −α g the
+        // Cauchy point (inside the region) and u = p − c.
+        double tau = 1.0;
+        for (int i = 0; i < n; ++i) {
+          const double c = -alpha * grad(i), u = p(i) - c;
+          if (u > 0.0) tau = std::min(tau, (s.radius - c) / u);
+          else if (u < 0.0) tau = std::min(tau, (-s.radius - c) / u);
+        }
+        tau = std::clamp(tau, 0.0, 1.0);
+        b1 = tau;
+        b2 = -(1.0 - tau) * alpha;
+      }
+    }
+    const double predicted = -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
+    step = b1 * p + b2 * grad;
+    const double step_norm = step.cwiseAbs().maxCoeff();
+    for (int v : moving) {
+      const Eigen::VectorXd trial = delta0.segment(s.local[v], s.vars[v].dim) + step.segment(s.local[v], s.vars[v].dim);
+      s.refreshEstimate(v, trial.data());
+    }
+    double error_after = 0.0;
+    for (std::size_t t = 0; t < touched.size(); ++t) {
+      trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
+      error_after += trial_error[t];
+    }
+    ++result.trust_region_tries;
+    const double actual = error_before - error_after;
+    const bool finite = std::isfinite(error_after);
+    // Gain ratio ρ = actual / predicted reduction. A step the model says gains nothing (already at
+    // the Gauss-Newton point up to round-off) is kept when it does not make things worse.
+    // Below `noise` both reductions are round-off (a step at the solution already): keep it
+    // when it does not make things measurably worse.
+    const double noise = 1e-12 * (1.0 + error_before);
+    const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
+    const bool accept = !P.use_trust_region || (finite && rho > P.min_gain_ratio);
+    if (P.use_trust_region) {
+      if (!accept || (predicted > noise && rho < 0.25))
+        s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
+      else if (predicted > noise && rho > 0.75)  // round-off says nothing of the model
+        s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
+    }
+    if (accept) {
+      const bool full = b1 == 1.0 && b2 == 0.0;
+      for (int v : moving) {
+        s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
+        // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the
+        // rest of the step is carried over to the next update.
+        // (When p did not descend, the current delta is the better solution of the model.)
+        const bool lag = !full && p_descends &&
+                         (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold;
+        if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
+        s.lagging[v] = lag;
+        const double thr = s.vars[v].relinearize_threshold;
+        if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > thr) {
+          s.relinearize[v] = 1;
+          s.relinearize_list.push_back(v);
+        }
+      }
+      for (std::size_t t = 0; t < touched.size(); ++t) s.factors[touched[t]].error = trial_error[t];
+      result.touched_error_after = error_after;
+      result.variables_moved = static_cast<int>(moving.size());
+      result.step_accepted = true;
+      result.full_step = full;
+      break;
+    }
+    if (attempt + 1 >= P.max_trust_region_tries) {
+      // Keep the estimate; the whole step is carried over to the next update. The linear model
+      // kept disagreeing with the cost: the linearisation points are stale, so the next update
+      // relinearises these variables whatever their delta and relinearize_skip.
+      for (int v : moving) {
+        s.refreshEstimate(v, s.deltaOf(v).data());
+        if (!s.lagging[v]) s.lagging_list.push_back(v);
+        s.lagging[v] = 1;
+        if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
+          s.relinearize[v] = 1;
+          s.relinearize_list.push_back(v);
+        }
+      }
+      s.force_relinearize = true;
+      result.touched_error_after = error_before;
+      result.step_accepted = false;
+      result.full_step = false;
+      break;
+    }
+  }
+  result.trust_region_radius = s.radius;
+  // Drop the variables that caught up with the Gauss-Newton solution from the lagging list.
+  std::vector<int>& lag = s.lagging_list;
+  lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+}
+
+Eigen::MatrixXd marginalCovariance(const State& s, int v) {
+  // Σ = (RᵀR)⁻¹ restricted to v: solve Rᵀ z = e_v, then R x = z. z is non-zero only on the path
+  // from v's clique to the root (Rᵀ is lower triangular in elimination order and only ancestors
+  // are eliminated after v), and x_v needs x only on the same path (a clique's solution depends
+  // on its separator, which lies in its ancestors).
+  std::vector<int> path;
+  for (int c = s.vars[v].clique; c >= 0; c = s.cliques[c].parent) path.push_back(c);
+  std::unordered_map<int, int> offset;
+  int n = 0;
+  for (int c : path)
+    for (int u : s.cliques[c].frontals) offset[u] = n, n += s.vars[u].dim;
+  const int dv = s.vars[v].dim;
+  Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(n, dv);
+  acc.block(offset.at(v), 0, dv, dv).setIdentity();
+  auto gather = [&](const std::vector<int>& vars, const Eigen::MatrixXd& from, int dim) {
+    Eigen::MatrixXd out(dim, dv);
+    int o = 0;
+    for (int u : vars) out.middleRows(o, s.vars[u].dim) = from.middleRows(offset.at(u), s.vars[u].dim), o += s.vars[u].dim;
+    return out;
+  };
+  for (int c : path) {  // bottom-up: z_F = R⁻ᵀ (e_F − Σ Tᵀ z of the cliques below)
+    const Clique& q = s.cliques[c];
+    Eigen::MatrixXd zf = gather(q.frontals, acc, q.frontal_dim);
+    q.R.triangularView<Eigen::Upper>().transpose().solveInPlace(zf);
+    int o = 0;
+    for (int u : q.frontals) acc.middleRows(offset.at(u), s.vars[u].dim) = zf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+    if (q.separator_dim > 0) {
+      const Eigen::MatrixXd ts = q.T.transpose() * zf;
+      o = 0;
+      for (int u : q.separator) acc.middleRows(offset.at(u), s.vars[u].dim) -= ts.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+    }
+  }
+  // acc now holds z on the frontal rows of the path; top-down: x_F = R⁻¹ (z_F − T x_S).
+  Eigen::MatrixXd x = acc;
+  for (auto it = path.rbegin(); it != path.rend(); ++it) {
+    const Clique& q = s.cliques[*it];
+    Eigen::MatrixXd xf = gather(q.frontals, acc, q.frontal_dim);
+    if (q.separator_dim > 0) xf.noalias() -= q.T * gather(q.separator, x, q.separator_dim);
+    q.R.triangularView<Eigen::Upper>().solveInPlace(xf);
+    int o = 0;
+    for (int u : q.frontals) x.middleRows(offset.at(u), s.vars[u].dim) = xf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+  }
+  Eigen::MatrixXd cov = x.middleRows(offset.at(v), dv);
+  return 0.5 * (cov + cov.transpose());
+}
+
+void throwUnderconstrained(const State& s, int v, int direction) {
+  // The variables connected to v through factors, if none of them has a unary factor (a prior):
+  // a gauge freedom of that part of the graph.
+  std::vector<char> seen(s.vars.size(), 0);
+  std::vector<int> stack{v}, comp;
+  seen[v] = 1;
+  bool anchored = false;
+  while (!stack.empty() && !anchored) {
+    const int u = stack.back();
+    stack.pop_back();
+    comp.push_back(u);
+    for (int fi : s.vars[u].factors) {
+      const FactorSlot& f = s.factors[fi];
+      if (!f.active) continue;
+      if (f.vars.size() == 1) anchored = true;
+      for (int w : f.vars)
+        if (!seen[w]) seen[w] = 1, stack.push_back(w);
+    }
+  }
+  std::ostringstream m;
+  m << "IncrementalSmoother: under-constrained system: the factors do not determine variable "
+    << keyName(s.vars[v].key) << " (tangent direction " << direction << " of " << s.vars[v].dim << ")";
+  std::vector<Key> keys;
+  if (!anchored) {
+    for (int u : comp) keys.push_back(s.vars[u].key);
+    std::sort(keys.begin(), keys.end());
+    m << "; it belongs to a part of the graph with no prior (" << keys.size() << " variable"
+      << (keys.size() > 1 ? "s" : "") << ": ";
+    for (std::size_t i = 0; i < keys.size() && i < 20; ++i) m << (i ? ", " : "") << keyName(keys[i]);
+    if (keys.size() > 20) m << ", …";
+    m << "): add a prior on one of them";
+  } else {
+    keys = {s.vars[v].key};
+    m << ": add factors or a prior on it";
+  }
+  throw UnderconstrainedError(m.str(), keys);
+}
+
+}  // namespace strata::incremental

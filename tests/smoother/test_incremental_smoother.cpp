@@ -1,0 +1,364 @@
+// IncrementalSmoother: exact on linear-Gaussian problems whatever the order of the updates, the
+// batch optimum on nonlinear ones, marginal covariances equal to the dense inverse of the
+// Hessian, factor removal, robustness to a poor guess, errors that name the variable (and leave
+// the smoother as it was), and the one-pose-at-a-time replay of the real pose graphs within 1 %
+// of the batch optimiser.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <strata/core/errors.hpp>
+#include <strata/core/incremental_smoother.hpp>
+#include <strata/core/marginals.hpp>
+#include <strata/core/optimizer.hpp>
+#include <strata/core/se3.hpp>
+#include <strata/factors/between_factor.hpp>
+#include <strata/factors/pose_graph_initialization.hpp>
+#include <strata/factors/pose_graph_io.hpp>
+#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/factors/position_prior_factor.hpp>
+#include <strata/factors/prior_factor.hpp>
+
+#include "se3_stream.hpp"
+#include "test_data.hpp"
+
+using namespace strata;
+
+namespace {
+
+Eigen::VectorXd randomVector(std::mt19937& rng, int n, double sigma) {
+  std::normal_distribution<double> g(0.0, sigma);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v(i) = g(rng);
+  return v;
+}
+
+OptimizerResult batchSolve(const FactorGraph& graph, const Values& initial) {
+  OptimizerParams p;
+  p.relative_error_tol = 1e-12;
+  p.absolute_error_tol = 0.0;
+  p.step_tol = 1e-12;
+  p.gradient_tol = 1e-12;
+  return optimize(graph, initial, p);
+}
+
+/// Largest tangent difference between two estimates over the keys of `a`.
+double maxDifference(const Values& a, const Values& b) {
+  double m = 0.0;
+  for (Key k : a.keys()) {
+    Eigen::VectorXd d(a.dim(k));
+    a.local(k, b, d.data());
+    m = std::max(m, d.cwiseAbs().maxCoeff());
+  }
+  return m;
+}
+
+/// A random linear-Gaussian problem on Vector3 landmarks: a prior on the first, a chain, and
+/// random extra edges (loops) to earlier variables, fed one variable per update.
+struct LinearProblem {
+  std::vector<FactorGraph> steps;
+  std::vector<Values> values;
+  FactorGraph all;
+  Values all_values;
+  LinearProblem(int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    for (int i = 0; i < n; ++i) {
+      FactorGraph f;
+      Values v;
+      v.insert(L(i), Vector3(randomVector(rng, 3, 10.0)));  // far from the solution: linear anyway
+      if (i == 0) f.emplace<PriorFactor<Vector3>>(L(0), Vector3::Zero(), NoiseModel::isotropic(3, 0.1));
+      if (i > 0)
+        f.emplace<BetweenFactor<Vector3>>(L(i - 1), L(i), Vector3(randomVector(rng, 3, 1.0)),
+                                          NoiseModel::diagonal(Eigen::Vector3d(0.1, 0.2, 0.3)));
+      if (i > 3 && rng() % 3 == 0) {
+        const int j = static_cast<int>(rng() % static_cast<unsigned>(i - 1));
+        f.emplace<BetweenFactor<Vector3>>(L(j), L(i), Vector3(randomVector(rng, 3, 3.0)), NoiseModel::isotropic(3, 0.5));
+      }
+      steps.push_back(f);
+      values.push_back(v);
+      all.add(f);
+      all_values.insert(v);
+    }
+  }
+};
+
+}  // namespace
+
+TEST_CASE("on a linear-Gaussian problem every incremental estimate equals the batch solution") {
+  // A linear problem is solved exactly by one Gauss-Newton step from any linearisation point, so
+  // after each update the estimate must be the batch optimum of the factors so far, to round-off,
+  // whichever variables were relinearised and however little of the tree was re-eliminated.
+  const LinearProblem problem(60, 7);
+  IncrementalSmootherParams params;
+  params.wildfire_threshold = 0.0;  // full back-substitution: exact
+  IncrementalSmoother smoother(params);
+  FactorGraph so_far;
+  Values so_far_values;
+  for (std::size_t i = 0; i < problem.steps.size(); ++i) {
+    const IncrementalUpdateResult r = smoother.update(problem.steps[i], problem.values[i]);
+    so_far.add(problem.steps[i]);
+    so_far_values.insert(problem.values[i]);
+    CHECK(r.new_factor_indices.size() == problem.steps[i].size());
+    if (i % 10 == 9 || i + 1 == problem.steps.size()) {
+      INFO("after update " << i);
+      const Values batch = batchSolve(so_far, so_far_values).values;
+      CHECK(maxDifference(batch, smoother.estimate()) < 1e-6);  // values up to ~30: round-off
+    }
+  }
+  // Incremental: late updates re-eliminate a small part of the tree, not all of it.
+  FactorGraph odometry;
+  Values next;
+  next.insert(L(60), Vector3(0.0, 0.0, 0.0));
+  odometry.emplace<BetweenFactor<Vector3>>(L(59), L(60), Vector3(1.0, 0.0, 0.0), NoiseModel::isotropic(3, 0.1));
+  const IncrementalUpdateResult r = smoother.update(odometry, next);
+  CHECK(r.variables_reeliminated < 20);
+  CHECK(r.variables_reeliminated >= 2);
+}
+
+TEST_CASE("the partial back-substitution stays within its threshold of the exact solution") {
+  const LinearProblem problem(80, 11);
+  IncrementalSmootherParams params;
+  params.wildfire_threshold = 1e-3;
+  IncrementalSmoother smoother(params);
+  long solved = 0, total = 0;
+  for (std::size_t i = 0; i < problem.steps.size(); ++i) {
+    const IncrementalUpdateResult r = smoother.update(problem.steps[i], problem.values[i]);
+    solved += r.variables_solved;
+    total += static_cast<long>(smoother.numVariables());
+  }
+  const Values batch = batchSolve(problem.all, problem.all_values).values;
+  // Skipped subtrees each lag by less than the threshold per update; the errors do not grow
+  // without bound because every later solve of a clique is exact given its separator.
+  CHECK(maxDifference(batch, smoother.estimate()) < 0.05);
+  CHECK(solved < total);  // some back-substitution was skipped
+}
+
+TEST_CASE("on a nonlinear SE3 problem the incremental smoother reaches the batch optimum") {
+  // With the a threshold a variable whose delta stays below it keeps its linearisation
+  // point, so the estimate is near the optimum, not at it; relinearising every variable that moved
+  // and solving for every change (thresholds 0) makes updates without new factors Gauss-Newton
+  // iterations that converge to it.
+  const double threshold = GENERATE(0.01, 0.0);
+  testing::Se3Stream stream;
+  IncrementalSmootherParams params;
+  params.relinearize_threshold = threshold;
+  if (threshold == 0.0) params.wildfire_threshold = 0.0;  // every change is solved for and applied
+  IncrementalSmoother smoother(params);
+  FactorGraph all;
+  Values initial;
+  for (int i = 0; i < 150; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    smoother.update(f, v);
+    all.add(f);
+    initial.insert(v);
+  }
+  const OptimizerResult batch = batchSolve(all, initial);
+  INFO("threshold " << threshold << ": incremental " << smoother.error() << ", batch " << batch.final_error);
+  CHECK(smoother.error() <= 1.005 * batch.final_error);
+  CHECK(smoother.factors().size() == all.size());
+  if (threshold == 0.0) {
+    for (int k = 0; k < 10; ++k) smoother.update();
+    INFO("after 10 updates without factors: " << smoother.error());
+    CHECK(smoother.error() <= batch.final_error * (1.0 + 1e-9));
+    CHECK(maxDifference(batch.values, smoother.estimate()) < 1e-6);
+  }
+}
+
+TEST_CASE("marginal covariances from the Bayes tree equal the dense inverse of the Hessian") {
+  testing::Se3Stream stream;
+  IncrementalSmoother smoother;
+  FactorGraph all;
+  for (int i = 0; i < 40; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    smoother.update(f, v);
+    all.add(f);
+  }
+  // Both at the linearisation point the Bayes tree holds (each variable's own θ).
+  const Marginals batch(all, smoother.linearizationPoint());
+  for (int i : {0, 7, 20, 33, 39}) {
+    INFO("x" << i);
+    const Eigen::MatrixXd expected = batch.covariance(X(i));
+    const Eigen::MatrixXd actual = smoother.marginalCovariance(X(i));
+    CHECK((actual - expected).norm() <= 1e-8 * expected.norm());
+  }
+  CHECK_THROWS_AS(smoother.marginalCovariance(X(40)), ValuesError);
+}
+
+TEST_CASE("removing a factor gives the estimate without it") {
+  const LinearProblem problem(30, 3);
+  IncrementalSmootherParams params;
+  params.wildfire_threshold = 0.0;
+  IncrementalSmoother smoother(params);
+  for (std::size_t i = 0; i < problem.steps.size(); ++i) smoother.update(problem.steps[i], problem.values[i]);
+  // A wrong, confident loop edge pulls the chain; removing it must undo that exactly.
+  FactorGraph wrong;
+  wrong.emplace<BetweenFactor<Vector3>>(L(2), L(25), Vector3(50.0, 0.0, 0.0), NoiseModel::isotropic(3, 0.01));
+  const IncrementalUpdateResult added = smoother.update(wrong);
+  REQUIRE(added.new_factor_indices.size() == 1);
+  CHECK(maxDifference(batchSolve(problem.all, problem.all_values).values, smoother.estimate()) > 1.0);
+  smoother.update({}, {}, added.new_factor_indices);
+  CHECK(smoother.factors().size() == problem.all.size());
+  CHECK(maxDifference(batchSolve(problem.all, problem.all_values).values, smoother.estimate()) < 1e-8);
+  // A removed index cannot be removed again.
+  CHECK_THROWS_WITH(smoother.update({}, {}, added.new_factor_indices), Catch::Contains("not an active factor"));
+}
+
+TEST_CASE("from a poor initial guess on a well-posed problem the smoother does not fail") {
+  // Noise-free measurements, so the optimum has zero error; every new pose's guess is off by up to
+  // 1.5 rad and 3 m. Undamped Gauss-Newton on such a start can diverge; the dogleg step may not
+  // make the error grow, and the carried-over rest of the step reaches the optimum.
+  // With the default threshold the variables whose delta stays below 0.1 keep their linearisation
+  // point, so the error ends small, not zero; relinearising all that moved reaches zero.
+  const double threshold = GENERATE(0.1, 0.0);
+  IncrementalSmootherParams params;
+  params.relinearize_threshold = threshold;
+  if (threshold == 0.0) params.wildfire_threshold = 0.0;
+  std::mt19937 rng(5);
+  IncrementalSmoother smoother(params);
+  std::vector<SE3> truth{SE3()};
+  const Vector6 motion = (Vector6() << 0.0, 0.0, 0.3, 1.0, 0.0, 0.0).finished();
+  FactorGraph first;
+  first.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 1e-2));
+  Values v0;
+  v0.insert(X(0), SE3::exp(Vector6(randomVector(rng, 6, 0.5))));
+  smoother.update(first, v0);
+  for (int i = 1; i < 40; ++i) {
+    truth.push_back(truth.back() * SE3::exp(motion));
+    FactorGraph f;
+    f.emplace<BetweenFactor<SE3>>(X(i - 1), X(i), truth[i - 1].inverse() * truth[i], NoiseModel::isotropic(6, 0.05));
+    if (i >= 5 && i % 5 == 0)
+      f.emplace<BetweenFactor<SE3>>(X(i - 5), X(i), truth[i - 5].inverse() * truth[i], NoiseModel::isotropic(6, 0.05));
+    Vector6 wrong = randomVector(rng, 6, 1.0);
+    wrong.head<3>() = wrong.head<3>().cwiseMax(-1.5).cwiseMin(1.5);
+    wrong.tail<3>() *= 3.0;
+    Values v;
+    v.insert(X(i), truth[i] * SE3::exp(wrong));
+    const IncrementalUpdateResult r = smoother.update(f, v);
+    CHECK(r.touched_error_after <= r.touched_error_before + 1e-9);
+  }
+  for (int k = 0; k < 30; ++k) smoother.update();
+  INFO("relinearisation threshold " << threshold << ": error " << smoother.error());
+  CHECK(std::isfinite(smoother.error()));
+  CHECK(smoother.error() < (threshold > 0.0 ? 1e-3 : 1e-9));
+}
+
+TEST_CASE("an under-constrained update names the variable and leaves the smoother unchanged") {
+  IncrementalSmoother smoother;
+  FactorGraph start;
+  start.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.1));
+  Values v0;
+  v0.insert(X(0), SE3());
+  smoother.update(start, v0);
+  const std::size_t factors_before = smoother.factors().size();
+
+  SECTION("a position fix leaves the rotation of a new pose free") {
+    FactorGraph f;
+    f.emplace<PositionPriorFactor>(X(1), Vector3(1.0, 0.0, 0.0), NoiseModel::isotropic(3, 0.1));
+    Values v;
+    v.insert(X(1), SE3());
+    try {
+      smoother.update(f, v);
+      FAIL("expected UnderconstrainedError");
+    } catch (const UnderconstrainedError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("x1"));
+      CHECK(e.keys() == std::vector<Key>{X(1)});
+    }
+  }
+  SECTION("two new poses tied to each other but to nothing else: the part without a prior is named") {
+    FactorGraph f;
+    f.emplace<BetweenFactor<SE3>>(X(5), X(6), SE3(), NoiseModel::isotropic(6, 0.1));
+    Values v;
+    v.insert(X(5), SE3());
+    v.insert(X(6), SE3());
+    try {
+      smoother.update(f, v);
+      FAIL("expected UnderconstrainedError");
+    } catch (const UnderconstrainedError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("x5") && Catch::Contains("x6") && Catch::Contains("no prior"));
+    }
+  }
+  SECTION("a new variable without any factor") {
+    Values v;
+    v.insert(X(3), SE3());
+    CHECK_THROWS_WITH(smoother.update({}, v), Catch::Contains("x3") && Catch::Contains("no factor"));
+  }
+  CHECK(smoother.numVariables() == 1);
+  CHECK(smoother.factors().size() == factors_before);
+  CHECK(smoother.estimate().size() == 1);
+  CHECK(smoother.linearizationPoint().size() == 1);
+  // And it goes on working.
+  FactorGraph good;
+  good.emplace<BetweenFactor<SE3>>(X(0), X(1), SE3::exp((Vector6() << 0, 0, 0, 1, 0, 0).finished()),
+                                   NoiseModel::isotropic(6, 0.1));
+  Values v1;
+  v1.insert(X(1), SE3());
+  smoother.update(good, v1);
+  CHECK(smoother.estimate<SE3>(X(1)).translation().isApprox(Vector3(1.0, 0.0, 0.0), 1e-6));
+}
+
+TEST_CASE("bad updates are refused with the offending key, index or factor named") {
+  IncrementalSmoother smoother;
+  FactorGraph start;
+  start.emplace<PriorFactor<Vector3>>(L(0), Vector3::Zero(), NoiseModel::isotropic(3, 1.0));
+  Values v0;
+  v0.insert(L(0), Vector3::Zero());
+  smoother.update(start, v0);
+
+  CHECK_THROWS_WITH(smoother.update(start, v0), Catch::Contains("l0") && Catch::Contains("exists already"));
+  FactorGraph unknown;
+  unknown.emplace<BetweenFactor<Vector3>>(L(0), L(9), Vector3::Zero(), NoiseModel::isotropic(3, 1.0));
+  CHECK_THROWS_WITH(smoother.update(unknown), Catch::Contains("l9"));
+  CHECK_THROWS_WITH(smoother.update({}, {}, {7}), Catch::Contains("7"));
+  FactorGraph nan;
+  nan.emplace<PriorFactor<Vector3>>(L(0), Vector3(std::nan(""), 0.0, 0.0), NoiseModel::isotropic(3, 1.0));
+  CHECK_THROWS_WITH(smoother.update(nan), Catch::Contains("non-finite"));
+  CHECK(smoother.factors().size() == 1);
+  CHECK(smoother.estimate<Vector3>(L(0)).isZero());
+  IncrementalSmootherParams bad;
+  bad.relinearize_skip = 0;
+  CHECK_THROWS_AS(IncrementalSmoother(bad), std::invalid_argument);
+}
+
+namespace {
+
+/// Replays a pose-graph file one pose at a time and returns the final error on the file's edges,
+/// next to the batch optimiser's (chordal guess, LM, smallest id fixed: the pose_graph example).
+std::pair<double, double> replayAndBatch(const std::string& path, int relinearize_skip) {
+  const PoseGraphFile file = readPoseGraph(path);
+  PoseGraphReplay replay(file);
+  IncrementalSmootherParams params;
+  params.relinearize_skip = relinearize_skip;
+  IncrementalSmoother smoother(params);
+  for (std::size_t i = 0; i < replay.numSteps(); ++i) {
+    PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
+    smoother.update(step.factors, step.values);
+  }
+  const double incremental = replay.fileFactors().error(smoother.estimate());
+
+  const Key anchor = file.poseKeys().front();
+  const Values initial = chordalInitialization(file, anchor, file.initialGuess());
+  OptimizerParams p;
+  p.fixed = file.fixed;
+  p.fixed.insert(anchor);
+  const double batch = optimize(file.factors(), initial, p).final_error;
+  return {incremental, batch};
+}
+
+}  // namespace
+
+TEST_CASE("sphere2500 fed one pose at a time ends within 1 % of the batch optimum") {
+  const std::string path = testing::requireData("pose_graphs/sphere2500.g2o");
+  const auto [incremental, batch] = replayAndBatch(path, 10);
+  INFO("incremental " << incremental << ", batch " << batch);
+  CHECK(incremental <= 1.01 * batch);
+}
+
+TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optimum") {
+  const std::string path = testing::requireData("pose_graphs/w20000.g2o");
+  const auto [incremental, batch] = replayAndBatch(path, 10);
+  INFO("incremental " << incremental << ", batch " << batch);
+  CHECK(incremental <= 1.01 * batch);
+}
