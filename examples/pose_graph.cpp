@@ -12,19 +12,19 @@
 // window are dropped (and counted), and a pose keeps the estimate it had when it left.
 //
 // The smallest pose id is held fixed (the gauge), as are FIX'ed vertices. By default the initial
-// guess comes from chordal relaxation (--init odometry uses the file's vertices instead). Errors follow GTSAM's
-// convention, ½ Σ rᵀΩr, so figures compare with it.
-#include <cli.hpp>
+// guess comes from chordal relaxation (--init odometry uses the file's vertices instead). Errors follow
+// GTSAM's convention, ½ Σ rᵀΩr, so figures compare with it.
 #include <chrono>
+#include <cli.hpp>
 #include <iostream>
 #include <map>
 #include <strata/core/errors.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
 #include <strata/core/incremental_smoother.hpp>
 #include <strata/core/optimizer.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
+#include <strata/factors/pose_graph_replay.hpp>
 
 using namespace strata;
 using namespace strata::examples;
@@ -60,7 +60,8 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
   } else {
     isam = std::make_unique<IncrementalSmoother>(opt.params);
   }
-  const std::size_t steps = opt.max_steps > 0 ? std::min(opt.max_steps, replay.numSteps()) : replay.numSteps();
+  const std::size_t steps =
+      opt.max_steps > 0 ? std::min(opt.max_steps, replay.numSteps()) : replay.numSteps();
   for (std::size_t i = 0; i < steps; ++i) {
     const Values& current = isam ? isam->estimate() : window->estimate();
     PoseGraphReplay::Step step = replay.step(i, current);
@@ -74,10 +75,11 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
       if (opt.verbose)
         std::cerr << "step " << i << ": relinearised " << r.variables_relinearized << ", re-eliminated "
                   << r.variables_reeliminated << " (" << r.cliques_reeliminated << " cliques), solved "
-                  << r.variables_solved << ", moved " << r.variables_moved << ", tries " << r.trust_region_tries
+                  << r.variables_solved << ", moved " << r.variables_moved << ", tries "
+                  << r.trust_region_tries
                   << (r.step_accepted ? (r.full_step ? "" : " (cut)") : " (carried over)") << ", radius "
-                  << r.trust_region_radius << ", touched error " << r.touched_error_before
-                  << " -> " << r.touched_error_after << "\n";
+                  << r.trust_region_radius << ", " << r.time_s * 1e3 << " ms"
+                  << ", touched error " << r.touched_error_before << " -> " << r.touched_error_after << "\n";
       (void)isam->estimate<T>(step.pose);
     } else {
       window->update(step.factors, step.values);
@@ -87,7 +89,8 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
     st.total_s += dt;
     if (dt > st.max_step_s) st.max_step_s = dt, st.max_step_index = i;
     if (window)
-      for (const auto& kv : window->estimate()) full.insertOrAssign(kv.first, window->estimate().at<T>(kv.first));
+      for (const auto& kv : window->estimate())
+        full.insertOrAssign(kv.first, window->estimate().at<T>(kv.first));
     if (opt.verbose && (i % 500 == 0 || i + 1 == steps))
       std::cerr << "step " << i << " (" << keyName(step.pose) << "): " << dt * 1e3 << " ms\n";
   }
@@ -107,8 +110,9 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Optimise a pose graph (g2o VERTEX_SE2/EDGE_SE2/VERTEX_SE3:QUAT/EDGE_SE3:QUAT or TORO "
-               "VERTEX2/EDGE2/VERTEX3/EDGE3). The smallest pose id is fixed."};
+  CLI::App app{
+      "Optimise a pose graph (g2o VERTEX_SE2/EDGE_SE2/VERTEX_SE3:QUAT/EDGE_SE3:QUAT or TORO "
+      "VERTEX2/EDGE2/VERTEX3/EDGE3). The smallest pose id is fixed."};
   std::string input, output, solver = "lm", ordering = "amd", linear = "auto", init = "chordal";
   int max_iterations = 100;
   double rel_tol = 1e-5;
@@ -117,14 +121,16 @@ int main(int argc, char** argv) {
   app.add_option("--output", output, "write the optimised graph here (g2o)");
   app.add_option("--solver", solver, "gn | lm | dogleg")->check(CLI::IsMember({"gn", "lm", "dogleg"}));
   app.add_option("--max-iterations", max_iterations, "iteration limit")->check(CLI::PositiveNumber);
-  app.add_option("--relative-tolerance", rel_tol, "stop when an accepted step lowers the error by less than this fraction");
+  app.add_option("--relative-tolerance", rel_tol,
+                 "stop when an accepted step lowers the error by less than this fraction");
   app.add_option("--ordering", ordering, "amd | colamd | metis | natural")
       ->check(CLI::IsMember({"amd", "colamd", "metis", "natural"}));
   app.add_option("--linear-solver", linear, "auto | supernodal | simplicial | dense")
       ->check(CLI::IsMember({"auto", "supernodal", "simplicial", "dense"}));
-  app.add_option("--init", init,
-                 "initial guess: chordal (rotations by chordal relaxation, then translations; the default) or "
-                 "odometry (the file's vertices, or the odometry chain when it has none)")
+  app.add_option(
+         "--init", init,
+         "initial guess: chordal (rotations by chordal relaxation, then translations; the default) or "
+         "odometry (the file's vertices, or the odometry chain when it has none)")
       ->check(CLI::IsMember({"chordal", "odometry"}));
   bool incremental = false, no_trust_region = false;
   ReplayOptions replay_opt;
@@ -136,14 +142,16 @@ int main(int argc, char** argv) {
   app.add_option("--relinearize-threshold", replay_opt.params.relinearize_threshold,
                  "with --incremental: relinearise a pose when a tangent component of its delta exceeds this")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--relinearize-skip", replay_opt.params.relinearize_skip,
-                 "with --incremental: relinearise only in every N-th update (GTSAM's relinearizeSkip)")
+  app.add_option(
+         "--relinearize-skip", replay_opt.params.relinearize_skip,
+         "with --incremental: relinearise only in every N-th update (GTSAM's relinearizeSkip; default 10)")
       ->check(CLI::PositiveNumber);
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--steps", replay_opt.max_steps, "with --incremental: replay only the first N poses");
-  app.add_flag("--no-trust-region", no_trust_region, "with --incremental: plain Gauss-Newton updates (no dogleg)");
+  app.add_flag("--no-trust-region", no_trust_region,
+               "with --incremental: plain Gauss-Newton updates (no dogleg)");
   app.add_flag("--json", json, "print one JSON object as the last line of stdout");
   app.add_flag("--verbose", verbose, "progress per iteration on stderr");
 
@@ -156,8 +164,8 @@ int main(int argc, char** argv) {
       std::string names;
       for (std::size_t i = 0; i < lost.size() && i < 20; ++i) names += (i ? ", " : "") + keyName(lost[i]);
       if (lost.size() > 20) names += ", … (" + std::to_string(lost.size()) + " in all)";
-      throw BadInput("under-constrained pose graph: poses " + names + " are not connected to the fixed pose " +
-                         keyName(anchor),
+      throw BadInput("under-constrained pose graph: poses " + names +
+                         " are not connected to the fixed pose " + keyName(anchor),
                      input);
     }
     if (file.ignored_equivalences > 0)
@@ -174,7 +182,8 @@ int main(int argc, char** argv) {
                 << ": final error " << st.final_error << ", total " << st.total_s << " s, mean step "
                 << mean * 1e3 << " ms, max step " << st.max_step_s * 1e3 << " ms (step " << st.max_step_index
                 << ")";
-      if (replay_opt.lag > 0) std::cout << ", " << st.dropped_edges << " edges to poses outside the window dropped";
+      if (replay_opt.lag > 0)
+        std::cout << ", " << st.dropped_edges << " edges to poses outside the window dropped";
       else
         std::cout << ", " << st.relinearized << " relinearisations, " << st.rejected_steps
                   << " steps carried over, largest clique " << st.max_clique_dim;
@@ -204,7 +213,7 @@ int main(int argc, char** argv) {
     const double init_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_init).count();
 
     OptimizerParams params;
-    params.method = solver == "gn" ? OptimizerMethod::kGaussNewton
+    params.method = solver == "gn"       ? OptimizerMethod::kGaussNewton
                     : solver == "dogleg" ? OptimizerMethod::kDogleg
                                          : OptimizerMethod::kLevenbergMarquardt;
     params.max_iterations = max_iterations;
@@ -216,10 +225,11 @@ int main(int argc, char** argv) {
                                                           {"colamd", OrderingMethod::kColamd},
                                                           {"metis", OrderingMethod::kMetis},
                                                           {"natural", OrderingMethod::kNatural}};
-    const std::map<std::string, LinearSolverType> solvers{{"auto", LinearSolverType::kAuto},
-                                                          {"supernodal", LinearSolverType::kCholmodSupernodal},
-                                                          {"simplicial", LinearSolverType::kCholmodSimplicial},
-                                                          {"dense", LinearSolverType::kDense}};
+    const std::map<std::string, LinearSolverType> solvers{
+        {"auto", LinearSolverType::kAuto},
+        {"supernodal", LinearSolverType::kCholmodSupernodal},
+        {"simplicial", LinearSolverType::kCholmodSimplicial},
+        {"dense", LinearSolverType::kDense}};
     params.linear_solver.ordering = orderings.at(ordering);
     params.linear_solver.type = solvers.at(linear);
 
@@ -229,8 +239,8 @@ int main(int argc, char** argv) {
 
     std::cout << input << ": " << poses.size() << " poses, " << graph.size() << " factors ("
               << (file.is3d ? "3D" : "2D") << ")\n"
-              << toString(params.method) << " with " << r.linear_solver << ": error " << r.initial_error << " -> "
-              << r.final_error << " in " << r.iterations << " iterations (" << r.linear_solves
+              << toString(params.method) << " with " << r.linear_solver << ": error " << r.initial_error
+              << " -> " << r.final_error << " in " << r.iterations << " iterations (" << r.linear_solves
               << " linear solves), " << total_s << " s (" << init << " initial guess " << init_s << " s); "
               << r.termination << "\n";
     if (json) {

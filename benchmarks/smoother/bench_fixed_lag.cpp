@@ -1,13 +1,13 @@
 // Fixed-lag smoother on the synthetic SE3 stream of the tests (odometry, a loop edge every 4th
-// pose, a position fix every 5th): one update in steady state, and a whole 10 000-step run.
+// pose, a position fix every 5th): one update in steady state, and a whole 100 000-step run.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <strata/core/fixed_lag_smoother.hpp>
 #include <strata/core/optimizer.hpp>
-#include <unistd.h>
 
 #include "se3_stream.hpp"
 
@@ -21,7 +21,8 @@ FixedLagSmoother makeSmoother(int window) {
   return FixedLagSmoother(params);
 }
 
-void step(FixedLagSmoother& smoother, testing::Se3Stream& stream, int i, FixedLagUpdateResult* out = nullptr) {
+void step(FixedLagSmoother& smoother, testing::Se3Stream& stream, int i,
+          FixedLagUpdateResult* out = nullptr) {
   FactorGraph f;
   Values v;
   stream.step(i, f, v, smoother.estimate());
@@ -51,9 +52,9 @@ void BM_FixedLagUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_FixedLagUpdate)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
 
-// A 10 000-step run: mean update time over the first and the last 1000 steps, the slowest update,
-// the largest window, and resident memory after 1000 and after 10 000 steps.
-void BM_FixedLagRun10000(benchmark::State& state) {
+// A 100 000-step run: mean update time over the first and the last 1000 steps, the slowest update,
+// the largest window, and resident memory after 1000 and after 100 000 steps.
+void BM_FixedLagRun100000(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   for (auto _ : state) {
     FixedLagSmoother smoother = makeSmoother(window);
@@ -61,12 +62,12 @@ void BM_FixedLagRun10000(benchmark::State& state) {
     double first = 0.0, last = 0.0, slowest = 0.0, rss_1000 = 0.0;
     int max_vars = 0, max_factors = 0;
     FixedLagUpdateResult r;
-    for (int i = 0; i < 10000; ++i) {
+    for (int i = 0; i < 100000; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       step(smoother, stream, i, &r);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (i < 1000) first += s;
-      if (i >= 9000) last += s;
+      if (i >= 99000) last += s;
       slowest = std::max(slowest, s);
       max_vars = std::max(max_vars, r.num_variables);
       max_factors = std::max(max_factors, r.num_factors);
@@ -78,10 +79,10 @@ void BM_FixedLagRun10000(benchmark::State& state) {
     state.counters["max_variables"] = max_vars;
     state.counters["max_factors"] = max_factors;
     state.counters["rss_1000_MiB"] = rss_1000;
-    state.counters["rss_10000_MiB"] = residentMiB();
+    state.counters["rss_100000_MiB"] = residentMiB();
   }
 }
-BENCHMARK(BM_FixedLagRun10000)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FixedLagRun100000)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // Accuracy of the approximation (not a timing): every 50th of 1000 steps, the newest pose of the
 // fixed-lag estimate against a batch solve of every factor so far (what the smoother would give

@@ -1,9 +1,9 @@
 // Partial re-elimination of the Bayes tree (iSAM2, Kaess et al. IJRR 2012, Alg. 4-5): ordering of
 // the affected variables by constrained COLAMD, symbolic elimination into cliques (fundamental
 // supernodes of the elimination tree), then dense Cholesky per clique in information form.
+#include <ccolamd.h>
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <ccolamd.h>
 #include <stdexcept>
 #include <string>
 
@@ -12,6 +12,11 @@
 namespace strata::incremental {
 
 namespace {
+
+/// A run of separator variables contiguous both in a clique's H and in a child's marginal.
+struct Run {
+  int h, m, len;  // offset in H, offset in the child's marginal, size
+};
 
 /// One row of the elimination problem: a factor lying among the affected variables, or the cached
 /// marginal of an orphaned subtree (on its separator).
@@ -51,8 +56,8 @@ std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const st
   if (!any_first || !any_last) std::fill(cmember.begin(), cmember.end(), 0);
   int stats[CCOLAMD_STATS];
   if (!ccolamd(n_row, m, static_cast<int>(alen), A.data(), p.data(), nullptr, stats, cmember.data()))
-    throw std::runtime_error("IncrementalSmoother: CCOLAMD failed (status " + std::to_string(stats[CCOLAMD_STATUS]) +
-                             ")");
+    throw std::runtime_error("IncrementalSmoother: CCOLAMD failed (status " +
+                             std::to_string(stats[CCOLAMD_STATUS]) + ")");
   std::copy(p.begin(), p.begin() + m, order.begin());
   return order;
 }
@@ -212,6 +217,7 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
   std::vector<int> scalar(m, -1);  // offset of an affected variable inside the current clique
   Eigen::MatrixXd H;
   Eigen::VectorXd y;
+  std::vector<Run> runs;
   for (int q : by_last) {
     Clique& c = s.cliques[out.new_cliques[q]];
     const int nf = c.frontal_dim, ns = c.separator_dim, n = nf + ns;
@@ -232,7 +238,8 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
           int cb = 0;
           for (std::size_t b = 0; b < f.vars.size(); ++b) {
             const int db = s.vars[f.vars[b]].dim, ob = scalar[s.local[f.vars[b]]];
-            if (ob <= oa) H.block(oa, ob, da, db).noalias() += A.middleCols(ca, da).transpose() * A.middleCols(cb, db);
+            if (ob <= oa)
+              H.block(oa, ob, da, db).noalias() += A.middleCols(ca, da).transpose() * A.middleCols(cb, db);
             cb += db;
           }
           y.segment(oa, da).noalias() -= A.middleCols(ca, da).transpose() * f.lin.b;
@@ -240,26 +247,34 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
         }
       }
     // Children (new, already eliminated, and orphans): their marginals on their separators.
+    // Both hold only their lower triangles, and an orphan's separator may come in another order,
+    // so the separator is cut into runs contiguous in both layouts (usually a few long ones) and
+    // each pair of runs is added as one block, from the child's lower triangle.
     for (int ch : c.children) {
       const Clique& child = s.cliques[ch];
-      std::vector<int> o;
-      std::vector<int> d;
-      for (int v : child.separator) o.push_back(scalar[s.local[v]]), d.push_back(s.vars[v].dim);
-      // Both hold only their lower triangles; an orphan's separator may come in another order.
-      int ra = 0;
-      for (std::size_t a = 0; a < o.size(); ++a) {
-        int rb = 0;
-        for (std::size_t b = 0; b < o.size(); ++b) {
-          if (o[b] < o[a] || a == b) {
-            if (rb <= ra)
-              H.block(o[a], o[b], d[a], d[b]) += child.msg_H.block(ra, rb, d[a], d[b]);
+      runs.clear();
+      int m = 0;
+      for (int v : child.separator) {
+        const int h = scalar[s.local[v]], d = s.vars[v].dim;
+        if (!runs.empty() && runs.back().h + runs.back().len == h && runs.back().m + runs.back().len == m)
+          runs.back().len += d;
+        else
+          runs.push_back({h, m, d});
+        m += d;
+      }
+      for (const Run& a : runs) {
+        y.segment(a.h, a.len) += child.msg_y.segment(a.m, a.len);
+        for (const Run& b : runs) {
+          if (&a == &b) {  // the diagonal block: lower triangles correspond
+            H.block(a.h, a.h, a.len, a.len).triangularView<Eigen::Lower>() +=
+                child.msg_H.block(a.m, a.m, a.len, a.len);
+          } else if (b.h < a.h) {  // a block of H's lower triangle
+            if (b.m < a.m)
+              H.block(a.h, b.h, a.len, b.len) += child.msg_H.block(a.m, b.m, a.len, b.len);
             else
-              H.block(o[a], o[b], d[a], d[b]) += child.msg_H.block(rb, ra, d[b], d[a]).transpose();
+              H.block(a.h, b.h, a.len, b.len) += child.msg_H.block(b.m, a.m, b.len, a.len).transpose();
           }
-          rb += d[b];
         }
-        y.segment(o[a], d[a]) += child.msg_y.segment(ra, d[a]);
-        ra += d[a];
       }
     }
 
@@ -280,14 +295,16 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
       throwUnderconstrained(s, v, dir);
     }
     c.R = llt.matrixU();
-    c.T = H.bottomLeftCorner(ns, nf).transpose();
-    llt.matrixL().solveInPlace(c.T);
     c.d = y.head(nf);
     llt.matrixL().solveInPlace(c.d);
+    c.T = H.bottomLeftCorner(ns, nf).transpose();
     c.msg_H = H.bottomRightCorner(ns, ns);
-    if (ns > 0) c.msg_H.selfadjointView<Eigen::Lower>().rankUpdate(c.T.transpose(), -1.0);
     c.msg_y = y.tail(ns);
-    c.msg_y.noalias() -= c.T.transpose() * c.d;
+    if (ns > 0) {  // (Eigen's triangular solve touches element 0 even of an empty matrix)
+      llt.matrixL().solveInPlace(c.T);
+      c.msg_H.selfadjointView<Eigen::Lower>().rankUpdate(c.T.transpose(), -1.0);
+      c.msg_y.noalias() -= c.T.transpose() * c.d;
+    }
   }
   return out;
 }

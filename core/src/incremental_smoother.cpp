@@ -38,6 +38,7 @@ void rollback(State& s, Journal& j) {
     for (int v : s.factors[fi].vars) s.vars[v].factors.pop_back();
   s.factors.resize(j.num_factors);
   for (auto& [fi, lin] : j.lin) s.factors[fi].lin = std::move(lin);
+  if (!j.theta.empty()) s.force_relinearize = true;  // they were due now: keep them due
   for (auto& [v, old] : j.theta) {
     s.vars[v].theta->assign(*old);
     if (!s.relinearize[v]) s.relinearize[v] = 1, s.relinearize_list.push_back(v);
@@ -61,7 +62,8 @@ void rollback(State& s, Journal& j) {
 
 }  // namespace
 
-IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params) : s_(std::make_unique<State>()) {
+IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params)
+    : s_(std::make_unique<State>()) {
   if (!(params.relinearize_threshold >= 0.0) || !(params.wildfire_threshold >= 0.0) ||
       !(params.trust_region_initial > 0.0) || !(params.trust_region_max >= params.trust_region_initial) ||
       params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0))
@@ -94,8 +96,8 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     if (!f) throw std::invalid_argument("IncrementalSmoother::update: null factor");
     for (Key k : f->keys()) {
       if (!s.index.count(k) && !new_values.exists(k))
-        throw ValuesError("IncrementalSmoother::update: factor " + f->describe() + " needs variable " + keyName(k) +
-                          ", which is neither in the smoother nor in the new values");
+        throw ValuesError("IncrementalSmoother::update: factor " + f->describe() + " needs variable " +
+                          keyName(k) + ", which is neither in the smoother nor in the new values");
       observed.insert(k);
     }
   }
@@ -126,8 +128,9 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       var.dim = kv.second->dim();
       var.offset = static_cast<int>(s.delta.size());
       const auto thr = s.params.relinearize_threshold_by_symbol.find(keySymbol(kv.first));
-      var.relinearize_threshold =
-          thr != s.params.relinearize_threshold_by_symbol.end() ? thr->second : s.params.relinearize_threshold;
+      var.relinearize_threshold = thr != s.params.relinearize_threshold_by_symbol.end()
+                                      ? thr->second
+                                      : s.params.relinearize_threshold;
       var.theta = &s.theta.variable(kv.first);
       var.estimate = &s.estimate.variable(kv.first);
       s.index[kv.first] = static_cast<int>(s.vars.size());
@@ -257,7 +260,8 @@ const Values& IncrementalSmoother::linearizationPoint() const { return s_->theta
 Eigen::MatrixXd IncrementalSmoother::marginalCovariance(Key k) const {
   const auto it = s_->index.find(k);
   if (it == s_->index.end())
-    throw ValuesError("IncrementalSmoother::marginalCovariance: variable " + keyName(k) + " is not in the smoother");
+    throw ValuesError("IncrementalSmoother::marginalCovariance: variable " + keyName(k) +
+                      " is not in the smoother");
   return incremental::marginalCovariance(*s_, it->second);
 }
 

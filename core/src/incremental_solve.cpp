@@ -59,8 +59,10 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // same approximation as the partial back-substitution; with threshold 0 every change moves).
   std::vector<int> moving;
   for (int v : candidates) {
-    if ((s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold) moving.push_back(v);
-    else s.lagging[v] = 0;
+    if ((s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold)
+      moving.push_back(v);
+    else
+      s.lagging[v] = 0;
   }
   if (moving.empty()) {
     std::vector<int>& lag = s.lagging_list;
@@ -80,6 +82,25 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     delta0.segment(s.local[v], s.vars[v].dim) = s.deltaOf(v);
     p.segment(s.local[v], s.vars[v].dim) = s.deltaGnOf(v) - s.deltaOf(v);
   }
+  auto flagIfPastThreshold = [&](int v) {
+    if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > s.vars[v].relinearize_threshold) {
+      s.relinearize[v] = 1;
+      s.relinearize_list.push_back(v);
+    }
+  };
+  if (!P.use_trust_region) {
+    // Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
+    for (int v : moving) {
+      s.deltaOf(v) = s.deltaGnOf(v);
+      s.refreshEstimate(v, s.deltaOf(v).data());
+      s.lagging[v] = 0;
+      flagIfPastThreshold(v);
+    }
+    result.variables_moved = static_cast<int>(moving.size());
+    std::vector<int>& lag = s.lagging_list;
+    lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+    return;
+  }
   // The factors the step touches; the linear model of each, ½‖A δ + b‖², at the current delta.
   std::vector<int> touched;
   const int fst = s.nextFactorStamp();
@@ -92,23 +113,21 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // grad = Σ A_Cᵀ (A δ + b): the model gradient on the moving variables; Jp, Jg: J times the
   // Gauss-Newton and gradient directions (zero outside the moving variables).
   Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
-  std::vector<Eigen::VectorXd> Jp(touched.size()), Jg(touched.size());
+  Eigen::VectorXd r, jp, jg;  // per factor, reused
   double error_before = 0.0;
   for (std::size_t t = 0; t < touched.size(); ++t) {
     const FactorSlot& f = s.factors[touched[t]];
-    Eigen::VectorXd r = f.lin.b;
-    Jp[t] = Eigen::VectorXd::Zero(f.lin.b.size());
+    r = f.lin.b;
     int col = 0;
     for (int v : f.vars) {
-      const int d = s.vars[v].dim;
-      r.noalias() += f.lin.A.middleCols(col, d) * s.deltaOf(v);
-      if (s.stamp[v] == st) Jp[t].noalias() += f.lin.A.middleCols(col, d) * p.segment(s.local[v], d);
-      col += d;
+      r.noalias() += f.lin.A.middleCols(col, s.vars[v].dim) * s.deltaOf(v);
+      col += s.vars[v].dim;
     }
     col = 0;
     for (int v : f.vars) {
       const int d = s.vars[v].dim;
-      if (s.stamp[v] == st) grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose() * r;
+      if (s.stamp[v] == st)
+        grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose() * r;
       col += d;
     }
     error_before += f.error;
@@ -116,16 +135,20 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   double pJJp = 0.0, gJJg = 0.0, pJJg = 0.0;
   for (std::size_t t = 0; t < touched.size(); ++t) {
     const FactorSlot& f = s.factors[touched[t]];
-    Jg[t] = Eigen::VectorXd::Zero(f.lin.b.size());
+    jp.setZero(f.lin.b.size());
+    jg.setZero(f.lin.b.size());
     int col = 0;
     for (int v : f.vars) {
       const int d = s.vars[v].dim;
-      if (s.stamp[v] == st) Jg[t].noalias() += f.lin.A.middleCols(col, d) * grad.segment(s.local[v], d);
+      if (s.stamp[v] == st) {
+        jp.noalias() += f.lin.A.middleCols(col, d) * p.segment(s.local[v], d);
+        jg.noalias() += f.lin.A.middleCols(col, d) * grad.segment(s.local[v], d);
+      }
       col += d;
     }
-    pJJp += Jp[t].squaredNorm();
-    gJJg += Jg[t].squaredNorm();
-    pJJg += Jp[t].dot(Jg[t]);
+    pJJp += jp.squaredNorm();
+    gJJg += jg.squaredNorm();
+    pJJg += jp.dot(jg);
   }
   const double gg = grad.squaredNorm(), gp = grad.dot(p);
   result.touched_error_before = error_before;
@@ -145,10 +168,10 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // even a descent direction of the model, the step is along the gradient alone.
   const bool p_descends = -gp - 0.5 * pJJp > 0.0;
   std::vector<double> trial_error(touched.size());
-  Eigen::VectorXd step(n);
+  Eigen::VectorXd step(n), trial(n);
   for (int attempt = 0;; ++attempt) {
     double b1 = 1.0, b2 = 0.0;
-    if (P.use_trust_region && (p_max > s.radius || !p_descends) && g_max > 0.0) {
+    if ((p_max > s.radius || !p_descends) && g_max > 0.0) {
       if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
         // The Cauchy point cut to the region; none when the model has no curvature along g
         // (a gradient of round-off at the solution).
@@ -160,21 +183,22 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         double tau = 1.0;
         for (int i = 0; i < n; ++i) {
           const double c = -alpha * grad(i), u = p(i) - c;
-          if (u > 0.0) tau = std::min(tau, (s.radius - c) / u);
-          else if (u < 0.0) tau = std::min(tau, (-s.radius - c) / u);
+          if (u > 0.0)
+            tau = std::min(tau, (s.radius - c) / u);
+          else if (u < 0.0)
+            tau = std::min(tau, (-s.radius - c) / u);
         }
         tau = std::clamp(tau, 0.0, 1.0);
         b1 = tau;
         b2 = -(1.0 - tau) * alpha;
       }
     }
-    const double predicted = -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
+    const double predicted =
+        -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
     step = b1 * p + b2 * grad;
     const double step_norm = step.cwiseAbs().maxCoeff();
-    for (int v : moving) {
-      const Eigen::VectorXd trial = delta0.segment(s.local[v], s.vars[v].dim) + step.segment(s.local[v], s.vars[v].dim);
-      s.refreshEstimate(v, trial.data());
-    }
+    trial = delta0 + step;
+    for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
     double error_after = 0.0;
     for (std::size_t t = 0; t < touched.size(); ++t) {
       trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
@@ -189,8 +213,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     // when it does not make things measurably worse.
     const double noise = 1e-12 * (1.0 + error_before);
     const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
-    const bool accept = !P.use_trust_region || (finite && rho > P.min_gain_ratio);
-    if (P.use_trust_region) {
+    const bool accept = finite && rho > P.min_gain_ratio;
+    {
       if (!accept || (predicted > noise && rho < 0.25))
         s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
       else if (predicted > noise && rho > 0.75)  // round-off says nothing of the model
@@ -207,11 +231,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
                          (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold;
         if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
         s.lagging[v] = lag;
-        const double thr = s.vars[v].relinearize_threshold;
-        if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > thr) {
-          s.relinearize[v] = 1;
-          s.relinearize_list.push_back(v);
-        }
+        flagIfPastThreshold(v);
       }
       for (std::size_t t = 0; t < touched.size(); ++t) s.factors[touched[t]].error = trial_error[t];
       result.touched_error_after = error_after;
@@ -263,7 +283,8 @@ Eigen::MatrixXd marginalCovariance(const State& s, int v) {
   auto gather = [&](const std::vector<int>& vars, const Eigen::MatrixXd& from, int dim) {
     Eigen::MatrixXd out(dim, dv);
     int o = 0;
-    for (int u : vars) out.middleRows(o, s.vars[u].dim) = from.middleRows(offset.at(u), s.vars[u].dim), o += s.vars[u].dim;
+    for (int u : vars)
+      out.middleRows(o, s.vars[u].dim) = from.middleRows(offset.at(u), s.vars[u].dim), o += s.vars[u].dim;
     return out;
   };
   for (int c : path) {  // bottom-up: z_F = R⁻ᵀ (e_F − Σ Tᵀ z of the cliques below)
@@ -271,11 +292,13 @@ Eigen::MatrixXd marginalCovariance(const State& s, int v) {
     Eigen::MatrixXd zf = gather(q.frontals, acc, q.frontal_dim);
     q.R.triangularView<Eigen::Upper>().transpose().solveInPlace(zf);
     int o = 0;
-    for (int u : q.frontals) acc.middleRows(offset.at(u), s.vars[u].dim) = zf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+    for (int u : q.frontals)
+      acc.middleRows(offset.at(u), s.vars[u].dim) = zf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
     if (q.separator_dim > 0) {
       const Eigen::MatrixXd ts = q.T.transpose() * zf;
       o = 0;
-      for (int u : q.separator) acc.middleRows(offset.at(u), s.vars[u].dim) -= ts.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+      for (int u : q.separator)
+        acc.middleRows(offset.at(u), s.vars[u].dim) -= ts.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
     }
   }
   // acc now holds z on the frontal rows of the path; top-down: x_F = R⁻¹ (z_F − T x_S).
@@ -286,7 +309,8 @@ Eigen::MatrixXd marginalCovariance(const State& s, int v) {
     if (q.separator_dim > 0) xf.noalias() -= q.T * gather(q.separator, x, q.separator_dim);
     q.R.triangularView<Eigen::Upper>().solveInPlace(xf);
     int o = 0;
-    for (int u : q.frontals) x.middleRows(offset.at(u), s.vars[u].dim) = xf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
+    for (int u : q.frontals)
+      x.middleRows(offset.at(u), s.vars[u].dim) = xf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
   }
   Eigen::MatrixXd cov = x.middleRows(offset.at(v), dv);
   return 0.5 * (cov + cov.transpose());

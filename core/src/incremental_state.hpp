@@ -21,7 +21,7 @@ struct Variable {
   int offset = 0;   // into the flat delta vectors
   int clique = -1;  // the clique holding it as a frontal variable (−1: not eliminated yet)
   double relinearize_threshold = 0.1;
-  std::vector<int> factors;  // active factors touching it
+  std::vector<int> factors;               // active factors touching it
   detail::ValueBase* theta = nullptr;     // linearisation point, in State::theta
   detail::ValueBase* estimate = nullptr;  // θ ⊕ δ, in State::estimate
 };
@@ -54,9 +54,9 @@ struct Clique {
 struct Journal {
   std::size_t num_vars = 0, num_factors = 0;
   std::vector<std::pair<int, std::unique_ptr<detail::ValueBase>>> theta;  // relinearised: old θ
-  std::vector<std::pair<int, LinearizedFactor>> lin;                       // relinearised: old lin
-  std::vector<std::pair<int, Eigen::VectorXd>> delta, delta_gn;             // relinearised
-  std::vector<int> deactivated;                                            // removed factors
+  std::vector<std::pair<int, LinearizedFactor>> lin;                      // relinearised: old lin
+  std::vector<std::pair<int, Eigen::VectorXd>> delta, delta_gn;           // relinearised
+  std::vector<int> deactivated;                                           // removed factors
   std::vector<int> new_cliques;
 };
 
@@ -75,8 +75,8 @@ struct State {
   std::vector<int> lagging_list;
   std::vector<char> relinearize;  // delta exceeded its threshold: relinearise in the next update
   std::vector<int> relinearize_list;
-  double radius = 1.0;  // trust region (max norm), from params.trust_region_initial
-  long updates = 0;  // update() calls that got past validation
+  double radius = 1.0;             // trust region (max norm), from params.trust_region_initial
+  long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update
 
   // Scratch, sized to the variables (stamps avoid clearing between uses).

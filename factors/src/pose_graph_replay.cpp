@@ -19,8 +19,9 @@ const std::vector<PoseEdge<SE3>>& edgesOf<SE3>(const PoseGraphFile& f) {
 }
 
 template <class T>
-PoseGraphReplay::Step makeStep(const PoseGraphFile& file, const FactorGraph& factors, Key pose, std::size_t index,
-                               const std::vector<std::size_t>& edges, const Values& estimate, double prior_sigma) {
+PoseGraphReplay::Step makeStep(const PoseGraphFile& file, const FactorGraph& factors, Key pose,
+                               std::size_t index, const std::vector<std::size_t>& edges,
+                               const Values& estimate, double prior_sigma) {
   PoseGraphReplay::Step step;
   step.pose = pose;
   const auto& all = edgesOf<T>(file);
@@ -41,14 +42,17 @@ PoseGraphReplay::Step makeStep(const PoseGraphFile& file, const FactorGraph& fac
   } else if (best) {
     const T& other = estimate.at<T>(X(best_other));
     // Z = T_from⁻¹ T_to: from the other pose, T_to = T_from Z or T_from = T_to Z⁻¹.
-    step.values.insert(pose, X(best->from) == pose ? T(other * best->measured.inverse()) : T(other * best->measured));
+    step.values.insert(
+        pose, X(best->from) == pose ? T(other * best->measured.inverse()) : T(other * best->measured));
   } else {
-    throw InputError("pose " + keyName(pose) + " has no edge to an earlier pose in the estimate, so it cannot be " +
+    throw InputError("pose " + keyName(pose) +
+                     " has no edge to an earlier pose in the estimate, so it cannot be " +
                      "initialised in a one-pose-at-a-time replay, " + file.path);
   }
   for (std::size_t e : edges) {
     const PoseEdge<T>& edge = all[e];
-    if ((X(edge.from) != pose && !estimate.exists(X(edge.from))) || (X(edge.to) != pose && !estimate.exists(X(edge.to)))) {
+    if ((X(edge.from) != pose && !estimate.exists(X(edge.from))) ||
+        (X(edge.to) != pose && !estimate.exists(X(edge.to)))) {
       ++step.dropped_edges;
       continue;
     }
@@ -72,7 +76,8 @@ PoseGraphReplay::PoseGraphReplay(const PoseGraphFile& file, double prior_sigma)
 }
 
 PoseGraphReplay::Step PoseGraphReplay::step(std::size_t i, const Values& estimate) const {
-  if (file_.is3d) return makeStep<SE3>(file_, file_factors_, poses_.at(i), i, edges_at_.at(i), estimate, prior_sigma_);
+  if (file_.is3d)
+    return makeStep<SE3>(file_, file_factors_, poses_.at(i), i, edges_at_.at(i), estimate, prior_sigma_);
   return makeStep<SE2>(file_, file_factors_, poses_.at(i), i, edges_at_.at(i), estimate, prior_sigma_);
 }
 

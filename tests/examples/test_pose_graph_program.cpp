@@ -1,5 +1,6 @@
 // The pose_graph example follows the program conventions and solves the real graphs.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <fstream>
 #include <run_program.hpp>
 #include <test_data.hpp>
@@ -37,7 +38,8 @@ TEST_CASE("pose_graph --json on w100 prints one object as the last line and writ
   const std::string j = r.lastLine();
   CHECK(j.front() == '{');
   CHECK(j.back() == '}');
-  for (const char* key : {"\"initial_error\"", "\"final_error\"", "\"iterations\"", "\"time_s\"", "\"variables\"", "\"factors\""})
+  for (const char* key : {"\"initial_error\"", "\"final_error\"", "\"iterations\"", "\"time_s\"",
+                          "\"variables\"", "\"factors\""})
     CHECK(j.find(key) != std::string::npos);
   CHECK(std::filesystem::file_size(out) > 1000);
   // The output is a valid input whose error is the optimised one.
@@ -49,4 +51,29 @@ TEST_CASE("pose_graph --json on w100 prints one object as the last line and writ
     return std::stod(json.substr(at + key.size() + 4));
   };
   CHECK(number(again.lastLine(), "initial_error") == Approx(number(j, "final_error")).epsilon(1e-6));
+}
+
+TEST_CASE("pose_graph --incremental [--lag N] --json replays w100 one pose at a time", "[examples][data]") {
+  const std::string input = strata::testing::requireData("gtsam_graphs/w100.graph");
+  auto number = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(json.substr(at + key.size() + 4));
+  };
+  const auto batch = runProgram("pose_graph", input + " --json");
+  REQUIRE(batch.exit_code == 0);
+  const auto inc = runProgram("pose_graph", input + " --incremental --json");
+  REQUIRE(inc.exit_code == 0);
+  const std::string j = inc.lastLine();
+  REQUIRE(j.front() == '{');
+  for (const char* key : {"final_error", "steps", "total_s", "mean_step_s", "max_step_s"})
+    CHECK(number(j, key) >= 0.0);
+  CHECK(number(j, "steps") == 100);
+  CHECK(number(j, "final_error") <= 1.01 * number(batch.lastLine(), "final_error"));
+  CHECK(number(j, "max_step_s") <= number(j, "total_s"));
+  const auto lag = runProgram("pose_graph", input + " --incremental --lag 10 --json");
+  REQUIRE(lag.exit_code == 0);
+  CHECK(number(lag.lastLine(), "steps") == 100);
+  CHECK(number(lag.lastLine(), "lag") == 10);
+  CHECK(std::isfinite(number(lag.lastLine(), "final_error")));
 }

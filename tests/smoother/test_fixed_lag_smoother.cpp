@@ -1,9 +1,9 @@
 // FixedLagSmoother: exact on linear-Gaussian problems (marginalisation loses nothing there), equal
 // to a batch solve of the window with its marginal prior on nonlinear ones, windows by count and
 // by time, bad input, and bounded size over a long run.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <fstream>
-#include <unistd.h>
 #include <random>
 #include <strata/core/errors.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
@@ -52,12 +52,14 @@ TEST_CASE("on a linear-Gaussian chain the fixed-lag estimate equals the full bat
     Values v;
     v.insert(L(i), Vector3(randomVector(rng, 3, 5.0)));  // a poor guess: the problem is linear
     if (i == 0 || i % 7 == 0)
-      f.emplace<PriorFactor<Vector3>>(L(i), Vector3(randomVector(rng, 3, 1.0)), NoiseModel::isotropic(3, 0.5));
+      f.emplace<PriorFactor<Vector3>>(L(i), Vector3(randomVector(rng, 3, 1.0)),
+                                      NoiseModel::isotropic(3, 0.5));
     if (i > 0)
       f.emplace<BetweenFactor<Vector3>>(L(i - 1), L(i), Vector3(randomVector(rng, 3, 1.0)),
                                         NoiseModel::diagonal(Eigen::Vector3d(0.1, 0.2, 0.3)));
     if (i > 2 && i % 3 == 0)
-      f.emplace<BetweenFactor<Vector3>>(L(i - 3), L(i), Vector3(randomVector(rng, 3, 1.0)), NoiseModel::isotropic(3, 0.4));
+      f.emplace<BetweenFactor<Vector3>>(L(i - 3), L(i), Vector3(randomVector(rng, 3, 1.0)),
+                                        NoiseModel::isotropic(3, 0.4));
     const FixedLagUpdateResult r = smoother.update(f, v);
     all.add(f);
     all_values.insert(v);
@@ -100,7 +102,8 @@ TEST_CASE("fixed-lag SE3 estimates equal a batch solve of the window with its ma
         prior = p;
       }
     for (const auto& fac : added)
-      if (std::all_of(fac->keys().begin(), fac->keys().end(), [&](Key k) { return smoother.estimate().exists(k); }))
+      if (std::all_of(fac->keys().begin(), fac->keys().end(),
+                      [&](Key k) { return smoother.estimate().exists(k); }))
         window.add(fac);
     if (i >= 6) {
       REQUIRE(prior);

@@ -26,10 +26,7 @@ using namespace strata;
 namespace {
 
 Eigen::VectorXd randomVector(std::mt19937& rng, int n, double sigma) {
-  std::normal_distribution<double> g(0.0, sigma);
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = g(rng);
-  return v;
+  return testing::Se3Stream::gaussian(rng, n, sigma);
 }
 
 OptimizerResult batchSolve(const FactorGraph& graph, const Values& initial) {
@@ -71,7 +68,8 @@ struct LinearProblem {
                                           NoiseModel::diagonal(Eigen::Vector3d(0.1, 0.2, 0.3)));
       if (i > 3 && rng() % 3 == 0) {
         const int j = static_cast<int>(rng() % static_cast<unsigned>(i - 1));
-        f.emplace<BetweenFactor<Vector3>>(L(j), L(i), Vector3(randomVector(rng, 3, 3.0)), NoiseModel::isotropic(3, 0.5));
+        f.emplace<BetweenFactor<Vector3>>(L(j), L(i), Vector3(randomVector(rng, 3, 3.0)),
+                                          NoiseModel::isotropic(3, 0.5));
       }
       steps.push_back(f);
       values.push_back(v);
@@ -108,7 +106,8 @@ TEST_CASE("on a linear-Gaussian problem every incremental estimate equals the ba
   FactorGraph odometry;
   Values next;
   next.insert(L(60), Vector3(0.0, 0.0, 0.0));
-  odometry.emplace<BetweenFactor<Vector3>>(L(59), L(60), Vector3(1.0, 0.0, 0.0), NoiseModel::isotropic(3, 0.1));
+  odometry.emplace<BetweenFactor<Vector3>>(L(59), L(60), Vector3(1.0, 0.0, 0.0),
+                                           NoiseModel::isotropic(3, 0.1));
   const IncrementalUpdateResult r = smoother.update(odometry, next);
   CHECK(r.variables_reeliminated < 20);
   CHECK(r.variables_reeliminated >= 2);
@@ -141,6 +140,7 @@ TEST_CASE("on a nonlinear SE3 problem the incremental smoother reaches the batch
   testing::Se3Stream stream;
   IncrementalSmootherParams params;
   params.relinearize_threshold = threshold;
+  params.relinearize_skip = 1;                            // the threshold alone decides
   if (threshold == 0.0) params.wildfire_threshold = 0.0;  // every change is solved for and applied
   IncrementalSmoother smoother(params);
   FactorGraph all;
@@ -203,7 +203,8 @@ TEST_CASE("removing a factor gives the estimate without it") {
   CHECK(smoother.factors().size() == problem.all.size());
   CHECK(maxDifference(batchSolve(problem.all, problem.all_values).values, smoother.estimate()) < 1e-8);
   // A removed index cannot be removed again.
-  CHECK_THROWS_WITH(smoother.update({}, {}, added.new_factor_indices), Catch::Contains("not an active factor"));
+  CHECK_THROWS_WITH(smoother.update({}, {}, added.new_factor_indices),
+                    Catch::Contains("not an active factor"));
 }
 
 TEST_CASE("from a poor initial guess on a well-posed problem the smoother does not fail") {
@@ -215,6 +216,7 @@ TEST_CASE("from a poor initial guess on a well-posed problem the smoother does n
   const double threshold = GENERATE(0.1, 0.0);
   IncrementalSmootherParams params;
   params.relinearize_threshold = threshold;
+  params.relinearize_skip = 1;  // the threshold alone decides
   if (threshold == 0.0) params.wildfire_threshold = 0.0;
   std::mt19937 rng(5);
   IncrementalSmoother smoother(params);
@@ -228,9 +230,11 @@ TEST_CASE("from a poor initial guess on a well-posed problem the smoother does n
   for (int i = 1; i < 40; ++i) {
     truth.push_back(truth.back() * SE3::exp(motion));
     FactorGraph f;
-    f.emplace<BetweenFactor<SE3>>(X(i - 1), X(i), truth[i - 1].inverse() * truth[i], NoiseModel::isotropic(6, 0.05));
+    f.emplace<BetweenFactor<SE3>>(X(i - 1), X(i), truth[i - 1].inverse() * truth[i],
+                                  NoiseModel::isotropic(6, 0.05));
     if (i >= 5 && i % 5 == 0)
-      f.emplace<BetweenFactor<SE3>>(X(i - 5), X(i), truth[i - 5].inverse() * truth[i], NoiseModel::isotropic(6, 0.05));
+      f.emplace<BetweenFactor<SE3>>(X(i - 5), X(i), truth[i - 5].inverse() * truth[i],
+                                    NoiseModel::isotropic(6, 0.05));
     Vector6 wrong = randomVector(rng, 6, 1.0);
     wrong.head<3>() = wrong.head<3>().cwiseMax(-1.5).cwiseMin(1.5);
     wrong.tail<3>() *= 3.0;

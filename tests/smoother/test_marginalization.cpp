@@ -75,7 +75,8 @@ PoseProblem randomPoseProblem(std::mt19937& rng, int n) {
   }
   for (auto [a, b] : edges) {
     const SE3 z = (truth[a].inverse() * truth[b]).retract(Vector6(randomVector(rng, 6, 0.05)));
-    p.graph.emplace<BetweenFactor<SE3>>(X(a), X(b), z, NoiseModel::diagonal(randomVector(rng, 6, 0.1).cwiseAbs().array() + 0.05));
+    p.graph.emplace<BetweenFactor<SE3>>(
+        X(a), X(b), z, NoiseModel::diagonal(randomVector(rng, 6, 0.1).cwiseAbs().array() + 0.05));
   }
   return p;
 }
@@ -145,7 +146,7 @@ TEST_CASE("LinearizedPriorFactor drops the null space of a rank-deficient inform
   Values xbar;
   xbar.insert(X(0), SE3::exp(Vector6(randomVector(rng, 6, 1.0))));
   xbar.insert(X(1), SE3::exp(Vector6(randomVector(rng, 6, 1.0))));
-  const Eigen::MatrixXd H = randomInformation(rng, 12, 6);  // a gauge: rank 6 of 12
+  const Eigen::MatrixXd H = randomInformation(rng, 12, 6);   // a gauge: rank 6 of 12
   const Eigen::VectorXd g = H * randomVector(rng, 12, 1.0);  // g in the range of H
   const LinearizedPriorFactor f({X(0), X(1)}, xbar, H, g);
   CHECK(f.dim() == 6);
@@ -160,11 +161,13 @@ TEST_CASE("LinearizedPriorFactor rejects bad sizes and missing variables") {
   const Eigen::MatrixXd H = randomInformation(rng, 16, 20);
   CHECK_THROWS_AS(LinearizedPriorFactor(kMixedKeys, xbar, H.topLeftCorner(15, 15), Eigen::VectorXd::Zero(15)),
                   std::invalid_argument);
-  CHECK_THROWS_AS(LinearizedPriorFactor({X(0), X(7)}, xbar, Eigen::MatrixXd::Identity(12, 12), Eigen::VectorXd::Zero(12)),
-                  ValuesError);
+  CHECK_THROWS_AS(
+      LinearizedPriorFactor({X(0), X(7)}, xbar, Eigen::MatrixXd::Identity(12, 12), Eigen::VectorXd::Zero(12)),
+      ValuesError);
   Eigen::MatrixXd nan = H;
   nan(2, 3) = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_AS(LinearizedPriorFactor(kMixedKeys, xbar, nan, Eigen::VectorXd::Zero(16)), std::invalid_argument);
+  CHECK_THROWS_AS(LinearizedPriorFactor(kMixedKeys, xbar, nan, Eigen::VectorXd::Zero(16)),
+                  std::invalid_argument);
 }
 
 TEST_CASE("marginal prior equals the Schur complement of the dense information, any variables") {
@@ -205,13 +208,16 @@ TEST_CASE("on a linear problem the marginal prior is the cost minimised over the
   Values values;
   for (int i = 0; i < n; ++i) {
     values.insert(L(i), Vector3(randomVector(rng, 3, 1.0)));
-    if (i % 3 == 0) graph.emplace<PriorFactor<Vector3>>(L(i), Vector3(randomVector(rng, 3, 1.0)), NoiseModel::isotropic(3, 0.7));
+    if (i % 3 == 0)
+      graph.emplace<PriorFactor<Vector3>>(L(i), Vector3(randomVector(rng, 3, 1.0)),
+                                          NoiseModel::isotropic(3, 0.7));
   }
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
       if (j == i + 1 || rng() % 4 == 0)
-        graph.emplace<BetweenFactor<Vector3>>(L(i), L(j), Vector3(randomVector(rng, 3, 1.0)),
-                                              NoiseModel::diagonal(randomVector(rng, 3, 0.3).cwiseAbs().array() + 0.1));
+        graph.emplace<BetweenFactor<Vector3>>(
+            L(i), L(j), Vector3(randomVector(rng, 3, 1.0)),
+            NoiseModel::diagonal(randomVector(rng, 3, 0.3).cwiseAbs().array() + 0.1));
   const std::vector<Key> removed = {L(2), L(3), L(5)};
   const MarginalizationResult m = marginalize(graph, values, removed);
   REQUIRE(m.prior);

@@ -17,8 +17,8 @@
 //   3. back-substitutes top-down and stops descending where the solution changed less than a
 //      threshold (wildfire, partial back-substitution);
 //   4. moves the estimate towards the new Gauss-Newton solution with Powell's dogleg (trust
-//      region in the max norm), restricted to the variables whose delta changes: the step is accepted when the actual error
-//      reduction of the factors it touches is a fair share of the reduction the linear model
+//      region in the max norm), restricted to the variables whose delta changes: the step is accepted when
+//      the actual error reduction of the factors it touches is a fair share of the reduction the linear model
 //      predicts, otherwise the trust region shrinks (Rosen, Kaess, Leonard, "RISE: An
 //      incremental trust-region method for robust online sparse least-squares estimation",
 //      T-RO 2014, do the same on the whole gradient). A part of the step that was cut is carried
@@ -51,12 +51,15 @@ struct IncrementalSmootherParams {
   /// Per-type thresholds by key symbol ('x' poses, 'v' velocities, 'b' biases, ...), overriding
   /// `relinearize_threshold` for the variables of that symbol.
   std::map<char, double> relinearize_threshold_by_symbol;
-  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip); in between, the
-  /// variables past their threshold wait, and their estimate is still θ ⊕ δ. Larger is faster on
-  /// large graphs with loops and a little less accurate.
-  int relinearize_skip = 1;
-  /// Back-substitution does not descend below a clique whose solution moved by less than this
-  /// (max abs component); 0 solves the whole tree every update.
+  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, same default); in
+  /// between, the variables past their threshold wait, and their estimate is still θ ⊕ δ. 1 is
+  /// more accurate and slower on large graphs with loops (sphere2500: error 1134.3 instead of
+  /// 1144.9, in twice the time). An update whose step the trust region refused relinearises in
+  /// the next update whatever this says.
+  int relinearize_skip = 10;
+  /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
+  /// than this (max abs tangent component) since the clique was last solved, and a variable within
+  /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
   double wildfire_threshold = 1e-3;
   /// Dogleg trust region, in the max norm: the largest tangent component (rad, m) of the step of
   /// any variable in one update. It grows after steps the model predicts well, shrinks otherwise.
@@ -78,12 +81,12 @@ struct IncrementalUpdateResult {
   int variables_relinearized = 0;
   int variables_reeliminated = 0;
   int cliques_reeliminated = 0;
-  int factors_recomputed = 0;  ///< linearised in this update (new or relinearised)
-  int variables_solved = 0;    ///< back-substituted (the rest kept their solution)
-  int variables_moved = 0;     ///< whose estimate changed
-  int trust_region_tries = 0;  ///< dogleg evaluations; 0 when nothing moved
-  bool step_accepted = true;   ///< false: the step was carried over to the next update
-  bool full_step = true;       ///< the whole Gauss-Newton step was taken (not cut by the region)
+  int factors_recomputed = 0;        ///< linearised in this update (new or relinearised)
+  int variables_solved = 0;          ///< back-substituted (the rest kept their solution)
+  int variables_moved = 0;           ///< whose estimate changed
+  int trust_region_tries = 0;        ///< dogleg evaluations; 0 when nothing moved
+  bool step_accepted = true;         ///< false: the step was carried over to the next update
+  bool full_step = true;             ///< the whole Gauss-Newton step was taken (not cut by the region)
   double trust_region_radius = 0.0;  ///< after the update
   /// Error of the factors the step touched, before and after it.
   double touched_error_before = 0.0, touched_error_after = 0.0;
