@@ -38,7 +38,8 @@ void rollback(State& s, Journal& j) {
     for (int v : s.factors[fi].vars) s.vars[v].factors.pop_back();
   s.factors.resize(j.num_factors);
   for (auto& [fi, lin] : j.lin) s.factors[fi].lin = std::move(lin);
-  if (!j.theta.empty()) s.force_relinearize = true;  // they were due now: keep them due
+  s.updates = j.updates;
+  s.force_relinearize = j.force_relinearize;
   for (auto& [v, old] : j.theta) {
     s.vars[v].theta->assign(*old);
     if (!s.relinearize[v]) s.relinearize[v] = 1, s.relinearize_list.push_back(v);
@@ -144,6 +145,8 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     // Fluid relinearisation: θ_v ← θ_v ⊕ δ_v for the variables whose delta passed the threshold
     // in an earlier step; every factor touching them is linearised again.
     std::vector<int> relin;
+    j.updates = s.updates;
+    j.force_relinearize = s.force_relinearize;
     if (++s.updates % s.params.relinearize_skip == 0 || s.force_relinearize) {
       s.force_relinearize = false;
       relin = std::move(s.relinearize_list);
@@ -164,10 +167,12 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       for (int fi : s.vars[v].factors) {
         if (s.factor_stamp[fi] == fst) continue;
         s.factor_stamp[fi] = fst;
+        for (int u : s.factors[fi].vars) touched.push_back(u);
+        if (removal.count(static_cast<std::size_t>(fi)))
+          continue;  // leaving: no need (it may be the bad one)
         j.lin.emplace_back(fi, std::move(s.factors[fi].lin));
         s.factors[fi].lin = LinearizedFactor{};
         linearizeFactor(s, fi);
-        for (int u : s.factors[fi].vars) touched.push_back(u);
       }
     result.variables_relinearized = static_cast<int>(relin.size());
     result.factors_recomputed = static_cast<int>(j.lin.size());

@@ -55,6 +55,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
 
 void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
   const IncrementalSmootherParams& P = s.params;
+  result.trust_region_radius = s.radius;
   // A variable within the wildfire threshold of its Gauss-Newton solution stays where it is (the
   // same approximation as the partial back-substitution; with threshold 0 every change moves).
   std::vector<int> moving;

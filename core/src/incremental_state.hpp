@@ -58,6 +58,8 @@ struct Journal {
   std::vector<std::pair<int, Eigen::VectorXd>> delta, delta_gn;           // relinearised
   std::vector<int> deactivated;                                           // removed factors
   std::vector<int> new_cliques;
+  long updates = 0;
+  bool force_relinearize = false;
 };
 
 struct State {

@@ -240,8 +240,13 @@ TEST_CASE("from a poor initial guess on a well-posed problem the smoother does n
     wrong.tail<3>() *= 3.0;
     Values v;
     v.insert(X(i), truth[i] * SE3::exp(wrong));
-    const IncrementalUpdateResult r = smoother.update(f, v);
-    CHECK(r.touched_error_after <= r.touched_error_before + 1e-9);
+    // The step may not make the error grow: afterwards it is at most the error before plus the
+    // new factors' error at their initial guess.
+    Values with_guess = smoother.estimate();
+    with_guess.insert(v);
+    const double bound = smoother.error() + f.error(with_guess);
+    smoother.update(f, v);
+    CHECK(smoother.error() <= bound * (1.0 + 1e-9) + 1e-12);
   }
   for (int k = 0; k < 30; ++k) smoother.update();
   INFO("relinearisation threshold " << threshold << ": error " << smoother.error());
@@ -301,6 +306,50 @@ TEST_CASE("an under-constrained update names the variable and leaves the smoothe
   v1.insert(X(1), SE3());
   smoother.update(good, v1);
   CHECK(smoother.estimate<SE3>(X(1)).translation().isApprox(Vector3(1.0, 0.0, 0.0), 1e-6));
+}
+
+TEST_CASE("a failed update with relinearisation and removal due restores the smoother exactly") {
+  // Twin smoothers see the same updates; one also sees an update that relinearises, removes a
+  // factor and then fails. Afterwards both must be identical, and stay so.
+  IncrementalSmootherParams params;
+  params.relinearize_skip = 1;
+  params.relinearize_threshold = 0.0;  // every moved variable is due for relinearisation
+  IncrementalSmoother a(params), b(params);
+  testing::Se3Stream stream_a, stream_b;
+  std::vector<std::size_t> odometry_indices;
+  for (int i = 0; i < 25; ++i) {
+    FactorGraph fa, fb;
+    Values va, vb;
+    stream_a.step(i, fa, va, a.estimate());
+    stream_b.step(i, fb, vb, b.estimate());
+    const IncrementalUpdateResult r = a.update(fa, va);
+    b.update(fb, vb);
+    if (i > 0) odometry_indices.push_back(r.new_factor_indices.front());
+  }
+  const Values estimate = a.estimate(), theta = a.linearizationPoint();
+  const std::size_t cliques = a.numCliques(), factors = a.factors().size();
+  FactorGraph bad;
+  bad.emplace<PositionPriorFactor>(X(30), Vector3::Zero(), NoiseModel::isotropic(3, 0.1));  // rotation free
+  Values v30;
+  v30.insert(X(30), SE3());
+  REQUIRE_THROWS_AS(a.update(bad, v30, {odometry_indices[10]}), UnderconstrainedError);
+  CHECK(maxDifference(estimate, a.estimate()) == 0.0);
+  CHECK(maxDifference(theta, a.linearizationPoint()) == 0.0);
+  CHECK(a.numCliques() == cliques);
+  CHECK(a.factors().size() == factors);
+  CHECK(a.numVariables() == 25);
+  for (int i = 25; i < 35; ++i) {
+    FactorGraph fa, fb;
+    Values va, vb;
+    stream_a.step(i, fa, va, a.estimate());
+    stream_b.step(i, fb, vb, b.estimate());
+    a.update(fa, va);
+    b.update(fb, vb);
+  }
+  a.update({}, {}, {odometry_indices[3]});
+  b.update({}, {}, {odometry_indices[3]});
+  CHECK(maxDifference(a.estimate(), b.estimate()) < 1e-12);
+  CHECK(a.error() == Approx(b.error()).epsilon(1e-12));
 }
 
 TEST_CASE("bad updates are refused with the offending key, index or factor named") {

@@ -27,6 +27,8 @@ class PoseGraphReplay {
   /// deviation on every tangent component: the gauge, which the batch solver fixes instead.
   /// Throws InputError when a pose has no edge to an earlier one (it could not be initialised).
   explicit PoseGraphReplay(const PoseGraphFile& file, double prior_sigma = 1e-4);
+  /// The replay refers to the file: it must outlive the replay.
+  PoseGraphReplay(PoseGraphFile&&, double = 1e-4) = delete;
 
   std::size_t numSteps() const { return poses_.size(); }
   /// Step i against the current `estimate` (which holds poses 0 … i−1, or the ones a fixed-lag
