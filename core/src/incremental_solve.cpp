@@ -170,96 +170,107 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   const bool p_descends = -gp - 0.5 * pJJp > 0.0;
   std::vector<double> trial_error(touched.size());
   Eigen::VectorXd step(n), trial(n);
-  for (int attempt = 0;; ++attempt) {
-    double b1 = 1.0, b2 = 0.0;
-    if ((p_max > s.radius || !p_descends) && g_max > 0.0) {
-      if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
-        // The Cauchy point cut to the region; none when the model has no curvature along g
-        // (a gradient of round-off at the solution).
-        b1 = 0.0;
-        b2 = -std::min(s.radius / g_max, std::max(alpha, 0.0));
-      } else {
-        // Largest τ ∈ [0, 1] with |c_i + τ u_i| ≤ radius for every component, c = −α g the
-        // Cauchy point (inside the region) and u = p − c.
-        double tau = 1.0;
-        for (int i = 0; i < n; ++i) {
-          const double c = -alpha * grad(i), u = p(i) - c;
-          if (u > 0.0)
-            tau = std::min(tau, (s.radius - c) / u);
-          else if (u < 0.0)
-            tau = std::min(tau, (-s.radius - c) / u);
-        }
-        tau = std::clamp(tau, 0.0, 1.0);
-        b1 = tau;
-        b2 = -(1.0 - tau) * alpha;
-      }
-    }
-    const double predicted =
-        -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
-    step = b1 * p + b2 * grad;
-    const double step_norm = step.cwiseAbs().maxCoeff();
-    trial = delta0 + step;
-    for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
-    double error_after = 0.0;
-    for (std::size_t t = 0; t < touched.size(); ++t) {
-      trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
-      error_after += trial_error[t];
-    }
-    ++result.trust_region_tries;
-    const double actual = error_before - error_after;
-    const bool finite = std::isfinite(error_after);
-    // Gain ratio ρ = actual / predicted reduction. A step the model says gains nothing (already at
-    // the Gauss-Newton point up to round-off) is kept when it does not make things worse.
-    // Below `noise` both reductions are round-off (a step at the solution already): keep it
-    // when it does not make things measurably worse.
-    const double noise = 1e-12 * (1.0 + error_before);
-    const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
-    const bool accept = finite && rho > P.min_gain_ratio;
-    {
-      if (!accept || (predicted > noise && rho < 0.25))
-        s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
-      else if (predicted > noise && rho > 0.75)  // round-off says nothing of the model
-        s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
-    }
-    if (accept) {
-      const bool full = b1 == 1.0 && b2 == 0.0;
-      for (int v : moving) {
-        s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
-        // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the
-        // rest of the step is carried over to the next update.
-        // (When p did not descend, the current delta is the better solution of the model.)
-        const bool lag = !full && p_descends &&
-                         (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold;
-        if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
-        s.lagging[v] = lag;
-        flagIfPastThreshold(v);
-      }
-      for (std::size_t t = 0; t < touched.size(); ++t) s.factors[touched[t]].error = trial_error[t];
-      result.touched_error_after = error_after;
-      result.variables_moved = static_cast<int>(moving.size());
-      result.step_accepted = true;
-      result.full_step = full;
-      break;
-    }
-    if (attempt + 1 >= P.max_trust_region_tries) {
-      // Keep the estimate; the whole step is carried over to the next update. The linear model
-      // kept disagreeing with the cost: the linearisation points are stale, so the next update
-      // relinearises these variables whatever their delta and relinearize_skip.
-      for (int v : moving) {
-        s.refreshEstimate(v, s.deltaOf(v).data());
-        if (!s.lagging[v]) s.lagging_list.push_back(v);
-        s.lagging[v] = 1;
-        if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
-          s.relinearize[v] = 1;
-          s.relinearize_list.push_back(v);
+  // A factor that throws while a trial point is evaluated must not leave the estimate there: it
+  // goes back to θ ⊕ δ, and the step is carried over.
+  try {
+    for (int attempt = 0;; ++attempt) {
+      double b1 = 1.0, b2 = 0.0;
+      if ((p_max > s.radius || !p_descends) && g_max > 0.0) {
+        if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
+          // The Cauchy point cut to the region; none when the model has no curvature along g
+          // (a gradient of round-off at the solution).
+          b1 = 0.0;
+          b2 = -std::min(s.radius / g_max, std::max(alpha, 0.0));
+        } else {
+          // Largest τ ∈ [0, 1] with |c_i + τ u_i| ≤ radius for every component, c = −α g the
+          // Cauchy point (inside the region) and u = p − c.
+          double tau = 1.0;
+          for (int i = 0; i < n; ++i) {
+            const double c = -alpha * grad(i), u = p(i) - c;
+            if (u > 0.0)
+              tau = std::min(tau, (s.radius - c) / u);
+            else if (u < 0.0)
+              tau = std::min(tau, (-s.radius - c) / u);
+          }
+          tau = std::clamp(tau, 0.0, 1.0);
+          b1 = tau;
+          b2 = -(1.0 - tau) * alpha;
         }
       }
-      s.force_relinearize = true;
-      result.touched_error_after = error_before;
-      result.step_accepted = false;
-      result.full_step = false;
-      break;
+      const double predicted =
+          -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
+      step = b1 * p + b2 * grad;
+      const double step_norm = step.cwiseAbs().maxCoeff();
+      trial = delta0 + step;
+      for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
+      double error_after = 0.0;
+      for (std::size_t t = 0; t < touched.size(); ++t) {
+        trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
+        error_after += trial_error[t];
+      }
+      ++result.trust_region_tries;
+      const double actual = error_before - error_after;
+      const bool finite = std::isfinite(error_after);
+      // Gain ratio ρ = actual / predicted reduction. A step the model says gains nothing (already at
+      // the Gauss-Newton point up to round-off) is kept when it does not make things worse.
+      // Below `noise` both reductions are round-off (a step at the solution already): keep it
+      // when it does not make things measurably worse.
+      const double noise = 1e-12 * (1.0 + error_before);
+      const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
+      const bool accept = finite && rho > P.min_gain_ratio;
+      {
+        if (!accept || (predicted > noise && rho < 0.25))
+          s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
+        else if (predicted > noise && rho > 0.75)  // round-off says nothing of the model
+          s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
+      }
+      if (accept) {
+        const bool full = b1 == 1.0 && b2 == 0.0;
+        for (int v : moving) {
+          s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
+          // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the
+          // rest of the step is carried over to the next update.
+          // (When p did not descend, the current delta is the better solution of the model.)
+          const bool lag = !full && p_descends &&
+                           (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold;
+          if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
+          s.lagging[v] = lag;
+          flagIfPastThreshold(v);
+        }
+        for (std::size_t t = 0; t < touched.size(); ++t) s.factors[touched[t]].error = trial_error[t];
+        result.touched_error_after = error_after;
+        result.variables_moved = static_cast<int>(moving.size());
+        result.step_accepted = true;
+        result.full_step = full;
+        break;
+      }
+      if (attempt + 1 >= P.max_trust_region_tries) {
+        // Keep the estimate; the whole step is carried over to the next update. The linear model
+        // kept disagreeing with the cost: the linearisation points are stale, so the next update
+        // relinearises these variables whatever their delta and relinearize_skip.
+        for (int v : moving) {
+          s.refreshEstimate(v, s.deltaOf(v).data());
+          if (!s.lagging[v]) s.lagging_list.push_back(v);
+          s.lagging[v] = 1;
+          if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
+            s.relinearize[v] = 1;
+            s.relinearize_list.push_back(v);
+          }
+        }
+        s.force_relinearize = true;
+        result.touched_error_after = error_before;
+        result.step_accepted = false;
+        result.full_step = false;
+        break;
+      }
     }
+  } catch (...) {
+    for (int v : moving) {
+      s.refreshEstimate(v, s.deltaOf(v).data());
+      if (!s.lagging[v]) s.lagging_list.push_back(v);
+      s.lagging[v] = 1;
+    }
+    throw;
   }
   result.trust_region_radius = s.radius;
   // Drop the variables that caught up with the Gauss-Newton solution from the lagging list.

@@ -105,7 +105,9 @@ class IncrementalSmoother {
   /// indices are listed, and updates the estimate. Throws ValuesError (a key missing or added
   /// twice), std::invalid_argument (an unknown or already removed factor index, a non-finite
   /// factor error or Jacobian) or UnderconstrainedError (a new variable without a factor, or a
-  /// direction no factor determines); the smoother is unchanged then.
+  /// direction no factor determines); the smoother is unchanged then. (Should a factor's error()
+  /// throw while the step is tried, the new factors stay in and the estimate stays θ ⊕ δ, with
+  /// the step carried over.)
   IncrementalUpdateResult update(const FactorGraph& new_factors = {}, const Values& new_values = {},
                                  const std::vector<std::size_t>& factors_to_remove = {});
 
