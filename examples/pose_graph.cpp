@@ -78,7 +78,9 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
                   << r.variables_solved << ", moved " << r.variables_moved << ", tries "
                   << r.trust_region_tries
                   << (r.step_accepted ? (r.full_step ? "" : " (cut)") : " (carried over)") << ", radius "
-                  << r.trust_region_radius << ", " << r.time_s * 1e3 << " ms"
+                  << r.trust_region_radius << ", " << r.time_s * 1e3 << " ms (linearise "
+                  << r.time_linearize_s * 1e3 << ", eliminate " << r.time_eliminate_s * 1e3 << ", solve "
+                  << r.time_solve_s * 1e3 << ", step " << r.time_step_s * 1e3 << ")"
                   << ", touched error " << r.touched_error_before << " -> " << r.touched_error_after << "\n";
       (void)isam->estimate<T>(step.pose);
     } else {

@@ -4,6 +4,8 @@
 #include <ccolamd.h>
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -11,7 +13,56 @@
 
 namespace strata::incremental {
 
+namespace lapack {
+
+// Fortran BLAS/LAPACK (OpenBLAS on Debian through the alternatives, as CHOLMOD uses). The
+// trailing lengths are gfortran's hidden character-argument lengths.
+extern "C" {
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info, std::size_t);
+void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag, const int* m,
+            const int* n, const double* alpha, const double* a, const int* lda, double* b, const int* ldb,
+            std::size_t, std::size_t, std::size_t, std::size_t);
+void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha,
+            const double* a, const int* lda, const double* beta, double* c, const int* ldc, std::size_t,
+            std::size_t);
+}
+
+/// Lower Cholesky of the n×n matrix at a (leading dimension lda) in place; LAPACK's info.
+int potrfLower(int n, double* a, int lda) {
+  int info = 0;
+  dpotrf_("L", &n, a, &lda, &info, 1);
+  return info;
+}
+/// B ← B L⁻ᵀ, B m×n, L n×n lower triangular.
+void trsmRightLowerTrans(int m, int n, const double* l, int ldl, double* b, int ldb) {
+  const double one = 1.0;
+  dtrsm_("R", "L", "T", "N", &m, &n, &one, l, &ldl, b, &ldb, 1, 1, 1, 1);
+}
+/// C ← C − A Aᵀ on C's lower triangle, A n×k.
+void syrkLowerMinus(int n, int k, const double* a, int lda, double* c, int ldc) {
+  const double minus_one = -1.0, one = 1.0;
+  dsyrk_("L", "N", &n, &k, &minus_one, a, &lda, &one, c, &ldc, 1, 1);
+}
+
+}  // namespace lapack
+
 namespace {
+
+/// Cholesky of the leading nf×nf block of the column-major matrix at h (leading dimension ld) in
+/// place, lower triangle. Returns −1, or the first direction whose pivot L_ii² falls to
+/// `tol`·H_ii or below (`diag`: H's diagonal before), or is not positive: the factors do not
+/// determine it.
+int choleskyInPlace(double* h, int nf, int ld, const Eigen::VectorXd& diag, double tol) {
+  const int info = lapack::potrfLower(nf, h, ld);
+  if (info < 0)
+    throw std::logic_error("IncrementalSmoother: dpotrf rejected argument " + std::to_string(-info));
+  const int factored = info == 0 ? nf : info - 1;  // columns before the failing pivot are final
+  for (int i = 0; i < factored; ++i) {
+    const double l = h[i + static_cast<std::size_t>(i) * ld];
+    if (!(l * l > tol * diag(i)) || !std::isfinite(l)) return i;
+  }
+  return info == 0 ? -1 : info - 1;
+}
 
 /// A run of separator variables contiguous both in a clique's H and in a child's marginal.
 struct Run {
@@ -26,13 +77,13 @@ struct Row {
   std::vector<int> locals;
 };
 
-/// Elimination order (local indices) by CCOLAMD on the row/variable incidence, the variables marked
-/// in `last` in a second constraint set so they come after all others.
-std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const std::vector<char>& last) {
+/// Elimination order (local indices) by CCOLAMD on the row/variable incidence, in the constraint
+/// groups given by `group` (0, 1 or 2: all of group 0 first, then 1, then 2).
+std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const std::vector<char>& group) {
   std::vector<int> order(m);
   for (int i = 0; i < m; ++i) order[i] = i;
   if (m <= 2 || rows.empty()) {
-    std::stable_partition(order.begin(), order.end(), [&](int i) { return !last[i]; });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return group[a] < group[b]; });
     return order;
   }
   std::vector<int> count(m + 1, 0);
@@ -48,12 +99,12 @@ std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const st
   for (int j = 0; j < m; ++j) p[j + 1] = p[j] + count[j + 1];
   for (int r = 0; r < n_row; ++r)
     for (int j : rows[r].locals) A[p[j] + fill[j]++] = r;
-  bool any_first = false, any_last = false;
-  for (int j = 0; j < m; ++j) {
-    cmember[j] = last[j] ? 1 : 0;
-    (last[j] ? any_last : any_first) = true;
-  }
-  if (!any_first || !any_last) std::fill(cmember.begin(), cmember.end(), 0);
+  // Constraint sets 0 < 1 < 2 (the groups present, renumbered from 0).
+  int present[3] = {0, 0, 0};
+  for (int j = 0; j < m; ++j) present[static_cast<int>(group[j])] = 1;
+  int rank[3], next = 0;
+  for (int g = 0; g < 3; ++g) rank[g] = present[g] ? next++ : 0;
+  for (int j = 0; j < m; ++j) cmember[j] = rank[static_cast<int>(group[j])];
   int stats[CCOLAMD_STATS];
   if (!ccolamd(n_row, m, static_cast<int>(alen), A.data(), p.data(), nullptr, stats, cmember.data()))
     throw std::runtime_error("IncrementalSmoother: CCOLAMD failed (status " +
@@ -71,26 +122,10 @@ std::pair<int, int> frontalAt(const State& s, const Clique& c, int i) {
   return {c.frontals.back(), 0};
 }
 
-/// Index of the first pivot of the Cholesky of H that falls below tol·H_ii (scalar, on a copy:
-/// only run to name the culprit after the blocked factorisation failed).
-int firstBadPivot(Eigen::MatrixXd H, double tol) {
-  const int n = static_cast<int>(H.rows());
-  for (int k = 0; k < n; ++k) {
-    const double diag = H(k, k);
-    const double pivot = diag - H.row(k).head(k).squaredNorm();
-    const double ref = std::max(diag, 0.0);
-    if (!(pivot > tol * ref) || !(pivot > 0.0)) return k;
-    const double l = std::sqrt(pivot);
-    H(k, k) = l;
-    for (int i = k + 1; i < n; ++i) H(i, k) = (H(i, k) - H.row(i).head(k).dot(H.row(k).head(k))) / l;
-  }
-  return -1;
-}
-
 }  // namespace
 
 EliminationResult eliminate(State& s, const std::vector<int>& affected, const std::vector<int>& orphans,
-                            const std::vector<char>& constrained_last, Journal& journal) {
+                            const std::vector<char>& ordering_group, Journal& journal) {
   const int m = static_cast<int>(affected.size());
   const int st = s.nextStamp();
   for (int i = 0; i < m; ++i) {
@@ -128,7 +163,7 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
     rows.push_back(std::move(r));
   }
 
-  const std::vector<int> order = constrainedColamd(m, rows, constrained_last);
+  const std::vector<int> order = constrainedColamd(m, rows, ordering_group);
   std::vector<int> pos(m);
   for (int k = 0; k < m; ++k) pos[order[k]] = k;
 
@@ -215,7 +250,15 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
   std::sort(by_last.begin(), by_last.end(),
             [&](int a, int b) { return clique_frontals[a].back() < clique_frontals[b].back(); });
   std::vector<int> scalar(m, -1);  // offset of an affected variable inside the current clique
-  Eigen::MatrixXd H;
+  // One buffer for every clique's H (only its lower triangle is used), so that the large ones
+  // near the root are not allocated (and page-faulted) afresh each time.
+  int max_n = 0;
+  for (int q = 0; q < nc; ++q) {
+    const Clique& c = s.cliques[out.new_cliques[q]];
+    max_n = std::max(max_n, c.frontal_dim + c.separator_dim);
+  }
+  if (s.scratch.size() < static_cast<std::size_t>(max_n) * max_n)
+    s.scratch.resize(static_cast<std::size_t>(max_n) * max_n);
   Eigen::VectorXd y;
   std::vector<Run> runs;
   for (int q : by_last) {
@@ -224,7 +267,8 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
     int off = 0;
     for (int v : c.frontals) scalar[s.local[v]] = off, off += s.vars[v].dim;
     for (int v : c.separator) scalar[s.local[v]] = off, off += s.vars[v].dim;
-    H.setZero(n, n);
+    Eigen::Map<Eigen::MatrixXd> H(s.scratch.data(), n, n);
+    H.triangularView<Eigen::Lower>().setZero();
     y.setZero(n);
     // Factors: H += AᵀA, y −= Aᵀb (cost ½‖Aδ + b‖², normal equations H δ = y).
     for (int k : clique_frontals[q])
@@ -238,8 +282,15 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
           int cb = 0;
           for (std::size_t b = 0; b < f.vars.size(); ++b) {
             const int db = s.vars[f.vars[b]].dim, ob = scalar[s.local[f.vars[b]]];
-            if (ob <= oa)
+            if (ob > oa) {
+            } else if (da == 6 && db == 6 && A.rows() == 6) {  // poses under 6-dim residuals
+              using Block6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>>;
+              H.block<6, 6>(oa, ob).noalias() +=
+                  Block6(A.data() + static_cast<std::size_t>(ca) * 6).transpose() *
+                  Block6(A.data() + static_cast<std::size_t>(cb) * 6);
+            } else {
               H.block(oa, ob, da, db).noalias() += A.middleCols(ca, da).transpose() * A.middleCols(cb, db);
+            }
             cb += db;
           }
           y.segment(oa, da).noalias() -= A.middleCols(ca, da).transpose() * f.lin.b;
@@ -279,32 +330,29 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
     }
 
     // H_FF = L Lᵀ; conditional R = Lᵀ, T = L⁻¹ H_FS, d = L⁻¹ y_F; marginal on S:
-    // H_SS − Tᵀ T, y_S − Tᵀ d (the Schur complement of H_FF).
-    Eigen::LLT<Eigen::MatrixXd> llt(H.topLeftCorner(nf, nf));
-    int bad = -1;
-    if (llt.info() != Eigen::Success) {
-      bad = firstBadPivot(H.topLeftCorner(nf, nf), s.params.rank_tolerance);
-      if (bad < 0) bad = 0;
-    } else {
-      const Eigen::MatrixXd& L = llt.matrixLLT();
-      for (int i = 0; i < nf && bad < 0; ++i)
-        if (!(L(i, i) * L(i, i) > s.params.rank_tolerance * H(i, i)) || !std::isfinite(L(i, i))) bad = i;
-    }
+    // H_SS − Tᵀ T, y_S − Tᵀ d (the Schur complement of H_FF). In place in H's lower triangle,
+    // by LAPACK/BLAS (dpotrf, dtrsm, dsyrk): the cliques near the root are a few hundred
+    // scalars wide, where an optimised BLAS is several times faster than portable code.
+    Eigen::VectorXd diag = H.diagonal().head(nf);
+    const int bad = choleskyInPlace(H.data(), nf, n, diag, s.params.rank_tolerance);
     if (bad >= 0) {
       const auto [v, dir] = frontalAt(s, c, bad);
       throwUnderconstrained(s, v, dir);
     }
-    c.R = llt.matrixU();
+    if (ns > 0) {
+      // H_SF ← H_SF L⁻ᵀ = Tᵀ, then H_SS ← H_SS − Tᵀ T (lower triangle).
+      lapack::trsmRightLowerTrans(ns, nf, H.data(), n, H.data() + nf, n);
+      lapack::syrkLowerMinus(ns, nf, H.data() + nf, n, H.data() + nf + static_cast<std::size_t>(nf) * n, n);
+    }
+    const auto L = H.topLeftCorner(nf, nf).triangularView<Eigen::Lower>();
+    c.R.setZero(nf, nf);
+    c.R.triangularView<Eigen::Upper>() = H.topLeftCorner(nf, nf).transpose();
     c.d = y.head(nf);
-    llt.matrixL().solveInPlace(c.d);
+    L.solveInPlace(c.d);
     c.T = H.bottomLeftCorner(ns, nf).transpose();
     c.msg_H = H.bottomRightCorner(ns, ns);
     c.msg_y = y.tail(ns);
-    if (ns > 0) {  // (Eigen's triangular solve touches element 0 even of an empty matrix)
-      llt.matrixL().solveInPlace(c.T);
-      c.msg_H.selfadjointView<Eigen::Lower>().rankUpdate(c.T.transpose(), -1.0);
-      c.msg_y.noalias() -= c.T.transpose() * c.d;
-    }
+    if (ns > 0) c.msg_y.noalias() -= H.bottomLeftCorner(ns, nf) * c.d;
   }
   return out;
 }

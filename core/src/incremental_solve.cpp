@@ -18,7 +18,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
   const double thr = s.params.wildfire_threshold;
   std::vector<int> moved;
   std::vector<int> stack(s.roots.begin(), s.roots.end());
-  Eigen::VectorXd xs, x;
+  std::vector<double> buffer;  // δ_S and then δ_F of one clique, without an allocation per clique
   while (!stack.empty()) {
     const int ci = stack.back();
     stack.pop_back();
@@ -26,7 +26,10 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     // Solve a clique when it is new or when its separator's solution moved by more than the
     // threshold since the clique was last solved (not since the last update: small changes would
     // otherwise add up unseen over many updates).
-    xs.resize(c.separator_dim);
+    if (buffer.size() < static_cast<std::size_t>(c.separator_dim + c.frontal_dim))
+      buffer.resize(2 * static_cast<std::size_t>(c.separator_dim + c.frontal_dim));
+    Eigen::Map<Eigen::VectorXd> xs(buffer.data(), c.separator_dim);
+    Eigen::Map<Eigen::VectorXd> x(buffer.data() + c.separator_dim, c.frontal_dim);
     int off = 0;
     for (int v : c.separator) xs.segment(off, s.vars[v].dim) = s.deltaGnOf(v), off += s.vars[v].dim;
     bool solve = is_new_clique[ci] != 0 || c.solved_separator.size() != xs.size();
@@ -111,47 +114,75 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         s.factor_stamp[fi] = fst;
         touched.push_back(fi);
       }
-  // grad = Σ A_Cᵀ (A δ + b): the model gradient on the moving variables; Jp, Jg: J times the
-  // Gauss-Newton and gradient directions (zero outside the moving variables).
-  Eigen::VectorXd grad = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd r, jp, jg;  // per factor, reused
-  double error_before = 0.0;
+  // Per factor: the linear residual r = A δ + b at the current delta and Jp = A p (p is zero
+  // outside the moving variables). The Gauss-Newton step's model reduction needs only these:
+  // gᵀp = Σ rᵀ Jp with g = Σ Aᵀ r the model gradient. g itself, and Jg, are needed only when the
+  // step is cut by the trust region. (The products are tiny: coefficient-wise, not GEMV.)
+  std::vector<int> row_offset(touched.size() + 1, 0);
+  for (std::size_t t = 0; t < touched.size(); ++t)
+    row_offset[t + 1] = row_offset[t] + static_cast<int>(s.factors[touched[t]].lin.b.size());
+  Eigen::VectorXd r_all(row_offset.back()), jp_all(row_offset.back());
+  double error_before = 0.0, gp = 0.0, pJJp = 0.0;
   for (std::size_t t = 0; t < touched.size(); ++t) {
     const FactorSlot& f = s.factors[touched[t]];
+    const int rows = static_cast<int>(f.lin.b.size());
+    auto r = r_all.segment(row_offset[t], rows);
+    auto jp = jp_all.segment(row_offset[t], rows);
     r = f.lin.b;
-    int col = 0;
-    for (int v : f.vars) {
-      r.noalias() += f.lin.A.middleCols(col, s.vars[v].dim) * s.deltaOf(v);
-      col += s.vars[v].dim;
-    }
-    col = 0;
-    for (int v : f.vars) {
-      const int d = s.vars[v].dim;
-      if (s.stamp[v] == st)
-        grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose() * r;
-      col += d;
-    }
-    error_before += f.error;
-  }
-  double pJJp = 0.0, gJJg = 0.0, pJJg = 0.0;
-  for (std::size_t t = 0; t < touched.size(); ++t) {
-    const FactorSlot& f = s.factors[touched[t]];
-    jp.setZero(f.lin.b.size());
-    jg.setZero(f.lin.b.size());
+    jp.setZero();
     int col = 0;
     for (int v : f.vars) {
       const int d = s.vars[v].dim;
-      if (s.stamp[v] == st) {
-        jp.noalias() += f.lin.A.middleCols(col, d) * p.segment(s.local[v], d);
-        jg.noalias() += f.lin.A.middleCols(col, d) * grad.segment(s.local[v], d);
+      if (rows == 6 && d == 6) {  // poses under 6-dim residuals: fixed-size products
+        using Block6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>>;
+        const Block6 a(f.lin.A.data() + static_cast<std::size_t>(col) * 6);
+        Eigen::Map<Eigen::Matrix<double, 6, 1>> r6(r.data()), jp6(jp.data());
+        r6.noalias() += a * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(s.deltaOf(v).data());
+        if (s.stamp[v] == st)
+          jp6.noalias() += a * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(p.data() + s.local[v]);
+      } else {
+        r.noalias() += f.lin.A.middleCols(col, d).lazyProduct(s.deltaOf(v));
+        if (s.stamp[v] == st)
+          jp.noalias() += f.lin.A.middleCols(col, d).lazyProduct(p.segment(s.local[v], d));
       }
       col += d;
     }
+    gp += r.dot(jp);
     pJJp += jp.squaredNorm();
-    gJJg += jg.squaredNorm();
-    pJJg += jp.dot(jg);
+    error_before += f.error;
   }
-  const double gg = grad.squaredNorm(), gp = grad.dot(p);
+  Eigen::VectorXd grad;
+  double gg = 0.0, gJJg = 0.0, pJJg = 0.0;
+  auto computeGradient = [&] {
+    if (grad.size() == n) return;
+    grad.setZero(n);
+    for (std::size_t t = 0; t < touched.size(); ++t) {
+      const FactorSlot& f = s.factors[touched[t]];
+      const auto r = r_all.segment(row_offset[t], f.lin.b.size());
+      int col = 0;
+      for (int v : f.vars) {
+        const int d = s.vars[v].dim;
+        if (s.stamp[v] == st)
+          grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose().lazyProduct(r);
+        col += d;
+      }
+    }
+    Eigen::VectorXd jg;
+    for (std::size_t t = 0; t < touched.size(); ++t) {
+      const FactorSlot& f = s.factors[touched[t]];
+      jg.setZero(f.lin.b.size());
+      int col = 0;
+      for (int v : f.vars) {
+        const int d = s.vars[v].dim;
+        if (s.stamp[v] == st)
+          jg.noalias() += f.lin.A.middleCols(col, d).lazyProduct(grad.segment(s.local[v], d));
+        col += d;
+      }
+      gJJg += jg.squaredNorm();
+      pJJg += jp_all.segment(row_offset[t], jg.size()).dot(jg);
+    }
+    gg = grad.squaredNorm();
+  };
   result.touched_error_before = error_before;
 
   // Powell's dogleg (Nocedal & Wright §4.1) on s = β₁ p + β₂ g, with the trust region in the
@@ -160,11 +191,11 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // of variables that move): the Gauss-Newton step when it lies in the region, else the Cauchy
   // point −(gᵀg / gᵀJᵀJg) g cut to the region, else the point where the segment Cauchy →
   // Gauss-Newton leaves it. Model reduction of a step s: −gᵀs − ½‖Js‖².
-  const double alpha = gJJg > 0.0 ? gg / gJJg : 0.0;
   // Each update is a new problem (new factors, new linearisation points): the region restarts no
   // smaller than its initial size, so one bad update does not cut the steps of all later ones.
   s.radius = std::max(s.radius, P.trust_region_initial);
-  const double p_max = p.cwiseAbs().maxCoeff(), g_max = grad.cwiseAbs().maxCoeff();
+  const double p_max = p.cwiseAbs().maxCoeff();
+  double alpha = 0.0, g_max = 0.0;
   // With a partial back-substitution p only approximates the model's minimiser; when it is not
   // even a descent direction of the model, the step is along the gradient alone.
   const bool p_descends = -gp - 0.5 * pJJp > 0.0;
@@ -175,6 +206,11 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   try {
     for (int attempt = 0;; ++attempt) {
       double b1 = 1.0, b2 = 0.0;
+      if (p_max > s.radius || !p_descends) {
+        computeGradient();
+        alpha = gJJg > 0.0 ? gg / gJJg : 0.0;
+        g_max = grad.size() > 0 ? grad.cwiseAbs().maxCoeff() : 0.0;
+      }
       if ((p_max > s.radius || !p_descends) && g_max > 0.0) {
         if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
           // The Cauchy point cut to the region; none when the model has no curvature along g
@@ -199,7 +235,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       }
       const double predicted =
           -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
-      step = b1 * p + b2 * grad;
+      step = b1 * p;
+      if (b2 != 0.0) step += b2 * grad;
       const double step_norm = step.cwiseAbs().maxCoeff();
       trial = delta0 + step;
       for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);

@@ -81,6 +81,7 @@ struct State {
   long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update
 
+  std::vector<double> scratch;  // elimination: the assembled matrix of one clique
   // Scratch, sized to the variables (stamps avoid clearing between uses).
   std::vector<int> stamp, local;
   int stamp_value = 0;
@@ -128,7 +129,8 @@ struct State {
 /// Steps of an update, in the order IncrementalSmoother::update runs them.
 
 /// Re-eliminates `affected` (variable indices) from the factors lying entirely among them and the
-/// marginals of the `orphans`; `constrained_last` marks the variables the ordering puts last.
+/// marginals of the `orphans`; `ordering_group` (0, 1, 2 per affected variable) constrains the
+/// ordering: group 0 first, group 2 last.
 /// The new cliques are allocated in the state (their ids in journal.new_cliques) and hold the
 /// orphans as children, but nothing else of the tree changes: commitElimination links them in.
 /// Throws UnderconstrainedError (after which the caller rolls back).
@@ -138,7 +140,7 @@ struct EliminationResult {
   std::vector<int> orphan_parent;
 };
 EliminationResult eliminate(State& s, const std::vector<int>& affected, const std::vector<int>& orphans,
-                            const std::vector<char>& constrained_last, Journal& journal);
+                            const std::vector<char>& ordering_group, Journal& journal);
 
 /// Top-down back-substitution from the roots into delta_gn, solving every new clique and descending
 /// into older ones only where the separator's solution moved by more than the wildfire threshold.

@@ -415,3 +415,46 @@ TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optim
   INFO("incremental " << incremental << ", batch " << batch);
   CHECK(incremental <= 1.01 * batch);
 }
+
+TEST_CASE("loop closures to successive earlier poses re-eliminate a short path from the root") {
+  // A helix of rings: each variable is tied to the one before and to its neighbour one ring
+  // earlier, as a robot circling a shaft closes a loop at every pose (sphere2500 does the same).
+  // The ordering puts the variables of the new factors last and their neighbours just before
+  // them, so the variable the next loop closure reaches is already near the root: over the
+  // second half of 16 rings an update re-eliminates about one ring's worth of variables (26 on
+  // average; 41 when only the new factors' variables are constrained, as in iSAM2).
+  const int ring = 25, n = 16 * ring;
+  IncrementalSmootherParams params;
+  params.relinearize_threshold = 1e9;  // linear factors: only the structure matters here
+  params.wildfire_threshold = 0.0;     // and the estimate is then exact
+  IncrementalSmoother smoother(params);
+  std::mt19937 rng(11);
+  FactorGraph all;
+  Values all_values;
+  double late = 0.0;
+  int late_updates = 0, late_max = 0;
+  for (int i = 0; i < n; ++i) {
+    FactorGraph f;
+    Values v;
+    v.insert(L(i), Vector3(randomVector(rng, 3, 1.0)));
+    if (i == 0) f.emplace<PriorFactor<Vector3>>(L(0), Vector3::Zero(), NoiseModel::isotropic(3, 0.1));
+    if (i > 0)
+      f.emplace<BetweenFactor<Vector3>>(L(i - 1), L(i), Vector3(1.0, 0.0, 0.0),
+                                        NoiseModel::isotropic(3, 0.1));
+    if (i >= ring)
+      f.emplace<BetweenFactor<Vector3>>(L(i - ring), L(i), Vector3(0.0, 0.0, 1.0),
+                                        NoiseModel::isotropic(3, 0.1));
+    const IncrementalUpdateResult r = smoother.update(f, v);
+    all.add(f);
+    all_values.insert(v);
+    if (i >= n / 2) {
+      late += r.variables_reeliminated;
+      ++late_updates;
+      late_max = std::max(late_max, r.variables_reeliminated);
+    }
+  }
+  late /= late_updates;
+  INFO("re-eliminated per update over the second half: mean " << late << ", max " << late_max);
+  CHECK(late <= 1.25 * ring);
+  CHECK(maxDifference(batchSolve(all, all_values).values, smoother.estimate()) < 1e-6);
+}

@@ -13,7 +13,8 @@
 //      their ancestors up to the root, and re-eliminates just those variables: the factors that
 //      lie entirely among them plus the cached marginals of the orphaned subtrees, in a
 //      constrained COLAMD ordering (SuiteSparse CCOLAMD) that puts the variables of the new
-//      factors last, so that the next update touches little of the tree;
+//      factors last and their neighbours just before them, so that the next update touches
+//      little of the tree;
 //   3. back-substitutes top-down and stops descending where the solution changed less than a
 //      threshold (wildfire, partial back-substitution);
 //   4. moves the estimate towards the new Gauss-Newton solution with Powell's dogleg (trust
@@ -91,6 +92,9 @@ struct IncrementalUpdateResult {
   /// Error of the factors the step touched, before and after it.
   double touched_error_before = 0.0, touched_error_after = 0.0;
   double time_s = 0.0;
+  /// Where time_s went: relinearising and linearising factors, re-eliminating the top of the tree,
+  /// back-substitution, and the (dogleg) step with its error evaluations.
+  double time_linearize_s = 0.0, time_eliminate_s = 0.0, time_solve_s = 0.0, time_step_s = 0.0;
 };
 
 class IncrementalSmoother {
