@@ -13,6 +13,7 @@
 
 namespace strata::incremental {
 
+namespace {
 namespace lapack {
 
 // Fortran BLAS/LAPACK (OpenBLAS on Debian through the alternatives, as CHOLMOD uses). The
@@ -45,8 +46,6 @@ void syrkLowerMinus(int n, int k, const double* a, int lda, double* c, int ldc) 
 }
 
 }  // namespace lapack
-
-namespace {
 
 /// Cholesky of the leading nf×nf block of the column-major matrix at h (leading dimension ld) in
 /// place, lower triangle. Returns −1, or the first direction whose pivot L_ii² falls to

@@ -26,6 +26,14 @@ bool allFinite(const LinearizedFactor& l) { return l.A.allFinite() && l.b.allFin
 void linearizeFactor(State& s, int fi) {
   FactorSlot& f = s.factors[fi];
   f.factor->linearize(s.theta, f.lin);
+  int cols = 0;
+  for (int v : f.vars) cols += s.vars[v].dim;
+  if (f.lin.A.rows() != f.lin.b.size() || f.lin.A.cols() != cols)
+    throw std::invalid_argument("IncrementalSmoother: factor " + f.factor->describe() + " linearised to a " +
+                                std::to_string(f.lin.A.rows()) + "×" + std::to_string(f.lin.A.cols()) +
+                                " Jacobian with " + std::to_string(f.lin.b.size()) +
+                                " residuals; its variables have " + std::to_string(cols) +
+                                " tangent dimensions");
   if (!allFinite(f.lin))
     throw std::invalid_argument("IncrementalSmoother: factor " + f.factor->describe() +
                                 " has a non-finite residual or Jacobian at its linearisation point");

@@ -368,6 +368,21 @@ TEST_CASE("bad updates are refused with the offending key, index or factor named
   FactorGraph nan;
   nan.emplace<PriorFactor<Vector3>>(L(0), Vector3(std::nan(""), 0.0, 0.0), NoiseModel::isotropic(3, 1.0));
   CHECK_THROWS_WITH(smoother.update(nan), Catch::Contains("non-finite"));
+  // A user factor whose linearisation does not match its variables is named, not read past.
+  struct MisshapenFactor : Factor {
+    MisshapenFactor() : Factor({L(0)}) {}
+    int dim() const override { return 3; }
+    double error(const Values&) const override { return 0.0; }
+    double linearize(const Values&, LinearizedFactor& out) const override {
+      out.A = Eigen::MatrixXd::Identity(3, 2);  // a Vector3 needs 3 columns
+      out.b = Eigen::VectorXd::Zero(3);
+      return 0.0;
+    }
+    std::string name() const override { return "MisshapenFactor"; }
+  };
+  FactorGraph misshapen;
+  misshapen.add(std::make_shared<MisshapenFactor>());
+  CHECK_THROWS_WITH(smoother.update(misshapen), Catch::Contains("MisshapenFactor") && Catch::Contains("3×2"));
   CHECK(smoother.factors().size() == 1);
   CHECK(smoother.estimate<Vector3>(L(0)).isZero());
   IncrementalSmootherParams bad;
