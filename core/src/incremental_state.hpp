@@ -44,7 +44,7 @@ struct Clique {
   std::vector<int> children;
   Eigen::MatrixXd R, T;
   Eigen::VectorXd d;
-  Eigen::MatrixXd msg_H;  // lower triangle only (the upper one is not kept up to date)
+  Eigen::MatrixXd msg_H;  // lower triangle only (the upper one holds leftovers of the scratch matrix)
   Eigen::VectorXd msg_y;
   Eigen::VectorXd solved_separator;  // δ_S (Gauss-Newton) when the clique was last solved
   bool alive = false;
