@@ -124,12 +124,28 @@ std::pair<int, int> frontalAt(const State& s, const Clique& c, int i) {
 }  // namespace
 
 EliminationResult eliminate(State& s, const std::vector<int>& affected, const std::vector<int>& orphans,
-                            const std::vector<char>& ordering_group, Journal& journal) {
+                            const std::vector<char>& observed, Journal& journal) {
   const int m = static_cast<int>(affected.size());
   const int st = s.nextStamp();
   for (int i = 0; i < m; ++i) {
     s.stamp[affected[i]] = st;
     s.local[affected[i]] = i;
+  }
+  // Ordering constraints: the variables of the new factors last (group 2), as in iSAM2, and
+  // their neighbours through a factor just before them (group 1). The next update's factors most
+  // likely touch those too (the next odometry edge, a loop closure to the pose after the last one
+  // closed), and then only a short path from the root is re-eliminated; without group 1 such a
+  // neighbour sinks deep into the tree (sphere2500: 1.4× faster overall).
+  std::vector<char> ordering_group(m, 0);
+  for (int i = 0; i < m; ++i)
+    if (observed[i]) ordering_group[i] = 2;
+  for (int i = 0; i < m; ++i) {
+    if (!observed[i]) continue;
+    for (int fi : s.vars[affected[i]].factors) {
+      if (!s.factors[fi].active) continue;
+      for (int u : s.factors[fi].vars)
+        if (s.stamp[u] == st && ordering_group[s.local[u]] == 0) ordering_group[s.local[u]] = 1;
+    }
   }
 
   // Rows: the active factors all of whose variables are affected (a factor with a variable outside

@@ -224,27 +224,9 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     for (int c : removed_cliques)
       for (int ch : s.cliques[c].children)
         if (!removed[ch]) orphans.push_back(ch);
-    // Ordering constraints: the variables of the new factors last (group 2), as in iSAM2, and
-    // their neighbours through a factor just before them (group 1). The next update's factors
-    // most likely touch those too (the next odometry edge, a loop closure to the pose after the
-    // last one closed), and then only a short path from the root is re-eliminated; without
-    // group 1 such a neighbour sinks deep into the tree (sphere2500: 1.4× faster overall).
     constrained.assign(affected.size(), 0);
-    const int in_affected = s.nextStamp();
-    for (std::size_t i = 0; i < affected.size(); ++i) {
-      s.stamp[affected[i]] = in_affected;
-      s.local[affected[i]] = static_cast<int>(i);
-    }
     for (std::size_t i = 0; i < affected.size(); ++i)
-      if (observed.count(s.vars[affected[i]].key)) constrained[i] = 2;
-    for (std::size_t i = 0; i < affected.size(); ++i) {
-      if (constrained[i] != 2) continue;
-      for (int fi : s.vars[affected[i]].factors) {
-        if (!s.factors[fi].active) continue;
-        for (int u : s.factors[fi].vars)
-          if (s.stamp[u] == in_affected && constrained[s.local[u]] == 0) constrained[s.local[u]] = 1;
-      }
-    }
+      constrained[i] = observed.count(s.vars[affected[i]].key) > 0;
     t1 = std::chrono::steady_clock::now();
     if (!affected.empty()) er = incremental::eliminate(s, affected, orphans, constrained, j);
   } catch (...) {

@@ -56,6 +56,16 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
   return moved;
 }
 
+namespace {
+
+/// Drops the variables that caught up with their Gauss-Newton solution from the lagging list.
+void dropCaughtUp(State& s) {
+  std::vector<int>& lag = s.lagging_list;
+  lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+}
+
+}  // namespace
+
 void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
   const IncrementalSmootherParams& P = s.params;
   result.trust_region_radius = s.radius;
@@ -69,8 +79,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       s.lagging[v] = 0;
   }
   if (moving.empty()) {
-    std::vector<int>& lag = s.lagging_list;
-    lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+    dropCaughtUp(s);
     return;
   }
   // Local layout of the moving variables.
@@ -101,8 +110,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       flagIfPastThreshold(v);
     }
     result.variables_moved = static_cast<int>(moving.size());
-    std::vector<int>& lag = s.lagging_list;
-    lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+    dropCaughtUp(s);
     return;
   }
   // The factors the step touches; the linear model of each, ½‖A δ + b‖², at the current delta.
@@ -248,19 +256,16 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       ++result.trust_region_tries;
       const double actual = error_before - error_after;
       const bool finite = std::isfinite(error_after);
-      // Gain ratio ρ = actual / predicted reduction. A step the model says gains nothing (already at
-      // the Gauss-Newton point up to round-off) is kept when it does not make things worse.
-      // Below `noise` both reductions are round-off (a step at the solution already): keep it
-      // when it does not make things measurably worse.
+      // Gain ratio ρ = actual / predicted reduction. Below `noise` both reductions are round-off
+      // (the step starts at the solution already): it is kept when it does not make things
+      // measurably worse, and says nothing about the model.
       const double noise = 1e-12 * (1.0 + error_before);
       const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
       const bool accept = finite && rho > P.min_gain_ratio;
-      {
-        if (!accept || (predicted > noise && rho < 0.25))
-          s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
-        else if (predicted > noise && rho > 0.75)  // round-off says nothing of the model
-          s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
-      }
+      if (!accept || (predicted > noise && rho < 0.25))
+        s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
+      else if (predicted > noise && rho > 0.75)
+        s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
       if (accept) {
         const bool full = b1 == 1.0 && b2 == 0.0;
         for (int v : moving) {
@@ -310,9 +315,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     throw;
   }
   result.trust_region_radius = s.radius;
-  // Drop the variables that caught up with the Gauss-Newton solution from the lagging list.
-  std::vector<int>& lag = s.lagging_list;
-  lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
+  dropCaughtUp(s);
 }
 
 Eigen::MatrixXd marginalCovariance(const State& s, int v) {

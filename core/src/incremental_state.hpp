@@ -129,8 +129,8 @@ struct State {
 /// Steps of an update, in the order IncrementalSmoother::update runs them.
 
 /// Re-eliminates `affected` (variable indices) from the factors lying entirely among them and the
-/// marginals of the `orphans`; `ordering_group` (0, 1, 2 per affected variable) constrains the
-/// ordering: group 0 first, group 2 last.
+/// marginals of the `orphans`, in a CCOLAMD order with the `observed` variables (those of the
+/// new factors) last and their neighbours just before them.
 /// The new cliques are allocated in the state (their ids in journal.new_cliques) and hold the
 /// orphans as children, but nothing else of the tree changes: commitElimination links them in.
 /// Throws UnderconstrainedError (after which the caller rolls back).
@@ -140,7 +140,7 @@ struct EliminationResult {
   std::vector<int> orphan_parent;
 };
 EliminationResult eliminate(State& s, const std::vector<int>& affected, const std::vector<int>& orphans,
-                            const std::vector<char>& ordering_group, Journal& journal);
+                            const std::vector<char>& observed, Journal& journal);
 
 /// Top-down back-substitution from the roots into delta_gn, solving every new clique and descending
 /// into older ones only where the separator's solution moved by more than the wildfire threshold.
