@@ -44,6 +44,7 @@ struct ReplayStats {
   long dropped_edges = 0;
   long relinearized = 0, reeliminated = 0, rejected_steps = 0;
   int max_clique_dim = 0;
+  std::size_t factor_nonzeros = 0;
 };
 
 template <class T>
@@ -100,6 +101,7 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
   if (isam) {
     full = isam->estimate();
     st.max_clique_dim = isam->maxCliqueDim();
+    st.factor_nonzeros = isam->factorNonzeros();
   }
   for (const auto& f : replay.fileFactors()) {
     bool present = true;
@@ -148,6 +150,10 @@ int main(int argc, char** argv) {
          "--relinearize-skip", replay_opt.params.relinearize_skip,
          "with --incremental: relinearise only in every N-th update (GTSAM's relinearizeSkip; default 10)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--relinearize-now", replay_opt.params.relinearize_now_multiple,
+                 "with --incremental: relinearise a pose in any update once its delta exceeds this multiple "
+                 "of the threshold (default 7; 0: wait for the skip)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")
       ->check(CLI::NonNegativeNumber);
@@ -203,7 +209,8 @@ int main(int argc, char** argv) {
             .add("relinearized", st.relinearized)
             .add("reeliminated", st.reeliminated)
             .add("carried_over_steps", st.rejected_steps)
-            .add("max_clique_dim", st.max_clique_dim);
+            .add("max_clique_dim", st.max_clique_dim)
+            .add("factor_nonzeros", st.factor_nonzeros);
         std::cout << j.str() << "\n";
       }
       return 0;

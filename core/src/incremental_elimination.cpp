@@ -265,16 +265,6 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
   std::sort(by_last.begin(), by_last.end(),
             [&](int a, int b) { return clique_frontals[a].back() < clique_frontals[b].back(); });
   std::vector<int> scalar(m, -1);  // offset of an affected variable inside the current clique
-  // One buffer for every clique's H (only its lower triangle is used), so that the large ones
-  // near the root are not allocated (and page-faulted) afresh each time.
-  int max_n = 0;
-  for (int q = 0; q < nc; ++q) {
-    const Clique& c = s.cliques[out.new_cliques[q]];
-    max_n = std::max(max_n, c.frontal_dim + c.separator_dim);
-  }
-  if (s.scratch.size() < static_cast<std::size_t>(max_n) * max_n)
-    s.scratch.resize(static_cast<std::size_t>(max_n) * max_n);
-  Eigen::VectorXd y;
   std::vector<Run> runs;
   for (int q : by_last) {
     Clique& c = s.cliques[out.new_cliques[q]];
@@ -282,9 +272,12 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
     int off = 0;
     for (int v : c.frontals) scalar[s.local[v]] = off, off += s.vars[v].dim;
     for (int v : c.separator) scalar[s.local[v]] = off, off += s.vars[v].dim;
-    Eigen::Map<Eigen::MatrixXd> H(s.scratch.data(), n, n);
+    // H and y are assembled, and factored, in the clique's own storage (see Clique).
+    c.storage = s.takeBuffer(static_cast<std::size_t>(n) * n + n);
+    Eigen::Map<Eigen::MatrixXd> H = c.matrix();
+    Eigen::Map<Eigen::VectorXd> y = c.vector();
     H.triangularView<Eigen::Lower>().setZero();
-    y.setZero(n);
+    y.setZero();
     // Factors: H += AᵀA, y −= Aᵀb (cost ½‖Aδ + b‖², normal equations H δ = y).
     for (int k : clique_frontals[q])
       for (int r : rows_at[k]) {
@@ -329,16 +322,16 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
         m += d;
       }
       for (const Run& a : runs) {
-        y.segment(a.h, a.len) += child.msg_y.segment(a.m, a.len);
+        y.segment(a.h, a.len) += child.msgY().segment(a.m, a.len);
         for (const Run& b : runs) {
           if (&a == &b) {  // the diagonal block: lower triangles correspond
             H.block(a.h, a.h, a.len, a.len).triangularView<Eigen::Lower>() +=
-                child.msg_H.block(a.m, a.m, a.len, a.len);
+                child.msgH().block(a.m, a.m, a.len, a.len);
           } else if (b.h < a.h) {  // a block of H's lower triangle
             if (b.m < a.m)
-              H.block(a.h, b.h, a.len, b.len) += child.msg_H.block(a.m, b.m, a.len, b.len);
+              H.block(a.h, b.h, a.len, b.len) += child.msgH().block(a.m, b.m, a.len, b.len);
             else
-              H.block(a.h, b.h, a.len, b.len) += child.msg_H.block(b.m, a.m, b.len, a.len).transpose();
+              H.block(a.h, b.h, a.len, b.len) += child.msgH().block(b.m, a.m, b.len, a.len).transpose();
           }
         }
       }
@@ -359,15 +352,10 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
       lapack::trsmRightLowerTrans(ns, nf, H.data(), n, H.data() + nf, n);
       lapack::syrkLowerMinus(ns, nf, H.data() + nf, n, H.data() + nf + static_cast<std::size_t>(nf) * n, n);
     }
-    const auto L = H.topLeftCorner(nf, nf).triangularView<Eigen::Lower>();
-    c.R.setZero(nf, nf);
-    c.R.triangularView<Eigen::Upper>() = H.topLeftCorner(nf, nf).transpose();
-    c.d = y.head(nf);
-    L.solveInPlace(c.d);
-    c.T = H.bottomLeftCorner(ns, nf).transpose();
-    c.msg_H = H.bottomRightCorner(ns, ns);
-    c.msg_y = y.tail(ns);
-    if (ns > 0) c.msg_y.noalias() -= H.bottomLeftCorner(ns, nf) * c.d;
+    // d = L⁻¹ y_F, y_msg = y_S − Tᵀ d, in place.
+    auto d = y.head(nf);
+    H.topLeftCorner(nf, nf).triangularView<Eigen::Lower>().solveInPlace(d);
+    if (ns > 0) y.tail(ns).noalias() -= H.bottomLeftCorner(ns, nf) * d;
   }
   return out;
 }

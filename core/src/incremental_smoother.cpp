@@ -75,10 +75,12 @@ IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params
     : s_(std::make_unique<State>()) {
   if (!(params.relinearize_threshold >= 0.0) || !(params.wildfire_threshold >= 0.0) ||
       !(params.trust_region_initial > 0.0) || !(params.trust_region_max >= params.trust_region_initial) ||
-      params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0))
+      params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0) ||
+      !(params.relinearize_now_multiple >= 0.0))
     throw std::invalid_argument(
         "IncrementalSmoother: thresholds must be ≥ 0, trust_region_initial > 0, trust_region_max ≥ "
-        "trust_region_initial, max_trust_region_tries ≥ 1 and relinearize_skip ≥ 1");
+        "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1 and "
+        "relinearize_now_multiple ≥ 0");
   for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)
     if (!(thr >= 0.0))
       throw std::invalid_argument(std::string("IncrementalSmoother: relinearize threshold for '") + symbol +
@@ -160,6 +162,17 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       s.force_relinearize = false;
       relin = std::move(s.relinearize_list);
       s.relinearize_list.clear();
+    } else if (s.params.relinearize_now_multiple > 0.0) {
+      // Between those updates, a variable whose delta ran far past its threshold is relinearised
+      // at once: its linearisation no longer models it, and Gauss-Newton steps from a stale
+      // Jacobian can overshoot, flip at each relinearisation and grow (sphere2500: a pose swung
+      // ±2 m in z every 10 updates, and the final error was 1145 instead of 1134).
+      std::vector<int> waiting;
+      for (int v : s.relinearize_list) {
+        const double limit = s.params.relinearize_now_multiple * s.vars[v].relinearize_threshold;
+        (s.deltaOf(v).cwiseAbs().maxCoeff() > limit ? relin : waiting).push_back(v);
+      }
+      if (!relin.empty()) s.relinearize_list = std::move(waiting);
     }
     std::vector<int> touched;  // variables whose cliques must be re-eliminated
     const int fst = s.nextFactorStamp();
@@ -235,7 +248,9 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   }
 
   // Commit: the new cliques replace the removed top of the tree.
-  for (int c : removed_cliques) s.freeClique(c);
+  std::size_t freed = 0;
+  for (int c : removed_cliques) freed += s.cliques[c].storage.capacity, s.freeClique(c);
+  s.trimBufferPool(freed);
   for (std::size_t i = 0; i < affected.size(); ++i) s.vars[affected[i]].clique = er.clique_of[i];
   for (std::size_t i = 0; i < orphans.size(); ++i) s.cliques[orphans[i]].parent = er.orphan_parent[i];
   s.roots.erase(std::remove_if(s.roots.begin(), s.roots.end(), [&](int c) { return !s.cliques[c].alive; }),
@@ -311,6 +326,16 @@ int IncrementalSmoother::maxCliqueDim() const {
   for (const Clique& c : s_->cliques)
     if (c.alive) m = std::max(m, c.frontal_dim + c.separator_dim);
   return m;
+}
+
+std::size_t IncrementalSmoother::factorNonzeros() const {
+  std::size_t n = 0;
+  for (const Clique& c : s_->cliques)
+    if (c.alive) {
+      const std::size_t nf = static_cast<std::size_t>(c.frontal_dim);
+      n += nf * (nf + 1) / 2 + nf * static_cast<std::size_t>(c.separator_dim);
+    }
+  return n;
 }
 
 }  // namespace strata

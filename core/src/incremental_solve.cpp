@@ -39,9 +39,10 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     }
     if (!solve) continue;
     c.solved_separator = xs;
-    x = c.d;
-    if (c.separator_dim > 0) x.noalias() -= c.T * xs;
-    c.R.triangularView<Eigen::Upper>().solveInPlace(x);
+    // R x = d − T xs with R = Lᵀ; Tᵀ is stored, so T xs is a dot product per frontal row.
+    x = c.d();
+    if (c.separator_dim > 0) x.noalias() -= c.Tt().transpose() * xs;
+    c.L().transpose().triangularView<Eigen::Upper>().solveInPlace(x);
     off = 0;
     for (int v : c.frontals) {
       auto old = s.deltaGnOf(v);
@@ -342,12 +343,12 @@ Eigen::MatrixXd marginalCovariance(const State& s, int v) {
   for (int c : path) {  // bottom-up: z_F = R⁻ᵀ (e_F − Σ Tᵀ z of the cliques below)
     const Clique& q = s.cliques[c];
     Eigen::MatrixXd zf = gather(q.frontals, acc, q.frontal_dim);
-    q.R.triangularView<Eigen::Upper>().transpose().solveInPlace(zf);
+    q.L().triangularView<Eigen::Lower>().solveInPlace(zf);
     int o = 0;
     for (int u : q.frontals)
       acc.middleRows(offset.at(u), s.vars[u].dim) = zf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
     if (q.separator_dim > 0) {
-      const Eigen::MatrixXd ts = q.T.transpose() * zf;
+      const Eigen::MatrixXd ts = q.Tt() * zf;
       o = 0;
       for (int u : q.separator)
         acc.middleRows(offset.at(u), s.vars[u].dim) -= ts.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;
@@ -358,8 +359,8 @@ Eigen::MatrixXd marginalCovariance(const State& s, int v) {
   for (auto it = path.rbegin(); it != path.rend(); ++it) {
     const Clique& q = s.cliques[*it];
     Eigen::MatrixXd xf = gather(q.frontals, acc, q.frontal_dim);
-    if (q.separator_dim > 0) xf.noalias() -= q.T * gather(q.separator, x, q.separator_dim);
-    q.R.triangularView<Eigen::Upper>().solveInPlace(xf);
+    if (q.separator_dim > 0) xf.noalias() -= q.Tt().transpose() * gather(q.separator, x, q.separator_dim);
+    q.L().transpose().triangularView<Eigen::Upper>().solveInPlace(xf);
     int o = 0;
     for (int u : q.frontals)
       x.middleRows(offset.at(u), s.vars[u].dim) = xf.middleRows(o, s.vars[u].dim), o += s.vars[u].dim;

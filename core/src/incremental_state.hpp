@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -37,17 +38,42 @@ struct FactorSlot {
 /// A clique: the conditional R δ_F + T δ_S = d of its frontal variables F given its separator S
 /// (R upper triangular), and the marginal (H_msg, y_msg) on S it sent to its parent:
 /// the information form ½ δ_Sᵀ H_msg δ_S − y_msgᵀ δ_S.
+/// All of it stays where elimination left it, in one column-major n×n matrix (n = |F| + |S|)
+/// followed by an n-vector, with no copy out:
+///     [ L        ·     ]   [ d     ]      L = Rᵀ (lower), L Lᵀ = H_FF;
+///     [ Tᵀ   H_msg     ]   [ y_msg ]      H_msg in its lower triangle;
+/// the upper triangle holds leftovers of the assembly.
+/// Uninitialised doubles (a clique's storage is assembled from zero where it is used; zeroing it
+/// all on allocation would double the cost of the large ones).
+struct Buffer {
+  std::unique_ptr<double[]> data;
+  std::size_t capacity = 0;
+};
+
 struct Clique {
   std::vector<int> frontals, separator;  // variable indices, in elimination order
   int frontal_dim = 0, separator_dim = 0;
   int parent = -1;
   std::vector<int> children;
-  Eigen::MatrixXd R, T;
-  Eigen::VectorXd d;
-  Eigen::MatrixXd msg_H;  // lower triangle only (the upper one holds leftovers of the scratch matrix)
-  Eigen::VectorXd msg_y;
+  Buffer storage;
   Eigen::VectorXd solved_separator;  // δ_S (Gauss-Newton) when the clique was last solved
   bool alive = false;
+
+  int dim() const { return frontal_dim + separator_dim; }
+  Eigen::Map<Eigen::MatrixXd> matrix() { return {storage.data.get(), dim(), dim()}; }
+  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {storage.data.get(), dim(), dim()}; }
+  Eigen::Map<Eigen::VectorXd> vector() {
+    return {storage.data.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
+  }
+  Eigen::Map<const Eigen::VectorXd> vector() const {
+    return {storage.data.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
+  }
+  /// L = Rᵀ (use its lower triangle), Tᵀ (|S| × |F|), d, H_msg (lower triangle), y_msg.
+  auto L() const { return matrix().topLeftCorner(frontal_dim, frontal_dim); }
+  auto Tt() const { return matrix().bottomLeftCorner(separator_dim, frontal_dim); }
+  auto d() const { return vector().head(frontal_dim); }
+  auto msgH() const { return matrix().bottomRightCorner(separator_dim, separator_dim); }
+  auto msgY() const { return vector().tail(separator_dim); }
 };
 
 /// What an update changed before its numeric elimination, so that a failure can be undone.
@@ -81,7 +107,32 @@ struct State {
   long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update
 
-  std::vector<double> scratch;  // elimination: the assembled matrix of one clique
+  // Storage of freed cliques, by capacity, for the next ones: the large cliques near the root are
+  // then not allocated (and page-faulted) afresh in each update. Only large buffers are kept.
+  std::multimap<std::size_t, Buffer> buffer_pool;
+  static constexpr std::size_t kPooledBufferMin = 1 << 14;  // doubles
+  /// Storage of at least `size` doubles, from the pool when one is large enough.
+  Buffer takeBuffer(std::size_t size) {
+    if (size >= kPooledBufferMin) {
+      const auto it = buffer_pool.lower_bound(size);
+      if (it != buffer_pool.end() && it->first <= 4 * size) {
+        Buffer b = std::move(it->second);
+        buffer_pool.erase(it);
+        return b;
+      }
+    }
+    return Buffer{std::unique_ptr<double[]>(new double[size]), size};
+  }
+  /// Keeps the largest pooled buffers up to `doubles` in all (what one update freed is what the
+  /// next one is likely to need; beyond that the pool would only hold memory).
+  void trimBufferPool(std::size_t doubles) {
+    std::size_t total = 0;
+    for (auto it = buffer_pool.rbegin(); it != buffer_pool.rend(); ++it) total += it->first;
+    while (total > doubles && !buffer_pool.empty()) {
+      total -= buffer_pool.begin()->first;
+      buffer_pool.erase(buffer_pool.begin());
+    }
+  }
   // Scratch, sized to the variables (stamps avoid clearing between uses).
   std::vector<int> stamp, local;
   int stamp_value = 0;
@@ -113,6 +164,8 @@ struct State {
     return c;
   }
   void freeClique(int c) {
+    Buffer& b = cliques[c].storage;
+    if (b.capacity >= kPooledBufferMin) buffer_pool.emplace(b.capacity, std::move(b));
     cliques[c] = Clique{};
     free_cliques.push_back(c);
   }

@@ -254,6 +254,39 @@ TEST_CASE("from a poor initial guess on a well-posed problem the smoother does n
   CHECK(smoother.error() < (threshold > 0.0 ? 1e-3 : 1e-9));
 }
 
+TEST_CASE("a variable far past its threshold is relinearised at once, whatever relinearize_skip says") {
+  // relinearize_skip 1000: no scheduled relinearisation here. x1's guess is `offset` metres from
+  // where its factor puts it; the first update's step moves it by min(offset, 1 m, the initial
+  // trust region). 1 m is ten times the threshold: relinearised in the next update, unless
+  // relinearize_now_multiple is 0; 0.3 m is past the threshold but not far: it waits.
+  struct Case {
+    double offset, multiple;
+    int relinearized;
+  };
+  const Case c = GENERATE(Case{3.0, 7.0, 1}, Case{3.0, 0.0, 0}, Case{0.3, 7.0, 0});
+  IncrementalSmootherParams params;
+  params.relinearize_skip = 1000;
+  params.relinearize_now_multiple = c.multiple;
+  IncrementalSmoother smoother(params);
+  FactorGraph f;
+  f.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.01));
+  f.emplace<BetweenFactor<SE3>>(X(0), X(1), SE3(SO3(), Vector3(1.0, 0.0, 0.0)),
+                                NoiseModel::isotropic(6, 0.1));
+  Values v;
+  v.insert(X(0), SE3());
+  v.insert(X(1), SE3(SO3(), Vector3(1.0 + c.offset, 0.0, 0.0)));
+  const IncrementalUpdateResult first = smoother.update(f, v);
+  CHECK(first.variables_relinearized == 0);
+  const double moved_to = smoother.estimate<SE3>(X(1)).translation().x();
+  INFO("offset " << c.offset << " m, multiple " << c.multiple << ": first step to x = " << moved_to);
+  CHECK(1.0 + c.offset - moved_to == Approx(std::min(c.offset, 1.0)));
+  const IncrementalUpdateResult second = smoother.update();
+  CHECK(second.variables_relinearized == c.relinearized);
+  // Relinearised: the linearisation point is where the first step left the estimate.
+  CHECK(smoother.linearizationPoint().at<SE3>(X(1)).translation().x() ==
+        Approx(c.relinearized ? moved_to : 1.0 + c.offset));
+}
+
 TEST_CASE("an under-constrained update names the variable and leaves the smoother unchanged") {
   IncrementalSmoother smoother;
   FactorGraph start;
@@ -417,11 +450,13 @@ std::pair<double, double> replayAndBatch(const std::string& path, int relineariz
 
 }  // namespace
 
-TEST_CASE("sphere2500 fed one pose at a time ends within 1 % of the batch optimum") {
+TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch optimum") {
+  // The issue asks for 1 %. Without relinearize_now_multiple it ends 0.8 % above (a pose
+  // oscillates between relinearisations); with it, at the batch optimum.
   const std::string path = testing::requireData("pose_graphs/sphere2500.g2o");
   const auto [incremental, batch] = replayAndBatch(path, 10);
   INFO("incremental " << incremental << ", batch " << batch);
-  CHECK(incremental <= 1.01 * batch);
+  CHECK(incremental <= 1.005 * batch);
 }
 
 TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optimum") {

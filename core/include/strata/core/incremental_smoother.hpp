@@ -8,7 +8,8 @@
 // and the marginal it passed to its parent when it was eliminated (the Schur complement on S).
 // An update
 //   1. relinearises only the variables whose applied delta from the linearisation point exceeds
-//      a per-type threshold (fluid relinearisation), with the factors that touch them;
+//      a per-type threshold (fluid relinearisation), with the factors that touch them: in every
+//      relinearize_skip-th update, and in any update once the delta is far past the threshold;
 //   2. removes the cliques that hold a variable of a new, removed or relinearised factor, with
 //      their ancestors up to the root, and re-eliminates just those variables: the factors that
 //      lie entirely among them plus the cached marginals of the orphaned subtrees, in a
@@ -53,11 +54,17 @@ struct IncrementalSmootherParams {
   /// `relinearize_threshold` for the variables of that symbol.
   std::map<char, double> relinearize_threshold_by_symbol;
   /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, same default); in
-  /// between, the variables past their threshold wait, and their estimate is still θ ⊕ δ. 1 is
-  /// more accurate and slower on large graphs with loops (sphere2500: error 1134.3 instead of
-  /// 1144.9, in twice the time). An update whose step the trust region refused relinearises in
-  /// the next update whatever this says.
+  /// between, the variables past their threshold wait (unless far past it: see
+  /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. 1 costs more on large graphs
+  /// with loops (sphere2500: twice the time, for the same final error). An update whose step the
+  /// trust region refused relinearises in the next update whatever this says.
   int relinearize_skip = 10;
+  /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
+  /// multiple of its threshold is relinearised all the same: so far from its linearisation point
+  /// the linear model no longer holds, and waiting lets Gauss-Newton overshoot, flip sign at each
+  /// relinearisation and grow (sphere2500: error 1134.2 instead of 1145.1 at about the same
+  /// time; w20000: the same error, about 1.2× the relinearisations). 0 waits (GTSAM's behaviour).
+  double relinearize_now_multiple = 7.0;
   /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
   /// than this (max abs tangent component) since the clique was last solved, and a variable within
   /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
@@ -136,6 +143,9 @@ class IncrementalSmoother {
   std::size_t numCliques() const;
   /// Largest clique (frontal + separator scalar dimension), for diagnostics.
   int maxCliqueDim() const;
+  /// Scalar nonzeros of the square-root factor (Σ over cliques of R's upper triangle and T), the
+  /// Bayes tree's fill: what back-substitution reads and re-elimination rebuilds.
+  std::size_t factorNonzeros() const;
 
  private:
   std::unique_ptr<incremental::State> s_;
