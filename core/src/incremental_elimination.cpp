@@ -290,9 +290,19 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
           int cb = 0;
           for (std::size_t b = 0; b < f.vars.size(); ++b) {
             const int db = s.vars[f.vars[b]].dim, ob = scalar[s.local[f.vars[b]]];
+            using Block6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>>;
+            const bool pose_block = da == 6 && db == 6 && A.rows() == 6;  // poses, 6-dim residuals
             if (ob > oa) {
-            } else if (da == 6 && db == 6 && A.rows() == 6) {  // poses under 6-dim residuals
-              using Block6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>>;
+            } else if (ob == oa) {  // a diagonal block: its lower triangle only (the storage above
+                                    // the diagonal is never initialised, so it is never read)
+              if (pose_block)
+                H.block<6, 6>(oa, oa).selfadjointView<Eigen::Lower>().rankUpdate(
+                    Block6(A.data() + static_cast<std::size_t>(ca) * 6).transpose());
+              else
+                H.block(oa, oa, da, da)
+                    .selfadjointView<Eigen::Lower>()
+                    .rankUpdate(A.middleCols(ca, da).transpose());
+            } else if (pose_block) {
               H.block<6, 6>(oa, ob).noalias() +=
                   Block6(A.data() + static_cast<std::size_t>(ca) * 6).transpose() *
                   Block6(A.data() + static_cast<std::size_t>(cb) * 6);

@@ -35,14 +35,6 @@ struct FactorSlot {
   bool active = true;
 };
 
-/// A clique: the conditional R δ_F + T δ_S = d of its frontal variables F given its separator S
-/// (R upper triangular), and the marginal (H_msg, y_msg) on S it sent to its parent:
-/// the information form ½ δ_Sᵀ H_msg δ_S − y_msgᵀ δ_S.
-/// All of it stays where elimination left it, in one column-major n×n matrix (n = |F| + |S|)
-/// followed by an n-vector, with no copy out:
-///     [ L        ·     ]   [ d     ]      L = Rᵀ (lower), L Lᵀ = H_FF;
-///     [ Tᵀ   H_msg     ]   [ y_msg ]      H_msg in its lower triangle;
-/// the upper triangle holds leftovers of the assembly.
 /// Uninitialised doubles (a clique's storage is assembled from zero where it is used; zeroing it
 /// all on allocation would double the cost of the large ones).
 struct Buffer {
@@ -50,6 +42,14 @@ struct Buffer {
   std::size_t capacity = 0;
 };
 
+/// A clique: the conditional R δ_F + T δ_S = d of its frontal variables F given its separator S
+/// (R upper triangular), and the marginal (H_msg, y_msg) on S it sent to its parent:
+/// the information form ½ δ_Sᵀ H_msg δ_S − y_msgᵀ δ_S.
+/// All of it stays where elimination left it, in one column-major n×n matrix (n = |F| + |S|)
+/// followed by an n-vector, with no copy out:
+///     [ L        ·     ]   [ d     ]      L = Rᵀ (lower), L Lᵀ = H_FF;
+///     [ Tᵀ   H_msg     ]   [ y_msg ]      H_msg in its lower triangle;
+/// above the diagonal the storage is uninitialised or holds leftovers, and is never read.
 struct Clique {
   std::vector<int> frontals, separator;  // variable indices, in elimination order
   int frontal_dim = 0, separator_dim = 0;
