@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--relinearize-now", replay_opt.params.relinearize_now_multiple,
                  "with --incremental: relinearise a pose in any update once its delta exceeds this multiple "
-                 "of the threshold (default 7; 0: wait for the skip)")
+                 "of the threshold (default 10; 0: wait for the skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")

@@ -62,9 +62,10 @@ struct IncrementalSmootherParams {
   /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
   /// multiple of its threshold is relinearised all the same: so far from its linearisation point
   /// the linear model no longer holds, and waiting lets Gauss-Newton overshoot, flip sign at each
-  /// relinearisation and grow (sphere2500: error 1134.2 instead of 1145.1 at about the same
-  /// time; w20000: the same error, about 1.2× the relinearisations). 0 waits (GTSAM's behaviour).
-  double relinearize_now_multiple = 7.0;
+  /// relinearisation and grow (sphere2500: error 1135.8 instead of 1145.1, with as many variables
+  /// re-eliminated; 7 gives 1134.2 for 8 % more). On w20000 it changes nothing but the cost
+  /// (1.3× the re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
+  double relinearize_now_multiple = 10.0;
   /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
   /// than this (max abs tangent component) since the clique was last solved, and a variable within
   /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
