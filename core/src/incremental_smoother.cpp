@@ -166,7 +166,7 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       // Between those updates, a variable whose delta ran far past its threshold is relinearised
       // at once: its linearisation no longer models it, and Gauss-Newton steps from a stale
       // Jacobian can overshoot, flip at each relinearisation and grow (sphere2500: a pose swung
-      // ±2 m in z every 10 updates, and the final error was 1145 instead of 1134).
+      // ±2 m in z every 10 updates, and the final error was 1145 instead of 1136).
       std::vector<int> waiting;
       for (int v : s.relinearize_list) {
         const double limit = s.params.relinearize_now_multiple * s.vars[v].relinearize_threshold;

@@ -287,6 +287,24 @@ TEST_CASE("a variable far past its threshold is relinearised at once, whatever r
         Approx(c.relinearized ? moved_to : 1.0 + c.offset));
 }
 
+TEST_CASE("the Bayes tree's stored entries and widest clique are reported") {
+  // A prior on l0 and edges l0–l1, l0–l2 (3-vectors). A fill-reducing ordering eliminates a leaf
+  // before the hub l0, and then the factor stores 36 entries: a clique per variable (the root
+  // {l0}: 6; l1 and l2 with separator l0: 6 + 9 each), or l0 merged with the leaf eliminated last
+  // (21) above the other leaf (15); no clique spans more than two variables. (The hub first would
+  // make one dense clique of all three: 45.)
+  IncrementalSmoother smoother;
+  FactorGraph f;
+  f.emplace<PriorFactor<Vector3>>(L(0), Vector3::Zero(), NoiseModel::isotropic(3, 0.1));
+  f.emplace<BetweenFactor<Vector3>>(L(0), L(1), Vector3(1.0, 0.0, 0.0), NoiseModel::isotropic(3, 0.1));
+  f.emplace<BetweenFactor<Vector3>>(L(0), L(2), Vector3(0.0, 1.0, 0.0), NoiseModel::isotropic(3, 0.1));
+  Values v;
+  for (int i = 0; i < 3; ++i) v.insert(L(i), Vector3::Zero());
+  smoother.update(f, v);
+  CHECK(smoother.maxCliqueDim() == 6);
+  CHECK(smoother.factorNonzeros() == 36);
+}
+
 TEST_CASE("an under-constrained update names the variable and leaves the smoother unchanged") {
   IncrementalSmoother smoother;
   FactorGraph start;

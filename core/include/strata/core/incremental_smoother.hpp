@@ -144,8 +144,8 @@ class IncrementalSmoother {
   std::size_t numCliques() const;
   /// Largest clique (frontal + separator scalar dimension), for diagnostics.
   int maxCliqueDim() const;
-  /// Scalar nonzeros of the square-root factor (Σ over cliques of R's upper triangle and T), the
-  /// Bayes tree's fill: what back-substitution reads and re-elimination rebuilds.
+  /// Scalar entries of the square-root factor as stored (Σ over cliques of R's upper triangle and
+  /// T, dense within a clique): the Bayes tree's fill, what back-substitution reads.
   std::size_t factorNonzeros() const;
 
  private:
