@@ -111,7 +111,8 @@ struct State {
   // then not allocated (and page-faulted) afresh in each update. Only large buffers are kept.
   std::multimap<std::size_t, Buffer> buffer_pool;
   static constexpr std::size_t kPooledBufferMin = 1 << 14;  // doubles
-  /// Storage of at least `size` doubles, from the pool when one is large enough.
+  /// Storage of at least `size` doubles: a pooled buffer when one fits and is at most 4× larger
+  /// (so that a small clique does not hold a root-sized buffer), else a new one.
   Buffer takeBuffer(std::size_t size) {
     if (size >= kPooledBufferMin) {
       const auto it = buffer_pool.lower_bound(size);
