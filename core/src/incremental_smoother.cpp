@@ -48,10 +48,11 @@ void rollback(State& s, Journal& j) {
   for (auto& [fi, lin] : j.lin) s.factors[fi].lin = std::move(lin);
   s.updates = j.updates;
   s.force_relinearize = j.force_relinearize;
-  for (auto& [v, old] : j.theta) {
-    s.vars[v].theta->assign(*old);
-    if (!s.relinearize[v]) s.relinearize[v] = 1, s.relinearize_list.push_back(v);
-  }
+  s.relinearize_list = std::move(j.relinearize_list);
+  s.sweep_list = std::move(j.sweep_list);
+  for (int v : s.relinearize_list) s.relinearize[v] = 1;
+  for (int v : s.sweep_list) s.relinearize[v] = 1;
+  for (auto& [v, old] : j.theta) s.vars[v].theta->assign(*old);
   for (auto& [v, d] : j.delta) s.deltaOf(v) = d;
   for (auto& [v, d] : j.delta_gn) s.deltaGnOf(v) = d;
   for (std::size_t v = j.num_vars; v < s.vars.size(); ++v) {
@@ -69,6 +70,65 @@ void rollback(State& s, Journal& j) {
   }
 }
 
+/// Clique indices in post-order (children before parents, each subtree contiguous).
+std::vector<int> postOrder(const State& s) {
+  std::vector<int> rank(s.cliques.size(), 0);
+  std::vector<std::pair<int, std::size_t>> path;  // (clique, next child to visit)
+  int next = 0;
+  for (int root : s.roots) {
+    path.emplace_back(root, 0);
+    while (!path.empty()) {
+      const int c = path.back().first;
+      const std::size_t i = path.back().second++;
+      if (i < s.cliques[c].children.size()) {
+        path.emplace_back(s.cliques[c].children[i], 0);
+      } else {
+        rank[c] = next++;
+        path.pop_back();
+      }
+    }
+  }
+  return rank;
+}
+
+/// Which of `candidates` (in priority order) to relinearise now: each in turn is taken if the
+/// cliques to re-eliminate (the paths to the root from the taken candidates' factors' variables
+/// and from `touched_anyway`) then still hold at most `budget` frontal variables; the first
+/// candidate always. A candidate that does not fit may be followed by one that does (its path
+/// joins the marked part sooner); after 32 that do not, the rest wait without being walked.
+/// budget 0: all of them.
+std::vector<char> withinBudget(const State& s, const std::vector<int>& candidates,
+                               const std::vector<int>& touched_anyway, int budget) {
+  std::vector<char> take(candidates.size(), budget <= 0);
+  if (budget <= 0 || candidates.empty()) return take;
+  std::vector<char> mark(s.cliques.size(), 0);
+  std::vector<int> path;
+  long cost = 0;
+  auto walk = [&](int v) {
+    for (int c = s.vars[v].clique; c >= 0 && !mark[c]; c = s.cliques[c].parent) {
+      mark[c] = 1;
+      path.push_back(c);
+      cost += static_cast<long>(s.cliques[c].frontals.size());
+    }
+  };
+  for (int v : touched_anyway) walk(v);
+  int refused = 0;
+  for (std::size_t i = 0; i < candidates.size() && refused < 32; ++i) {
+    path.clear();
+    const long before = cost;
+    for (int fi : s.vars[candidates[i]].factors)
+      for (int u : s.factors[fi].vars) walk(u);
+    if (i == 0 || cost <= budget) {
+      take[i] = 1;
+    } else {
+      for (int c : path) mark[c] = 0;
+      cost = before;
+      ++refused;
+    }
+  }
+  return take;
+}
+
 }  // namespace
 
 IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params)
@@ -76,11 +136,11 @@ IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params
   if (!(params.relinearize_threshold >= 0.0) || !(params.wildfire_threshold >= 0.0) ||
       !(params.trust_region_initial > 0.0) || !(params.trust_region_max >= params.trust_region_initial) ||
       params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0) ||
-      !(params.relinearize_now_multiple >= 0.0))
+      params.relinearize_max_reeliminated < 0 || !(params.relinearize_now_multiple >= 0.0))
     throw std::invalid_argument(
         "IncrementalSmoother: thresholds must be ≥ 0, trust_region_initial > 0, trust_region_max ≥ "
         "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1 and "
-        "relinearize_now_multiple ≥ 0");
+        "relinearize_now_multiple and relinearize_max_reeliminated ≥ 0");
   for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)
     if (!(thr >= 0.0))
       throw std::invalid_argument(std::string("IncrementalSmoother: relinearize threshold for '") + symbol +
@@ -158,21 +218,52 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     std::vector<int> relin;
     j.updates = s.updates;
     j.force_relinearize = s.force_relinearize;
+    j.relinearize_list = s.relinearize_list;
+    j.sweep_list = s.sweep_list;
+    const bool budget = s.params.relinearize_max_reeliminated > 0;
+    std::vector<int> rank;  // with a budget: clique post-order, to keep subtrees together
+    auto byTree = [&](int a, int b) {
+      const int ca = s.vars[a].clique, cb = s.vars[b].clique;
+      return (ca >= 0 ? rank[ca] : -1) < (cb >= 0 ? rank[cb] : -1);
+    };
+    if (budget && !s.relinearize_list.empty()) rank = postOrder(s);
     if (++s.updates % s.params.relinearize_skip == 0 || s.force_relinearize) {
-      s.force_relinearize = false;
-      relin = std::move(s.relinearize_list);
+      // A sweep begins: every waiting variable joins it, behind what is left of the last sweep
+      // (first in, first out, so that no part of the tree waits for ever). With a budget, subtree
+      // by subtree, so that the variables relinearised in one update share their paths to the root.
+      if (budget) std::sort(s.relinearize_list.begin(), s.relinearize_list.end(), byTree);
+      s.sweep_list.insert(s.sweep_list.end(), s.relinearize_list.begin(), s.relinearize_list.end());
       s.relinearize_list.clear();
-    } else if (s.params.relinearize_now_multiple > 0.0) {
-      // Between those updates, a variable whose delta ran far past its threshold is relinearised
-      // at once: its linearisation no longer models it, and Gauss-Newton steps from a stale
-      // Jacobian can overshoot, flip at each relinearisation and grow (sphere2500: a pose swung
-      // ±2 m in z every 10 updates, and the final error was 1145 instead of 1136).
-      std::vector<int> waiting;
-      for (int v : s.relinearize_list) {
-        const double limit = s.params.relinearize_now_multiple * s.vars[v].relinearize_threshold;
-        (s.deltaOf(v).cwiseAbs().maxCoeff() > limit ? relin : waiting).push_back(v);
-      }
-      if (!relin.empty()) s.relinearize_list = std::move(waiting);
+    }
+    s.force_relinearize = false;
+    // Outside the sweep, a variable whose delta ran far past its threshold is relinearised at
+    // once (relinearize_now_multiple): its linearisation no longer models it, and Gauss-Newton
+    // steps from a stale Jacobian can overshoot, flip at each relinearisation and grow
+    // (sphere2500: a pose swung ±2 m in z every 10 updates; final error 1145 instead of 1136).
+    std::vector<int> urgent, rest;
+    for (int v : s.relinearize_list) {
+      const double limit = s.params.relinearize_now_multiple * s.vars[v].relinearize_threshold;
+      (limit > 0.0 && s.deltaOf(v).cwiseAbs().maxCoeff() > limit ? urgent : rest).push_back(v);
+    }
+    if (!s.sweep_list.empty() || !urgent.empty()) {
+      // The sweep first, so that it always advances (by one variable at least), then the
+      // urgent variables.
+      if (budget) std::sort(urgent.begin(), urgent.end(), byTree);
+      std::vector<int> candidates = s.sweep_list;
+      const std::size_t num_sweep = candidates.size();
+      candidates.insert(candidates.end(), urgent.begin(), urgent.end());
+      std::vector<int> anyway;  // re-eliminated whatever is relinearised
+      for (const auto& f : new_factors)
+        for (Key k : f->keys())
+          if (const auto it = s.index.find(k); it != s.index.end()) anyway.push_back(it->second);
+      for (std::size_t fi : removal)
+        for (int v : s.factors[fi].vars) anyway.push_back(v);
+      const std::vector<char> take =
+          withinBudget(s, candidates, anyway, s.params.relinearize_max_reeliminated);
+      s.relinearize_list = std::move(rest);
+      s.sweep_list.clear();
+      for (std::size_t i = 0; i < candidates.size(); ++i)
+        (take[i] ? relin : i < num_sweep ? s.sweep_list : s.relinearize_list).push_back(candidates[i]);
     }
     std::vector<int> touched;  // variables whose cliques must be re-eliminated
     const int fst = s.nextFactorStamp();
@@ -267,6 +358,9 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   }
   result.variables_reeliminated = static_cast<int>(affected.size());
   result.cliques_reeliminated = static_cast<int>(er.new_cliques.size());
+  for (int c : er.new_cliques)
+    result.elimination_mflop +=
+        incremental::eliminationFlop(s.cliques[c].frontal_dim, s.cliques[c].separator_dim) * 1e-6;
 
   const auto t2 = std::chrono::steady_clock::now();
   // Back-substitution, then the step towards the new solution.

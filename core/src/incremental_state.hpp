@@ -76,6 +76,13 @@ struct Clique {
   auto msgY() const { return vector().tail(separator_dim); }
 };
 
+/// Floating-point operations to eliminate a clique of nf frontal and ns separator dimensions:
+/// Cholesky of H_FF (nf³/3), T = L⁻¹ H_FS (nf²·ns) and the marginal's update Tᵀ T (nf·ns²).
+inline double eliminationFlop(int nf, int ns) {
+  const double f = nf, n = ns;
+  return f * f * f / 3.0 + f * f * n + f * n * n;
+}
+
 /// What an update changed before its numeric elimination, so that a failure can be undone.
 struct Journal {
   std::size_t num_vars = 0, num_factors = 0;
@@ -86,6 +93,7 @@ struct Journal {
   std::vector<int> new_cliques;
   long updates = 0;
   bool force_relinearize = false;
+  std::vector<int> relinearize_list, sweep_list;  // before the update
 };
 
 struct State {
@@ -103,6 +111,10 @@ struct State {
   std::vector<int> lagging_list;
   std::vector<char> relinearize;  // delta exceeded its threshold: relinearise in the next update
   std::vector<int> relinearize_list;
+  // The rest of a relinearisation sweep that relinearize_max_reeliminated cut short: relinearised
+  // in the next updates, before the variables that passed their threshold since the sweep began
+  // (those wait in relinearize_list for the next sweep). relinearize[v] is set for both lists.
+  std::vector<int> sweep_list;
   double radius = 1.0;             // trust region (max norm), from params.trust_region_initial
   long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update

@@ -287,6 +287,52 @@ TEST_CASE("a variable far past its threshold is relinearised at once, whatever r
         Approx(c.relinearized ? moved_to : 1.0 + c.offset));
 }
 
+TEST_CASE("a relinearisation budget bounds each update's re-elimination, and the sweeps still converge") {
+  // Threshold 0: every variable that moved waits for the next sweep (every 5th update), so a
+  // sweep has up to 150 variables to relinearise, and a path from an old pose to the root is
+  // 20-100 variables long; a budget of 40 spreads the sweep over the following updates.
+  // Whenever more than the one variable always allowed is relinearised, the part of the tree
+  // re-eliminated (apart from the new variables) stays within the budget. Without new factors,
+  // the updates converge to the batch optimum as without a budget, only in more updates (each
+  // relinearises a part of what moved).
+  const int budget = 40;
+  testing::Se3Stream stream;
+  IncrementalSmootherParams params;
+  params.relinearize_threshold = 0.0;
+  params.relinearize_skip = 5;
+  params.relinearize_max_reeliminated = budget;
+  params.wildfire_threshold = 0.0;
+  IncrementalSmoother smoother(params);
+  FactorGraph all;
+  Values initial;
+  int updates = 0, continued = 0, largest = 0;
+  auto check = [&](const IncrementalUpdateResult& r, int new_variables) {
+    ++updates;
+    if (r.variables_relinearized > 0 && updates % params.relinearize_skip != 0) ++continued;
+    if (r.variables_relinearized > 1) {
+      INFO("update " << updates << ": relinearised " << r.variables_relinearized);
+      CHECK(r.variables_reeliminated - new_variables <= budget);
+      largest = std::max(largest, r.variables_reeliminated - new_variables);
+    }
+  };
+  for (int i = 0; i < 150; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, smoother.estimate());
+    check(smoother.update(f, v), static_cast<int>(v.size()));
+    all.add(f);
+    initial.insert(v);
+  }
+  // The budget did cut sweeps short (they went on between the scheduled updates) and was used.
+  CHECK(continued > 50);
+  CHECK(largest > budget / 2);
+  for (int k = 0; k < 400; ++k) check(smoother.update(), 0);
+  const OptimizerResult batch = batchSolve(all, initial);
+  INFO("after 400 updates without factors: " << smoother.error() << ", batch " << batch.final_error);
+  CHECK(smoother.error() <= batch.final_error * (1.0 + 1e-9));
+  CHECK(maxDifference(batch.values, smoother.estimate()) < 1e-6);
+}
+
 TEST_CASE("the Bayes tree's stored entries and widest clique are reported") {
   // A prior on l0 and edges l0–l1, l0–l2 (3-vectors). A fill-reducing ordering eliminates a leaf
   // before the hub l0, and then the factor stores 36 entries: a clique per variable (the root
@@ -361,10 +407,12 @@ TEST_CASE("an under-constrained update names the variable and leaves the smoothe
 
 TEST_CASE("a failed update with relinearisation and removal due restores the smoother exactly") {
   // Twin smoothers see the same updates; one also sees an update that relinearises, removes a
-  // factor and then fails. Afterwards both must be identical, and stay so.
+  // factor and then fails. Afterwards both must be identical, and stay so. (With a budget, the
+  // failed update also cut a sweep short: what was left of it must be restored too.)
   IncrementalSmootherParams params;
   params.relinearize_skip = 1;
   params.relinearize_threshold = 0.0;  // every moved variable is due for relinearisation
+  params.relinearize_max_reeliminated = GENERATE(0, 8);
   IncrementalSmoother a(params), b(params);
   testing::Se3Stream stream_a, stream_b;
   std::vector<std::size_t> odometry_indices;

@@ -66,6 +66,18 @@ struct IncrementalSmootherParams {
   /// re-eliminated; 7 gives 1134.2 for 8 % more). On w20000 it changes nothing but the cost
   /// (1.3× the re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
   double relinearize_now_multiple = 10.0;
+  /// Bounds the cost of relinearising, so that no single update stalls: an update relinearises
+  /// the waiting variables (in tree order, subtree by subtree) only while the part of the Bayes
+  /// tree to re-eliminate, counted in variables on the cliques as they stand and including what
+  /// the new factors re-eliminate anyway, stays within this. The rest of the sweep follows in the
+  /// next updates, whatever relinearize_skip says, before any variable that passed its threshold
+  /// since; at least one variable is relinearised per update. The bound should be well above what
+  /// a sweep relinearises per update on average, or the sweeps fall behind and the linearisation
+  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 33–45 ms instead of
+  /// 51–66 ms, about the same total, error 1134.1. It helps where the largest steps are the
+  /// relinearisation sweeps: w20000 (3-dof poses) at 500 takes twice the time over its first 6000
+  /// poses, and its largest step does not shrink. 0: no bound (GTSAM's behaviour).
+  int relinearize_max_reeliminated = 0;
   /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
   /// than this (max abs tangent component) since the clique was last solved, and a variable within
   /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
@@ -90,6 +102,9 @@ struct IncrementalUpdateResult {
   int variables_relinearized = 0;
   int variables_reeliminated = 0;
   int cliques_reeliminated = 0;
+  /// Floating-point work of the re-elimination, in millions (dense clique Cholesky: nf³/3 +
+  /// nf²·ns + nf·ns² per clique of nf frontal and ns separator dimensions).
+  double elimination_mflop = 0.0;
   int factors_recomputed = 0;        ///< linearised in this update (new or relinearised)
   int variables_solved = 0;          ///< back-substituted (the rest kept their solution)
   int variables_moved = 0;           ///< whose estimate changed
