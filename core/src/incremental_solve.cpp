@@ -290,7 +290,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       if (attempt + 1 >= P.max_trust_region_tries) {
         // Keep the estimate; the whole step is carried over to the next update. The linear model
         // kept disagreeing with the cost: the linearisation points are stale, so the next update
-        // relinearises these variables whatever their delta and relinearize_skip.
+        // relinearises these variables whatever their delta and relinearize_skip (it begins a
+        // sweep; under relinearize_max_reeliminated, behind what is left of the last one).
         for (int v : moving) {
           s.refreshEstimate(v, s.deltaOf(v).data());
           if (!s.lagging[v]) s.lagging_list.push_back(v);

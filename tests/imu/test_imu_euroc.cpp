@@ -41,12 +41,14 @@ TEST_CASE("EuRoC V1_01: 1 s IMU-only prediction is at least as good as GTSAM's",
   CHECK(cfg.params.accel_random_walk == 3.0e-3);
   CHECK(cfg.params.T_B_S.isApprox(SE3()));
 
-  const auto stats = evaluateImuPrediction(imu, gt, cfg.params, 1'000'000'000, ImuInterpolation::kZeroOrderHold);
+  const auto stats =
+      evaluateImuPrediction(imu, gt, cfg.params, 1'000'000'000, ImuInterpolation::kZeroOrderHold);
   const auto linear = evaluateImuPrediction(imu, gt, cfg.params, 1'000'000'000, ImuInterpolation::kLinear);
   for (const auto& [name, st] : {std::pair{"zero-order hold", &stats}, std::pair{"linear", &linear}})
-    std::printf("EuRoC V1_01 1 s prediction (%s, %zu starts): rotation median %.4f deg, p95 %.4f deg; "
-                "position median %.4f m, p95 %.4f m\n",
-                name, st->count, st->rot_median_deg, st->rot_p95_deg, st->pos_median_m, st->pos_p95_m);
+    std::printf(
+        "EuRoC V1_01 1 s prediction (%s, %zu starts): rotation median %.4f deg, p95 %.4f deg; "
+        "position median %.4f m, p95 %.4f m\n",
+        name, st->count, st->rot_median_deg, st->rot_p95_deg, st->pos_median_m, st->pos_p95_m);
   // Every ground-truth time with a state 1 s later: 2895 − 20.
   CHECK(stats.count == gt.states.size() - 20);
   CHECK(stats.rot_median_deg <= 0.0915);
@@ -58,11 +60,13 @@ TEST_CASE("EuRoC V1_01: 1 s IMU-only prediction is at least as good as GTSAM's",
 TEST_CASE("Ground truth in the EuRoC layout (', ' separators, named header) reads like OpenVINS's", "[imu]") {
   const std::string header =
       "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], "
-      "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
+      "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad "
+      "s^-1], "
       "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n";
-  const std::string path = writeTemp("euroc_gt.csv", header +
-                                                         "1403715273262142976, 0.8, 2.1, 0.9, 0, 1, 0, 0, 0.1, 0.2, "
-                                                         "0.3, -0.002, 0.02, 0.07, -0.01, 0.06, 0.03\n");
+  const std::string path =
+      writeTemp("euroc_gt.csv", header +
+                                    "1403715273262142976, 0.8, 2.1, 0.9, 0, 1, 0, 0, 0.1, 0.2, "
+                                    "0.3, -0.002, 0.02, 0.07, -0.01, 0.06, 0.03\n");
   const GroundTruth gt = readGroundTruthCsv(path);
   REQUIRE(gt.states.size() == 1);
   CHECK(gt.layout == "euroc");
@@ -78,24 +82,41 @@ TEST_CASE("Ground truth in the EuRoC layout (', ' separators, named header) read
   // Seconds with a decimal point are accepted too.
   const std::string secs = writeTemp("secs_gt.csv", "1403715273.5 0 0 0 1 0 0 0\n");
   CHECK(readGroundTruthCsv(secs).states[0].t_ns == 1403715273500000000LL);
+  // Exactly, to the nanosecond (through double, seconds near 1.4e9 are 238 ns apart).
+  const std::string ns_secs = writeTemp("ns_secs_gt.csv", "1403715273.262142977 0 0 0 1 0 0 0\n");
+  CHECK(readGroundTruthCsv(ns_secs).states[0].t_ns == 1403715273262142977LL);
+  const std::string imu_secs = writeTemp(
+      "ns_secs_imu.csv", "1403715273.262142977,0,0,0,0,0,9.8\n1403715273.267142977,0,0,0,0,0,9.8\n");
+  const auto imu = readEurocImuCsv(imu_secs);
+  REQUIRE(imu.size() == 2);
+  CHECK(imu[0].t_ns == 1403715273262142977LL);
+  CHECK(imu[1].t_ns - imu[0].t_ns == 5000000);
+  CHECK_THROWS_WITH(readEurocImuCsv(writeTemp("bad_secs_imu.csv", "1403715273.26x,0,0,0,0,0,9.8\n")),
+                    Catch::Contains("timestamp") && Catch::Contains(":1"));
 }
 
 TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
-  const std::string bad_imu = writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
-  CHECK_THROWS_WITH(readEurocImuCsv(bad_imu), Catch::Contains(bad_imu + ":3") && Catch::Contains("angular rate"));
+  const std::string bad_imu =
+      writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
+  CHECK_THROWS_WITH(readEurocImuCsv(bad_imu),
+                    Catch::Contains(bad_imu + ":3") && Catch::Contains("angular rate"));
   const std::string back = writeTemp("back.csv", "100,0,0,0,0,0,9.8\n100,0,0,0,0,0,9.8\n");
-  CHECK_THROWS_WITH(readEurocImuCsv(back), Catch::Contains("not strictly increasing") && Catch::Contains(":2"));
+  CHECK_THROWS_WITH(readEurocImuCsv(back),
+                    Catch::Contains("not strictly increasing") && Catch::Contains(":2"));
   const std::string short_row = writeTemp("short.csv", "100,0,0,0,0,0\n");
   CHECK_THROWS_WITH(readEurocImuCsv(short_row), Catch::Contains("expected 7 columns"));
   CHECK_THROWS_AS(readEurocImuCsv("/nonexistent/imu.csv"), InputError);
 
-  const std::string gt = writeTemp("gt.csv", "#time(ns),px,py,pz,qw,qx,qy,qz\n1,0,0,0,1,0,0,0\n2,0,0,0,0,0,0,0\n");
+  const std::string gt =
+      writeTemp("gt.csv", "#time(ns),px,py,pz,qw,qx,qy,qz\n1,0,0,0,1,0,0,0\n2,0,0,0,0,0,0,0\n");
   CHECK_THROWS_WITH(readGroundTruthCsv(gt), Catch::Contains("zero quaternion") && Catch::Contains(gt + ":3"));
 
-  const std::string yaml = writeTemp("sensor.yaml", "%YAML:1.0\ngyroscope_noise_density: 1e-4\n"
-                                                    "gyroscope_random_walk: 1e-5\naccelerometer_noise_density: 2e-3\n");
+  const std::string yaml = writeTemp("sensor.yaml",
+                                     "%YAML:1.0\ngyroscope_noise_density: 1e-4\n"
+                                     "gyroscope_random_walk: 1e-5\naccelerometer_noise_density: 2e-3\n");
   CHECK_THROWS_WITH(readImuSensorYaml(yaml), Catch::Contains("accelerometer_random_walk"));
-  const std::string neg = writeTemp("neg.yaml", "gyroscope_noise_density: -1\ngyroscope_random_walk: 1e-5\n"
-                                                "accelerometer_noise_density: 2e-3\naccelerometer_random_walk: 3e-3\n");
+  const std::string neg = writeTemp("neg.yaml",
+                                    "gyroscope_noise_density: -1\ngyroscope_random_walk: 1e-5\n"
+                                    "accelerometer_noise_density: 2e-3\naccelerometer_random_walk: 3e-3\n");
   CHECK_THROWS_WITH(readImuSensorYaml(neg), Catch::Contains("gyro_noise_density") && Catch::Contains(neg));
 }

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <sstream>
 #include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
 #include <strata/frontends/imu/imu_csv.hpp>
 
 namespace strata::frontends {
@@ -38,9 +39,11 @@ double parseDouble(const std::string& s, const std::string& at, const char* what
   return v;
 }
 
-/// ns integer, or seconds with a decimal point / exponent.
+/// ns integer, or seconds with a decimal point (exactly, without going through double, whose
+/// spacing at 1.4e9 s is 238 ns) or an exponent (through double).
 std::int64_t parseStamp(const std::string& s, const std::string& at) {
-  if (s.find_first_of(".eE") != std::string::npos) return std::llround(parseDouble(s, at, "timestamp") * 1e9);
+  if (s.find_first_of("eE") != std::string::npos) return std::llround(parseDouble(s, at, "timestamp") * 1e9);
+  if (s.find('.') != std::string::npos) return datasets::parseSecondsToNs(s, at);
   std::size_t used = 0;
   long long v = 0;
   try {
@@ -69,7 +72,8 @@ std::vector<ImuSample> readEurocImuCsv(const std::string& path) {
     if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto f = splitFields(line);
     const std::string at = where(path, n);
-    if (f.size() != 7) throw InputError("expected 7 columns (t, w, a), got " + std::to_string(f.size()) + ", " + at);
+    if (f.size() != 7)
+      throw InputError("expected 7 columns (t, w, a), got " + std::to_string(f.size()) + ", " + at);
     ImuSample s;
     s.t_ns = parseStamp(f[0], at);
     for (int i = 0; i < 3; ++i) {
@@ -96,8 +100,10 @@ GroundTruth readGroundTruthCsv(const std::string& path) {
     ++n;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (line[0] == '#' || std::isalpha(static_cast<unsigned char>(line[0]))) {
-      if (line.find("p_RS_R_x") != std::string::npos) gt.layout = "euroc";
-      else if (line.find("px") != std::string::npos) gt.layout = "openvins";
+      if (line.find("p_RS_R_x") != std::string::npos)
+        gt.layout = "euroc";
+      else if (line.find("px") != std::string::npos)
+        gt.layout = "openvins";
       continue;
     }
     const auto f = splitFields(line);
@@ -105,7 +111,8 @@ GroundTruth readGroundTruthCsv(const std::string& path) {
     if (columns == 0) {
       columns = f.size();
       if (columns != 8 && columns != 11 && columns != 17)
-        throw InputError("expected 8, 11 or 17 columns (t p q [v] [bg ba]), got " + std::to_string(columns) + ", " + at);
+        throw InputError("expected 8, 11 or 17 columns (t p q [v] [bg ba]), got " + std::to_string(columns) +
+                         ", " + at);
     } else if (f.size() != columns) {
       throw InputError("expected " + std::to_string(columns) + " columns like the first row, got " +
                        std::to_string(f.size()) + ", " + at);
