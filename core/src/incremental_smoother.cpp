@@ -220,18 +220,20 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     j.force_relinearize = s.force_relinearize;
     j.relinearize_list = s.relinearize_list;
     j.sweep_list = s.sweep_list;
-    const bool budget = s.params.relinearize_max_reeliminated > 0;
-    std::vector<int> rank;  // with a budget: clique post-order, to keep subtrees together
-    auto byTree = [&](int a, int b) {
-      const int ca = s.vars[a].clique, cb = s.vars[b].clique;
-      return (ca >= 0 ? rank[ca] : -1) < (cb >= 0 ? rank[cb] : -1);
+    const int budget = s.params.relinearize_max_reeliminated;
+    std::vector<int> rank;  // clique post-order, computed when first needed
+    // With a budget, candidates go subtree by subtree, so that the variables relinearised in one
+    // update share their paths to the root.
+    auto sortByTree = [&](std::vector<int>& vars) {
+      if (budget <= 0 || vars.size() < 2) return;
+      if (rank.empty()) rank = postOrder(s);
+      const auto at = [&](int v) { return s.vars[v].clique >= 0 ? rank[s.vars[v].clique] : -1; };
+      std::sort(vars.begin(), vars.end(), [&](int a, int b) { return at(a) < at(b); });
     };
-    if (budget && !s.relinearize_list.empty()) rank = postOrder(s);
     if (++s.updates % s.params.relinearize_skip == 0 || s.force_relinearize) {
       // A sweep begins: every waiting variable joins it, behind what is left of the last sweep
-      // (first in, first out, so that no part of the tree waits for ever). With a budget, subtree
-      // by subtree, so that the variables relinearised in one update share their paths to the root.
-      if (budget) std::sort(s.relinearize_list.begin(), s.relinearize_list.end(), byTree);
+      // (first in, first out, so that no part of the tree waits for ever).
+      sortByTree(s.relinearize_list);
       s.sweep_list.insert(s.sweep_list.end(), s.relinearize_list.begin(), s.relinearize_list.end());
       s.relinearize_list.clear();
     }
@@ -248,18 +250,19 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     if (!s.sweep_list.empty() || !urgent.empty()) {
       // The sweep first, so that it always advances (by one variable at least), then the
       // urgent variables.
-      if (budget) std::sort(urgent.begin(), urgent.end(), byTree);
+      sortByTree(urgent);
       std::vector<int> candidates = s.sweep_list;
       const std::size_t num_sweep = candidates.size();
       candidates.insert(candidates.end(), urgent.begin(), urgent.end());
       std::vector<int> anyway;  // re-eliminated whatever is relinearised
-      for (const auto& f : new_factors)
-        for (Key k : f->keys())
-          if (const auto it = s.index.find(k); it != s.index.end()) anyway.push_back(it->second);
-      for (std::size_t fi : removal)
-        for (int v : s.factors[fi].vars) anyway.push_back(v);
-      const std::vector<char> take =
-          withinBudget(s, candidates, anyway, s.params.relinearize_max_reeliminated);
+      if (budget > 0) {
+        for (const auto& f : new_factors)
+          for (Key k : f->keys())
+            if (const auto it = s.index.find(k); it != s.index.end()) anyway.push_back(it->second);
+        for (std::size_t fi : removal)
+          for (int v : s.factors[fi].vars) anyway.push_back(v);
+      }
+      const std::vector<char> take = withinBudget(s, candidates, anyway, budget);
       s.relinearize_list = std::move(rest);
       s.sweep_list.clear();
       for (std::size_t i = 0; i < candidates.size(); ++i)
