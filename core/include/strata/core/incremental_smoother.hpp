@@ -73,8 +73,8 @@ struct IncrementalSmootherParams {
   /// next updates, whatever relinearize_skip says, before any variable that passed its threshold
   /// since; at least one variable is relinearised per update. The bound should be well above what
   /// a sweep relinearises per update on average, or the sweeps fall behind and the linearisation
-  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 33–45 ms instead of
-  /// 51–66 ms, about the same total, error 1134.1. It helps where the largest steps are the
+  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 33–51 ms instead of
+  /// 51–70 ms, 9 % more in all, error 1134.1. It helps where the largest steps are the
   /// relinearisation sweeps: w20000 (3-dof poses) at 500 takes twice the time over its first 6000
   /// poses, and its largest step does not shrink. 0: no bound (GTSAM's behaviour).
   int relinearize_max_reeliminated = 0;
