@@ -70,6 +70,13 @@ void rollback(State& s, Journal& j) {
   }
 }
 
+/// Floating-point operations to eliminate a clique of nf frontal and ns separator dimensions:
+/// Cholesky of H_FF (nf³/3), T = L⁻¹ H_FS (nf²·ns) and the marginal's update Tᵀ T (nf·ns²).
+double eliminationFlop(int nf, int ns) {
+  const double f = nf, n = ns;
+  return f * f * f / 3.0 + f * f * n + f * n * n;
+}
+
 /// Clique indices in post-order (children before parents, each subtree contiguous).
 std::vector<int> postOrder(const State& s) {
   std::vector<int> rank(s.cliques.size(), 0);
@@ -139,8 +146,8 @@ IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params
       params.relinearize_max_reeliminated < 0 || !(params.relinearize_now_multiple >= 0.0))
     throw std::invalid_argument(
         "IncrementalSmoother: thresholds must be ≥ 0, trust_region_initial > 0, trust_region_max ≥ "
-        "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1 and "
-        "relinearize_now_multiple and relinearize_max_reeliminated ≥ 0");
+        "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1, "
+        "relinearize_now_multiple ≥ 0 and relinearize_max_reeliminated ≥ 0");
   for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)
     if (!(thr >= 0.0))
       throw std::invalid_argument(std::string("IncrementalSmoother: relinearize threshold for '") + symbol +
@@ -362,8 +369,7 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   result.variables_reeliminated = static_cast<int>(affected.size());
   result.cliques_reeliminated = static_cast<int>(er.new_cliques.size());
   for (int c : er.new_cliques)
-    result.elimination_mflop +=
-        incremental::eliminationFlop(s.cliques[c].frontal_dim, s.cliques[c].separator_dim) * 1e-6;
+    result.elimination_mflop += eliminationFlop(s.cliques[c].frontal_dim, s.cliques[c].separator_dim) * 1e-6;
 
   const auto t2 = std::chrono::steady_clock::now();
   // Back-substitution, then the step towards the new solution.

@@ -76,13 +76,6 @@ struct Clique {
   auto msgY() const { return vector().tail(separator_dim); }
 };
 
-/// Floating-point operations to eliminate a clique of nf frontal and ns separator dimensions:
-/// Cholesky of H_FF (nf³/3), T = L⁻¹ H_FS (nf²·ns) and the marginal's update Tᵀ T (nf·ns²).
-inline double eliminationFlop(int nf, int ns) {
-  const double f = nf, n = ns;
-  return f * f * f / 3.0 + f * f * n + f * n * n;
-}
-
 /// What an update changed before its numeric elimination, so that a failure can be undone.
 struct Journal {
   std::size_t num_vars = 0, num_factors = 0;

@@ -487,6 +487,10 @@ TEST_CASE("bad updates are refused with the offending key, index or factor named
   IncrementalSmootherParams bad;
   bad.relinearize_skip = 0;
   CHECK_THROWS_AS(IncrementalSmoother(bad), std::invalid_argument);
+  IncrementalSmootherParams negative_budget;
+  negative_budget.relinearize_max_reeliminated = -1;
+  CHECK_THROWS_WITH(IncrementalSmoother(negative_budget),
+                    Catch::Contains("relinearize_max_reeliminated ≥ 0"));
 }
 
 namespace {

@@ -57,7 +57,8 @@ struct IncrementalSmootherParams {
   /// between, the variables past their threshold wait (unless far past it: see
   /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. 1 costs more on large graphs
   /// with loops (sphere2500: twice the time, for the same final error). An update whose step the
-  /// trust region refused relinearises in the next update whatever this says.
+  /// trust region refused relinearises in the next update whatever this says (within
+  /// relinearize_max_reeliminated, if set).
   int relinearize_skip = 10;
   /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
   /// multiple of its threshold is relinearised all the same: so far from its linearisation point
