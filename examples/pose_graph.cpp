@@ -162,6 +162,11 @@ int main(int argc, char** argv) {
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")
       ->check(CLI::NonNegativeNumber);
+  app.add_option(
+         "--exact-error-step", replay_opt.params.exact_error_step,
+         "with --incremental: the dogleg evaluates the error only of edges on a pose whose step exceeds "
+         "this, and takes the linear model's change for the rest (default 0.05; 0: evaluate all)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--steps", replay_opt.max_steps, "with --incremental: replay only the first N poses");
   app.add_flag("--no-trust-region", no_trust_region,
                "with --incremental: plain Gauss-Newton updates (no dogleg)");

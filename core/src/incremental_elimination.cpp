@@ -295,10 +295,11 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
             if (ob > oa) {
             } else if (ob == oa) {  // a diagonal block: its lower triangle only (the storage above
                                     // the diagonal is never initialised, so it is never read)
-              if (pose_block)
-                H.block<6, 6>(oa, oa).selfadjointView<Eigen::Lower>().rankUpdate(
-                    Block6(A.data() + static_cast<std::size_t>(ca) * 6).transpose());
-              else
+              if (pose_block) {     // a fixed-size product (rankUpdate's blocked kernel costs µs here)
+                const Block6 a6(A.data() + static_cast<std::size_t>(ca) * 6);
+                const Eigen::Matrix<double, 6, 6> aa = a6.transpose().lazyProduct(a6);
+                H.block<6, 6>(oa, oa).triangularView<Eigen::Lower>() += aa;
+              } else
                 H.block(oa, oa, da, da)
                     .selfadjointView<Eigen::Lower>()
                     .rankUpdate(A.middleCols(ca, da).transpose());
@@ -311,7 +312,13 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
             }
             cb += db;
           }
-          y.segment(oa, da).noalias() -= A.middleCols(ca, da).transpose() * f.lin.b;
+          if (da == 6 && A.rows() == 6)
+            y.segment<6>(oa).noalias() -=
+                Eigen::Map<const Eigen::Matrix<double, 6, 6>>(A.data() + static_cast<std::size_t>(ca) * 6)
+                    .transpose() *
+                Eigen::Map<const Eigen::Matrix<double, 6, 1>>(f.lin.b.data());
+          else
+            y.segment(oa, da).noalias() -= A.middleCols(ca, da).transpose().lazyProduct(f.lin.b);
           ca += da;
         }
       }

@@ -141,11 +141,13 @@ std::vector<char> withinBudget(const State& s, const std::vector<int>& candidate
 IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params)
     : s_(std::make_unique<State>()) {
   if (!(params.relinearize_threshold >= 0.0) || !(params.wildfire_threshold >= 0.0) ||
-      !(params.trust_region_initial > 0.0) || !(params.trust_region_max >= params.trust_region_initial) ||
-      params.max_trust_region_tries < 1 || params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0) ||
+      !(params.exact_error_step >= 0.0) || !(params.trust_region_initial > 0.0) ||
+      !(params.trust_region_max >= params.trust_region_initial) || params.max_trust_region_tries < 1 ||
+      params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0) ||
       params.relinearize_max_reeliminated < 0 || !(params.relinearize_now_multiple >= 0.0))
     throw std::invalid_argument(
-        "IncrementalSmoother: thresholds must be ≥ 0, trust_region_initial > 0, trust_region_max ≥ "
+        "IncrementalSmoother: thresholds and exact_error_step must be ≥ 0, trust_region_initial > 0, "
+        "trust_region_max ≥ "
         "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1, "
         "relinearize_now_multiple ≥ 0 and relinearize_max_reeliminated ≥ 0");
   for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)

@@ -23,33 +23,58 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     const int ci = stack.back();
     stack.pop_back();
     Clique& c = s.cliques[ci];
+    const int ns = c.separator_dim, nf = c.frontal_dim;
+    if (buffer.size() < static_cast<std::size_t>(ns + nf))
+      buffer.resize(2 * static_cast<std::size_t>(ns + nf));
+    double* xs = buffer.data();
+    double* x = buffer.data() + ns;
     // Solve a clique when it is new or when its separator's solution moved by more than the
     // threshold since the clique was last solved (not since the last update: small changes would
-    // otherwise add up unseen over many updates).
-    if (buffer.size() < static_cast<std::size_t>(c.separator_dim + c.frontal_dim))
-      buffer.resize(2 * static_cast<std::size_t>(c.separator_dim + c.frontal_dim));
-    Eigen::Map<Eigen::VectorXd> xs(buffer.data(), c.separator_dim);
-    Eigen::Map<Eigen::VectorXd> x(buffer.data() + c.separator_dim, c.frontal_dim);
+    // otherwise add up unseen over many updates). The check runs along the gather, and stops
+    // at the first component past the threshold (or not finite).
+    bool solve = is_new_clique[ci] != 0 || c.solved_separator.size() != ns;
+    const double* last = c.solved_separator.data();
     int off = 0;
-    for (int v : c.separator) xs.segment(off, s.vars[v].dim) = s.deltaGnOf(v), off += s.vars[v].dim;
-    bool solve = is_new_clique[ci] != 0 || c.solved_separator.size() != xs.size();
-    if (!solve && c.separator_dim > 0) {
-      const double change = (xs - c.solved_separator).cwiseAbs().maxCoeff();
-      solve = change > thr || !std::isfinite(change);
+    for (int v : c.separator) {
+      const Variable& var = s.vars[v];
+      const double* g = s.delta_gn.data() + var.offset;
+      for (int k = 0; k < var.dim; ++k) {
+        xs[off + k] = g[k];
+        solve = solve || !(std::abs(g[k] - last[off + k]) <= thr);
+      }
+      off += var.dim;
     }
     if (!solve) continue;
-    c.solved_separator = xs;
+    c.solved_separator = Eigen::Map<const Eigen::VectorXd>(xs, ns);
     // R x = d − T xs with R = Lᵀ; Tᵀ is stored, so T xs is a dot product per frontal row.
-    x = c.d();
-    if (c.separator_dim > 0) x.noalias() -= c.Tt().transpose() * xs;
-    c.L().transpose().triangularView<Eigen::Upper>().solveInPlace(x);
+    const int n = c.dim();
+    const double* m = c.storage.data.get();
+    Eigen::Map<Eigen::VectorXd> xf(x, nf);
+    xf = c.d();
+    if (nf == 6) {  // one pose: fixed-size products and solve
+      using Frontal6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>, 0, Eigen::OuterStride<>>;
+      using Tt6 = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6>, 0, Eigen::OuterStride<>>;
+      Eigen::Map<Eigen::Matrix<double, 6, 1>> x6(x);
+      if (ns > 0)
+        x6.noalias() -= Tt6(m + 6, ns, 6, Eigen::OuterStride<>(n))
+                            .transpose()
+                            .lazyProduct(Eigen::Map<const Eigen::VectorXd>(xs, ns));
+      Frontal6(m, 6, 6, Eigen::OuterStride<>(n)).transpose().triangularView<Eigen::Upper>().solveInPlace(x6);
+    } else {
+      if (ns > 0) xf.noalias() -= c.Tt().transpose() * Eigen::Map<const Eigen::VectorXd>(xs, ns);
+      c.L().transpose().triangularView<Eigen::Upper>().solveInPlace(xf);
+    }
     off = 0;
     for (int v : c.frontals) {
-      auto old = s.deltaGnOf(v);
-      const auto seg = x.segment(off, s.vars[v].dim);
-      if ((seg - old).cwiseAbs().maxCoeff() > 0.0) moved.push_back(v);
-      old = seg;
-      off += s.vars[v].dim;
+      const Variable& var = s.vars[v];
+      double* old = s.delta_gn.data() + var.offset;
+      bool changed = false;
+      for (int k = 0; k < var.dim; ++k) {
+        changed = changed || x[off + k] != old[k];
+        old[k] = x[off + k];
+      }
+      if (changed) moved.push_back(v);
+      off += var.dim;
     }
     variables_solved += static_cast<int>(c.frontals.size());
     for (int ch : c.children) stack.push_back(ch);
@@ -131,8 +156,11 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   for (std::size_t t = 0; t < touched.size(); ++t)
     row_offset[t + 1] = row_offset[t] + static_cast<int>(s.factors[touched[t]].lin.b.size());
   Eigen::VectorXd r_all(row_offset.back()), jp_all(row_offset.back());
+  // Per factor, the terms of its model's change along s = β₁ p + β₂ g (see modelChange).
+  const std::size_t nt = touched.size();
+  std::vector<double> f_rjp(nt), f_jpjp(nt), f_rjg(nt, 0.0), f_jgjg(nt, 0.0), f_jpjg(nt, 0.0);
   double error_before = 0.0, gp = 0.0, pJJp = 0.0;
-  for (std::size_t t = 0; t < touched.size(); ++t) {
+  for (std::size_t t = 0; t < nt; ++t) {
     const FactorSlot& f = s.factors[touched[t]];
     const int rows = static_cast<int>(f.lin.b.size());
     auto r = r_all.segment(row_offset[t], rows);
@@ -144,11 +172,15 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       const int d = s.vars[v].dim;
       if (rows == 6 && d == 6) {  // poses under 6-dim residuals: fixed-size products
         using Block6 = Eigen::Map<const Eigen::Matrix<double, 6, 6>>;
+        // Column by column, which the compiler inlines (a 6×6 product is a call per use).
         const Block6 a(f.lin.A.data() + static_cast<std::size_t>(col) * 6);
         Eigen::Map<Eigen::Matrix<double, 6, 1>> r6(r.data()), jp6(jp.data());
-        r6.noalias() += a * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(s.deltaOf(v).data());
-        if (s.stamp[v] == st)
-          jp6.noalias() += a * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(p.data() + s.local[v]);
+        const double* dv = s.deltaOf(v).data();
+        for (int k = 0; k < 6; ++k) r6 += a.col(k) * dv[k];
+        if (s.stamp[v] == st) {
+          const double* pv = p.data() + s.local[v];
+          for (int k = 0; k < 6; ++k) jp6 += a.col(k) * pv[k];
+        }
       } else {
         r.noalias() += f.lin.A.middleCols(col, d).lazyProduct(s.deltaOf(v));
         if (s.stamp[v] == st)
@@ -156,8 +188,10 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       }
       col += d;
     }
-    gp += r.dot(jp);
-    pJJp += jp.squaredNorm();
+    f_rjp[t] = r.dot(jp);
+    f_jpjp[t] = jp.squaredNorm();
+    gp += f_rjp[t];
+    pJJp += f_jpjp[t];
     error_before += f.error;
   }
   Eigen::VectorXd grad;
@@ -177,7 +211,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       }
     }
     Eigen::VectorXd jg;
-    for (std::size_t t = 0; t < touched.size(); ++t) {
+    for (std::size_t t = 0; t < nt; ++t) {
       const FactorSlot& f = s.factors[touched[t]];
       jg.setZero(f.lin.b.size());
       int col = 0;
@@ -187,8 +221,11 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
           jg.noalias() += f.lin.A.middleCols(col, d).lazyProduct(grad.segment(s.local[v], d));
         col += d;
       }
-      gJJg += jg.squaredNorm();
-      pJJg += jp_all.segment(row_offset[t], jg.size()).dot(jg);
+      f_rjg[t] = r_all.segment(row_offset[t], jg.size()).dot(jg);
+      f_jgjg[t] = jg.squaredNorm();
+      f_jpjg[t] = jp_all.segment(row_offset[t], jg.size()).dot(jg);
+      gJJg += f_jgjg[t];
+      pJJg += f_jpjg[t];
     }
     gg = grad.squaredNorm();
   };
@@ -208,7 +245,9 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // With a partial back-substitution p only approximates the model's minimiser; when it is not
   // even a descent direction of the model, the step is along the gradient alone.
   const bool p_descends = -gp - 0.5 * pJJp > 0.0;
-  std::vector<double> trial_error(touched.size());
+  // Per factor: its error at the trial point when evaluated, else its model's reduction.
+  std::vector<double> trial_error(nt), var_step(n);
+  std::vector<char> exact(nt);
   Eigen::VectorXd step(n), trial(n);
   // A factor that throws while a trial point is evaluated must not leave the estimate there: it
   // goes back to θ ⊕ δ, and the step is carried over.
@@ -248,14 +287,43 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       if (b2 != 0.0) step += b2 * grad;
       const double step_norm = step.cwiseAbs().maxCoeff();
       trial = delta0 + step;
-      for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
-      double error_after = 0.0;
-      for (std::size_t t = 0; t < touched.size(); ++t) {
-        trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
-        error_after += trial_error[t];
+      // Which factors are evaluated: those on a variable whose step exceeds exact_error_step
+      // (all of them at 0). A stale one among them is first brought up to date at δ0.
+      for (int v : moving)
+        var_step[s.local[v]] = step.segment(s.local[v], s.vars[v].dim).cwiseAbs().maxCoeff();
+      for (std::size_t t = 0; t < nt; ++t) {
+        const FactorSlot& f = s.factors[touched[t]];
+        bool e = P.exact_error_step <= 0.0;
+        for (std::size_t k = 0; k < f.vars.size() && !e; ++k)
+          e = s.stamp[f.vars[k]] == st && var_step[s.local[f.vars[k]]] > P.exact_error_step;
+        exact[t] = e;
       }
+      for (std::size_t t = 0; t < nt; ++t) {
+        FactorSlot& f = s.factors[touched[t]];
+        if (!exact[t] || !f.error_stale) continue;
+        if (attempt > 0)  // the estimate holds the last trial
+          for (int v : f.vars)
+            if (s.stamp[v] == st) s.refreshEstimate(v, delta0.data() + s.local[v]);
+        const double fresh = f.factor->error(s.estimate);
+        error_before += fresh - f.error;
+        f.error = fresh;
+        f.error_stale = false;
+      }
+      for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
+      double actual = 0.0;
+      for (std::size_t t = 0; t < nt; ++t) {
+        if (exact[t]) {
+          trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
+          actual += s.factors[touched[t]].error - trial_error[t];
+        } else {
+          // The model's change −(β₁ rᵀJp + β₂ rᵀJg) − ½‖β₁ Jp + β₂ Jg‖², r = A δ0 + b.
+          trial_error[t] = -(b1 * f_rjp[t] + b2 * f_rjg[t]) -
+                           0.5 * (b1 * b1 * f_jpjp[t] + 2.0 * b1 * b2 * f_jpjg[t] + b2 * b2 * f_jgjg[t]);
+          actual += trial_error[t];
+        }
+      }
+      const double error_after = error_before - actual;
       ++result.trust_region_tries;
-      const double actual = error_before - error_after;
       const bool finite = std::isfinite(error_after);
       // Gain ratio ρ = actual / predicted reduction. Below `noise` both reductions are round-off
       // (the step starts at the solution already): it is kept when it does not make things
@@ -280,7 +348,16 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
           s.lagging[v] = lag;
           flagIfPastThreshold(v);
         }
-        for (std::size_t t = 0; t < touched.size(); ++t) s.factors[touched[t]].error = trial_error[t];
+        for (std::size_t t = 0; t < nt; ++t) {
+          FactorSlot& f = s.factors[touched[t]];
+          if (exact[t]) {
+            f.error = trial_error[t];
+            f.error_stale = false;
+          } else {
+            f.error -= trial_error[t];
+            f.error_stale = true;
+          }
+        }
         result.touched_error_after = error_after;
         result.variables_moved = static_cast<int>(moving.size());
         result.step_accepted = true;

@@ -31,7 +31,10 @@ struct FactorSlot {
   FactorPtr factor;
   std::vector<int> vars;  // variable index per key
   LinearizedFactor lin;   // at the linearisation points θ of its variables: cost ½‖A δ + b‖²
-  double error = 0.0;     // nonlinear cost at the current estimate
+  double error = 0.0;     // nonlinear cost at the current estimate (see error_stale)
+  // `error` was last moved by the linear model's change (a dogleg step too small to evaluate):
+  // it is evaluated afresh before a step it takes part in is evaluated exactly.
+  bool error_stale = false;
   bool active = true;
 };
 

@@ -254,6 +254,61 @@ TEST_CASE("from a poor initial guess on a well-posed problem the smoother does n
   CHECK(smoother.error() < (threshold > 0.0 ? 1e-3 : 1e-9));
 }
 
+/// x³ = 8 on the first coordinate of a point: from x = 0.3 the Gauss-Newton step overshoots to
+/// x ≈ 30, where the error is far larger than at the start.
+class CubeFactor : public NoiseModelFactor<1, Vector3> {
+ public:
+  explicit CubeFactor(Key k) : NoiseModelFactor(NoiseModel::isotropic(1, 1.0), {k}) {}
+  Residual evaluate(const Vector3& p, Jacobian<Vector3>* H) const override {
+    if (H) *H << 3.0 * p.x() * p.x(), 0.0, 0.0;
+    return Residual(p.x() * p.x() * p.x() - 8.0);
+  }
+};
+
+TEST_CASE("the dogleg evaluates the factors on large steps, however small the rest of the step") {
+  // A chain of 20 converged points, then a point tied to the last by a loose edge, with a cube
+  // factor whose linear model at the guess is far off. Under exact_error_step the dogleg
+  // evaluates the factors on the new point (it steps by metres) and takes the model's word for
+  // the old points, which step by little: it refuses the step, as when it evaluates every factor.
+  // Taking the model's word for all factors (a bound above every step) accepts it.
+  const double exact_error_step = GENERATE(0.0, 0.05, 1e9);
+  IncrementalSmootherParams params;
+  params.exact_error_step = exact_error_step;
+  params.trust_region_initial = 10.0;
+  IncrementalSmoother smoother(params);
+  FactorGraph first;
+  first.emplace<PriorFactor<Vector3>>(L(0), Vector3::Zero(), NoiseModel::isotropic(3, 0.1));
+  Values v0;
+  v0.insert(L(0), Vector3(Vector3::Zero()));
+  smoother.update(first, v0);
+  for (int i = 1; i < 20; ++i) {
+    FactorGraph f;
+    f.emplace<BetweenFactor<Vector3>>(L(i - 1), L(i), Vector3(0.1, 0.0, 0.0), NoiseModel::isotropic(3, 0.1));
+    Values v;
+    v.insert(L(i), Vector3(0.1 * i, 0.0, 0.0));
+    smoother.update(f, v);
+  }
+  FactorGraph f;
+  f.emplace<BetweenFactor<Vector3>>(L(19), L(20), Vector3(0.0, 0.0, 0.0), NoiseModel::isotropic(3, 100.0));
+  f.emplace<CubeFactor>(L(20));
+  Values v;
+  v.insert(L(20), Vector3(0.3, 0.0, 0.0));
+  const double before = smoother.error() + f.error([&] {
+    Values all = smoother.estimate();
+    all.insert(v);
+    return all;
+  }());
+  const IncrementalUpdateResult r = smoother.update(f, v);
+  INFO("exact_error_step " << exact_error_step << ": " << r.trust_region_tries << " tries, radius "
+                           << r.trust_region_radius << ", error " << before << " -> " << smoother.error());
+  CHECK((r.trust_region_tries > 1) == (exact_error_step < 1.0));
+  CHECK((smoother.error() <= before) == (exact_error_step < 1.0));
+  // Either way the later updates reach the root, up to the linearisation kept within
+  // relinearize_threshold.
+  for (int k = 0; k < 60; ++k) smoother.update();
+  CHECK(smoother.estimate().at<Vector3>(L(20)).x() == Approx(2.0).epsilon(1e-3));
+}
+
 TEST_CASE("a variable far past its threshold is relinearised at once, whatever relinearize_skip says") {
   // relinearize_skip 1000: no scheduled relinearisation here. x1's guess is `offset` metres from
   // where its factor puts it; the first update's step moves it by min(offset, 1 m, the initial
@@ -491,6 +546,9 @@ TEST_CASE("bad updates are refused with the offending key, index or factor named
   negative_budget.relinearize_max_reeliminated = -1;
   CHECK_THROWS_WITH(IncrementalSmoother(negative_budget),
                     Catch::Contains("relinearize_max_reeliminated ≥ 0"));
+  IncrementalSmootherParams nan_step;
+  nan_step.exact_error_step = std::nan("");
+  CHECK_THROWS_WITH(IncrementalSmoother(nan_step), Catch::Contains("exact_error_step must be ≥ 0"));
 }
 
 namespace {
