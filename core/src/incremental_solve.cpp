@@ -77,7 +77,14 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
       off += var.dim;
     }
     variables_solved += static_cast<int>(c.frontals.size());
-    for (int ch : c.children) stack.push_back(ch);
+    for (int ch : c.children) {
+      // Start loading what the child's check and solve read first: this loop is bound by the
+      // latency of reaching each clique's data.
+      const Clique& child = s.cliques[ch];
+      __builtin_prefetch(child.solved_separator.data());
+      __builtin_prefetch(child.storage.data.get() + static_cast<std::size_t>(child.dim()) * child.dim());
+      stack.push_back(ch);
+    }
   }
   return moved;
 }
@@ -104,6 +111,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     else
       s.lagging[v] = 0;
   }
+  // In index order, the order of the variables' data in memory (see `touched` below).
+  std::sort(moving.begin(), moving.end());
   if (moving.empty()) {
     dropCaughtUp(s);
     return;
@@ -148,6 +157,9 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         s.factor_stamp[fi] = fst;
         touched.push_back(fi);
       }
+  // In factor order, which is roughly the order of their data in memory: the loops below are
+  // bound by the latency of loading it, and scattered loads cost ~5 % more.
+  std::sort(touched.begin(), touched.end());
   // Per factor: the linear residual r = A δ + b at the current delta and Jp = A p (p is zero
   // outside the moving variables). The Gauss-Newton step's model reduction needs only these:
   // gᵀp = Σ rᵀ Jp with g = Σ Aᵀ r the model gradient. g itself, and Jg, are needed only when the
