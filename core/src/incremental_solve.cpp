@@ -168,7 +168,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   for (std::size_t t = 0; t < touched.size(); ++t)
     row_offset[t + 1] = row_offset[t] + static_cast<int>(s.factors[touched[t]].lin.b.size());
   Eigen::VectorXd r_all(row_offset.back()), jp_all(row_offset.back());
-  // Per factor, the terms of its model's change along s = β₁ p + β₂ g (see modelChange).
+  // Per factor, the terms of its model's change along s = β₁ p + β₂ g (used where the step is
+  // too small to evaluate: see exact_error_step).
   const std::size_t nt = touched.size();
   std::vector<double> f_rjp(nt), f_jpjp(nt), f_rjg(nt, 0.0), f_jgjg(nt, 0.0), f_jpjg(nt, 0.0);
   double error_before = 0.0, gp = 0.0, pJJp = 0.0;
@@ -370,6 +371,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
             f.error_stale = true;
           }
         }
+        result.touched_error_before = error_before;  // with the stale errors brought up to date
         result.touched_error_after = error_after;
         result.variables_moved = static_cast<int>(moving.size());
         result.step_accepted = true;
@@ -391,6 +393,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
           }
         }
         s.force_relinearize = true;
+        result.touched_error_before = error_before;
         result.touched_error_after = error_before;
         result.step_accepted = false;
         result.full_step = false;

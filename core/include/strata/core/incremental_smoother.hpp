@@ -96,9 +96,9 @@ struct IncrementalSmootherParams {
   /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
   /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
   /// gain ratio changes little. sphere2500: 17 % of the touched factors evaluated, the dogleg step
-  /// ~40 % faster, final error 1135.8 (1136.8 at 0: round-off-level differences in an
-  /// incremental run move it by ±1); w20000: 18.7606 either way. 0 evaluates every factor the step
-  /// touches (RISE's rule).
+  /// ~40 % faster, final error 1136.1 (1135.6 at 0: round-off-level differences in an
+  /// incremental run move it by ±1); w20000: 18.7609 (18.7606 at 0). 0 evaluates every factor the
+  /// step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
   double min_gain_ratio = 1e-3;
@@ -125,7 +125,8 @@ struct IncrementalUpdateResult {
   bool step_accepted = true;         ///< false: the step was carried over to the next update
   bool full_step = true;             ///< the whole Gauss-Newton step was taken (not cut by the region)
   double trust_region_radius = 0.0;  ///< after the update
-  /// Error of the factors the step touched, before and after it.
+  /// Error of the factors the step touched, before and after it (for those stepping by less than
+  /// exact_error_step, as their linear model has it).
   double touched_error_before = 0.0, touched_error_after = 0.0;
   double time_s = 0.0;
   /// Where time_s went: relinearising and linearising factors, re-eliminating the top of the tree,
