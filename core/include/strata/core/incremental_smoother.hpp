@@ -23,8 +23,10 @@
 //      the actual error reduction of the factors it touches is a fair share of the reduction the linear model
 //      predicts, otherwise the trust region shrinks (Rosen, Kaess, Leonard, "RISE: An
 //      incremental trust-region method for robust online sparse least-squares estimation",
-//      T-RO 2014, do the same on the whole gradient). A part of the step that was cut is carried
-//      over to later updates.
+//      T-RO 2014, do the same on the whole gradient). The actual reduction is evaluated on the
+//      factors of the variables that step by more than exact_error_step; for the rest, which
+//      step by little, it is their model's. A part of the step that was cut is carried over to
+//      later updates.
 // So from a poor guess the estimate never jumps where the linearisation is not valid, and a
 // numerically ill-conditioned but well-posed system is never reported as singular; a system
 // that really is singular raises UnderconstrainedError naming the variable (and its part of the
