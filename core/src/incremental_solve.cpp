@@ -301,12 +301,15 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       const double step_norm = step.cwiseAbs().maxCoeff();
       trial = delta0 + step;
       // Which factors are evaluated: those on a variable whose step exceeds exact_error_step
-      // (all of them at 0). A stale one among them is first brought up to date at δ0.
+      // (all of them at 0), and all of them once a step of this update has been refused: the
+      // shorter steps that follow may all fall below exact_error_step, and would otherwise be
+      // taken at the word of the model the cost has just refuted. A stale one among them is first
+      // brought up to date at δ0.
       for (int v : moving)
         var_step[s.local[v]] = step.segment(s.local[v], s.vars[v].dim).cwiseAbs().maxCoeff();
       for (std::size_t t = 0; t < nt; ++t) {
         const FactorSlot& f = s.factors[touched[t]];
-        bool e = P.exact_error_step <= 0.0;
+        bool e = P.exact_error_step <= 0.0 || attempt > 0;
         for (std::size_t k = 0; k < f.vars.size() && !e; ++k)
           e = s.stamp[f.vars[k]] == st && var_step[s.local[f.vars[k]]] > P.exact_error_step;
         exact[t] = e;

@@ -270,8 +270,10 @@ TEST_CASE("the dogleg evaluates the factors on large steps, however small the re
   // factor whose linear model at the guess is far off. Under exact_error_step the dogleg
   // evaluates the factors on the new point (it steps by metres) and takes the model's word for
   // the old points, which step by little: it refuses the step, as when it evaluates every factor.
-  // Taking the model's word for all factors (a bound above every step) accepts it.
-  const double exact_error_step = GENERATE(0.0, 0.05, 1e9);
+  // At 3 the first two steps (10 and 5) are evaluated and refused, and the third (2.5, to
+  // x = 2.8, where the error is 97) is below the bound but must be evaluated all the same.
+  // Taking the model's word for all factors (a bound above every step) accepts the first step.
+  const double exact_error_step = GENERATE(0.0, 0.05, 3.0, 1e9);
   IncrementalSmootherParams params;
   params.exact_error_step = exact_error_step;
   params.trust_region_initial = 10.0;
@@ -301,8 +303,9 @@ TEST_CASE("the dogleg evaluates the factors on large steps, however small the re
   const IncrementalUpdateResult r = smoother.update(f, v);
   INFO("exact_error_step " << exact_error_step << ": " << r.trust_region_tries << " tries, radius "
                            << r.trust_region_radius << ", error " << before << " -> " << smoother.error());
-  CHECK((r.trust_region_tries > 1) == (exact_error_step < 1.0));
-  CHECK((smoother.error() <= before) == (exact_error_step < 1.0));
+  const bool evaluates = exact_error_step < 1e6;
+  CHECK((r.trust_region_tries > 1) == evaluates);
+  CHECK((smoother.error() <= before) == evaluates);
   // Either way the later updates reach the root, up to the linearisation kept within
   // relinearize_threshold.
   for (int k = 0; k < 60; ++k) smoother.update();

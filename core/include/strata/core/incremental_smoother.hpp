@@ -94,13 +94,13 @@ struct IncrementalSmootherParams {
   /// variable whose step exceeds this (max abs tangent component); for the others it takes their
   /// linear model's change. The large steps, of a new variable from its guess or of a poor
   /// linearisation, which the trust region is there to catch, are still evaluated; where a loop
-  /// closure moves the whole graph a little, most evaluations are skipped. For a factor whose
+  /// closure moves the whole graph a little, most evaluations are skipped. Once a step of an
+  /// update has been refused, its later tries evaluate every factor. For a factor whose
   /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
   /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
   /// gain ratio changes little. sphere2500: 17 % of the touched factors evaluated, the dogleg step
-  /// ~40 % faster, final error 1136.1 (1135.6 at 0: round-off-level differences in an
-  /// incremental run move it by ±1); w20000: 18.7609 (18.7606 at 0). 0 evaluates every factor the
-  /// step touches (RISE's rule).
+  /// 25–50 % faster, and every step decision the same as at 0 (final error 1135.6 both ways);
+  /// w20000: 18.7606, as at 0. 0 evaluates every factor the step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
   double min_gain_ratio = 1e-3;
