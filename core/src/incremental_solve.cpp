@@ -314,12 +314,14 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
           e = s.stamp[f.vars[k]] == st && var_step[s.local[f.vars[k]]] > P.exact_error_step;
         exact[t] = e;
       }
+      bool at_delta0 = attempt == 0;  // else the estimate holds the last trial
       for (std::size_t t = 0; t < nt; ++t) {
         FactorSlot& f = s.factors[touched[t]];
         if (!exact[t] || !f.error_stale) continue;
-        if (attempt > 0)  // the estimate holds the last trial
-          for (int v : f.vars)
-            if (s.stamp[v] == st) s.refreshEstimate(v, delta0.data() + s.local[v]);
+        if (!at_delta0) {
+          for (int v : moving) s.refreshEstimate(v, delta0.data() + s.local[v]);
+          at_delta0 = true;
+        }
         const double fresh = f.factor->error(s.estimate);
         error_before += fresh - f.error;
         f.error = fresh;

@@ -99,7 +99,7 @@ struct IncrementalSmootherParams {
   /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
   /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
   /// gain ratio changes little. sphere2500: 17 % of the touched factors evaluated, the dogleg step
-  /// 25–35 % faster, and every step decision the same as at 0 (final error 1135.6 both ways);
+  /// 25–35 % faster, and a final error bit-identical to the one at 0 (1135.6);
   /// w20000: 18.7606, as at 0. 0 evaluates every factor the step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
