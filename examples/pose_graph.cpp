@@ -18,6 +18,7 @@
 #include <cli.hpp>
 #include <iostream>
 #include <map>
+#include <stdexcept>
 #include <strata/core/errors.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
 #include <strata/core/incremental_smoother.hpp>
@@ -127,7 +128,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-iterations", max_iterations, "iteration limit")->check(CLI::PositiveNumber);
   app.add_option("--relative-tolerance", rel_tol,
                  "stop when an accepted step lowers the error by less than this fraction");
-  app.add_option("--ordering", ordering, "amd | colamd | metis | natural")
+  app.add_option("--ordering", ordering,
+                 "amd | colamd | metis | natural; with --incremental, the constrained ordering of the "
+                 "re-eliminated poses: amd (CAMD, the default) | colamd (CCOLAMD)")
       ->check(CLI::IsMember({"amd", "colamd", "metis", "natural"}));
   app.add_option("--linear-solver", linear, "auto | supernodal | simplicial | dense")
       ->check(CLI::IsMember({"auto", "supernodal", "simplicial", "dense"}));
@@ -189,6 +192,12 @@ int main(int argc, char** argv) {
     if (file.ignored_equivalences > 0)
       std::cerr << "warning: " << file.ignored_equivalences << " EQUIV records ignored, " << input << "\n";
     if (incremental) {
+      if (ordering != "amd" && ordering != "colamd")
+        throw std::invalid_argument("--ordering " + ordering +
+                                    " is not available with --incremental (amd | colamd)");
+      replay_opt.params.ordering = ordering == "amd"
+                                       ? IncrementalSmootherParams::Ordering::kConstrainedAmd
+                                       : IncrementalSmootherParams::Ordering::kConstrainedColamd;
       replay_opt.params.use_trust_region = !no_trust_region;
       replay_opt.verbose = verbose;
       const ReplayStats st = file.is3d ? replay<SE3>(file, replay_opt) : replay<SE2>(file, replay_opt);

@@ -1,6 +1,7 @@
 // Partial re-elimination of the Bayes tree (iSAM2, Kaess et al. IJRR 2012, Alg. 4-5): ordering of
-// the affected variables by constrained COLAMD, symbolic elimination into cliques (fundamental
+// the affected variables by constrained AMD (or COLAMD), symbolic elimination into cliques (fundamental
 // supernodes of the elimination tree), then dense Cholesky per clique in information form.
+#include <camd.h>
 #include <ccolamd.h>
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -76,15 +77,22 @@ struct Row {
   std::vector<int> locals;
 };
 
-/// Elimination order (local indices) by CCOLAMD on the row/variable incidence, in the constraint
-/// groups given by `group` (0, 1 or 2: all of group 0 first, then 1, then 2).
+/// The ordering's constraint sets 0 < 1 < … for the groups present (0, 1 or 2; all of group 0
+/// first, then 1, then 2), renumbered from 0 as CAMD and CCOLAMD want them.
+std::vector<int> constraintSets(const std::vector<char>& group) {
+  int present[3] = {0, 0, 0};
+  for (char g : group) present[static_cast<int>(g)] = 1;
+  int rank[3], next = 0;
+  for (int g = 0; g < 3; ++g) rank[g] = present[g] ? next++ : 0;
+  std::vector<int> sets(group.size());
+  for (std::size_t j = 0; j < group.size(); ++j) sets[j] = rank[static_cast<int>(group[j])];
+  return sets;
+}
+
+/// Elimination order (local indices) by CCOLAMD on the row/variable incidence (the column
+/// ordering of A for AᵀA, as GTSAM's iSAM2), in the constraint groups `group`.
 std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const std::vector<char>& group) {
   std::vector<int> order(m);
-  for (int i = 0; i < m; ++i) order[i] = i;
-  if (m <= 2 || rows.empty()) {
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return group[a] < group[b]; });
-    return order;
-  }
   std::vector<int> count(m + 1, 0);
   int nnz = 0;
   for (const Row& r : rows) {
@@ -94,22 +102,68 @@ std::vector<int> constrainedColamd(int m, const std::vector<Row>& rows, const st
   const int n_row = static_cast<int>(rows.size());
   const std::size_t alen = ccolamd_recommended(nnz, n_row, m);
   if (alen == 0) throw std::runtime_error("IncrementalSmoother: CCOLAMD refused the problem size");
-  std::vector<int> A(alen), p(m + 1, 0), fill(m, 0), cmember(m);
+  std::vector<int> A(alen), p(m + 1, 0), fill(m, 0);
   for (int j = 0; j < m; ++j) p[j + 1] = p[j] + count[j + 1];
   for (int r = 0; r < n_row; ++r)
     for (int j : rows[r].locals) A[p[j] + fill[j]++] = r;
-  // Constraint sets 0 < 1 < 2 (the groups present, renumbered from 0).
-  int present[3] = {0, 0, 0};
-  for (int j = 0; j < m; ++j) present[static_cast<int>(group[j])] = 1;
-  int rank[3], next = 0;
-  for (int g = 0; g < 3; ++g) rank[g] = present[g] ? next++ : 0;
-  for (int j = 0; j < m; ++j) cmember[j] = rank[static_cast<int>(group[j])];
+  std::vector<int> cmember = constraintSets(group);
   int stats[CCOLAMD_STATS];
   if (!ccolamd(n_row, m, static_cast<int>(alen), A.data(), p.data(), nullptr, stats, cmember.data()))
     throw std::runtime_error("IncrementalSmoother: CCOLAMD failed (status " +
                              std::to_string(stats[CCOLAMD_STATUS]) + ")");
   std::copy(p.begin(), p.begin() + m, order.begin());
   return order;
+}
+
+/// Elimination order (local indices) by CAMD (constrained approximate minimum degree) on the
+/// pattern of H: two variables are adjacent when a row (a factor, or an orphan's separator) holds
+/// both. Minimum degree on H sees the cliques the orphans' marginals form exactly, where COLAMD
+/// bounds the fill of AᵀA from A's rows; sphere2500: a tree of 1.47 M entries instead of 1.68 M,
+/// 28 % fewer flops in the re-eliminations (CHOLMOD's batch AMD: 1.52 M).
+std::vector<int> constrainedAmd(int m, const std::vector<Row>& rows, const std::vector<char>& group) {
+  // The rows of each variable, then its neighbours through them, each once.
+  std::vector<int> row_start(m + 1, 0);
+  for (const Row& r : rows)
+    for (int j : r.locals) ++row_start[j + 1];
+  for (int j = 0; j < m; ++j) row_start[j + 1] += row_start[j];
+  std::vector<int> row_of(row_start[m]), fill(row_start.begin(), row_start.end() - 1);
+  for (int r = 0; r < static_cast<int>(rows.size()); ++r)
+    for (int j : rows[r].locals) row_of[fill[j]++] = r;
+  std::vector<int> Ap(m + 1, 0), Ai, mark(m, -1);
+  for (int j = 0; j < m; ++j) {
+    mark[j] = j;  // no diagonal entry (CAMD ignores it anyway)
+    for (int k = row_start[j]; k < row_start[j + 1]; ++k)
+      for (int u : rows[row_of[k]].locals)
+        if (mark[u] != j) {
+          mark[u] = j;
+          Ai.push_back(u);
+        }
+    Ap[j + 1] = static_cast<int>(Ai.size());
+  }
+  if (Ai.empty()) Ai.push_back(0);  // a valid pointer for a graph without edges
+  const std::vector<int> sets = constraintSets(group);
+  std::vector<int> order(m);
+  double control[CAMD_CONTROL], info[CAMD_INFO];
+  camd_defaults(control);
+  const int status = camd_order(m, Ap.data(), Ai.data(), order.data(), control, info, sets.data());
+  if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED)
+    throw std::runtime_error("IncrementalSmoother: CAMD failed (status " + std::to_string(status) + ")");
+  return order;
+}
+
+/// Elimination order (local indices) of the affected variables, in the constraint groups given
+/// by `group`.
+std::vector<int> constrainedOrder(int m, const std::vector<Row>& rows, const std::vector<char>& group,
+                                  IncrementalSmootherParams::Ordering ordering) {
+  if (m <= 2 || rows.empty()) {
+    std::vector<int> order(m);
+    for (int i = 0; i < m; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return group[a] < group[b]; });
+    return order;
+  }
+  return ordering == IncrementalSmootherParams::Ordering::kConstrainedColamd
+             ? constrainedColamd(m, rows, group)
+             : constrainedAmd(m, rows, group);
 }
 
 /// Row index i of the frontal block of a clique → the variable and its direction.
@@ -178,7 +232,7 @@ EliminationResult eliminate(State& s, const std::vector<int>& affected, const st
     rows.push_back(std::move(r));
   }
 
-  const std::vector<int> order = constrainedColamd(m, rows, ordering_group);
+  const std::vector<int> order = constrainedOrder(m, rows, ordering_group, s.params.ordering);
   std::vector<int> pos(m);
   for (int k = 0; k < m; ++k) pos[order[k]] = k;
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <unordered_map>
@@ -132,12 +133,23 @@ struct State {
     }
     return Buffer{std::unique_ptr<double[]>(new double[size]), size};
   }
-  /// Keeps the largest pooled buffers up to `doubles` in all (what one update freed is what the
-  /// next one is likely to need; beyond that the pool would only hold memory).
+  /// Keeps the largest pooled buffers up to the most that any of the last kPoolMemory updates
+  /// freed (`doubles`: what this one freed). A sweep re-eliminates several times what a
+  /// loop closure does: sized to the last update only, the pool would give the sweep's memory
+  /// back between sweeps, and each sweep would page-fault it in afresh (sphere2500: 177 k page
+  /// faults against 52 k with the memory kept, ~0.3 s).
+  static constexpr std::size_t kPoolMemory = 32;  // updates
+  std::vector<std::size_t> freed_recently;        // ring buffer of the freed amounts
+  std::size_t freed_next = 0;
   void trimBufferPool(std::size_t doubles) {
+    if (freed_recently.size() < kPoolMemory)
+      freed_recently.push_back(doubles);
+    else
+      freed_recently[freed_next++ % kPoolMemory] = doubles;
+    const std::size_t keep = *std::max_element(freed_recently.begin(), freed_recently.end());
     std::size_t total = 0;
     for (auto it = buffer_pool.rbegin(); it != buffer_pool.rend(); ++it) total += it->first;
-    while (total > doubles && !buffer_pool.empty()) {
+    while (total > keep && !buffer_pool.empty()) {
       total -= buffer_pool.begin()->first;
       buffer_pool.erase(buffer_pool.begin());
     }

@@ -88,6 +88,8 @@ TEST_CASE("on a linear-Gaussian problem every incremental estimate equals the ba
   const LinearProblem problem(60, 7);
   IncrementalSmootherParams params;
   params.wildfire_threshold = 0.0;  // full back-substitution: exact
+  params.ordering = GENERATE(IncrementalSmootherParams::Ordering::kConstrainedAmd,
+                             IncrementalSmootherParams::Ordering::kConstrainedColamd);
   IncrementalSmoother smoother(params);
   FactorGraph so_far;
   Values so_far_values;
@@ -602,12 +604,16 @@ TEST_CASE("loop closures to successive earlier poses re-eliminate a short path f
   // earlier, as a robot circling a shaft closes a loop at every pose (sphere2500 does the same).
   // The ordering puts the variables of the new factors last and their neighbours just before
   // them, so the variable the next loop closure reaches is already near the root: over the
-  // second half of 16 rings an update re-eliminates about one ring's worth of variables (26 on
-  // average; 41 when only the new factors' variables are constrained, as in iSAM2).
+  // second half of 16 rings an update re-eliminates about one ring's worth of variables (30 on
+  // average with CAMD, 26 with CCOLAMD; 41 when only the new factors' variables are
+  // constrained, as in iSAM2). (On 50 rings of 50, CAMD's tree is the smaller: 469 k entries
+  // against 497 k, 68 variables re-eliminated per late update against 77.)
   const int ring = 25, n = 16 * ring;
   IncrementalSmootherParams params;
   params.relinearize_threshold = 1e9;  // linear factors: only the structure matters here
   params.wildfire_threshold = 0.0;     // and the estimate is then exact
+  params.ordering = GENERATE(IncrementalSmootherParams::Ordering::kConstrainedAmd,
+                             IncrementalSmootherParams::Ordering::kConstrainedColamd);
   IncrementalSmoother smoother(params);
   std::mt19937 rng(11);
   FactorGraph all;

@@ -13,9 +13,9 @@
 //   2. removes the cliques that hold a variable of a new, removed or relinearised factor, with
 //      their ancestors up to the root, and re-eliminates just those variables: the factors that
 //      lie entirely among them plus the cached marginals of the orphaned subtrees, in a
-//      constrained COLAMD ordering (SuiteSparse CCOLAMD) that puts the variables of the new
-//      factors last and their neighbours just before them, so that the next update touches
-//      little of the tree;
+//      constrained minimum-degree ordering (SuiteSparse CAMD, or CCOLAMD) that puts the
+//      variables of the new factors last and their neighbours just before them, so that the
+//      next update touches little of the tree;
 //   3. back-substitutes top-down and stops descending where the solution changed less than a
 //      threshold (wildfire, partial back-substitution);
 //   4. moves the estimate towards the new Gauss-Newton solution with Powell's dogleg (trust
@@ -81,6 +81,16 @@ struct IncrementalSmootherParams {
   /// relinearisation sweeps: w20000 (3-dof poses) at 500 takes twice the time over its first 6000
   /// poses, and its largest step does not shrink. 0: no bound (GTSAM's behaviour).
   int relinearize_max_reeliminated = 0;
+  /// Fill-reducing order of the re-eliminated variables; either way the variables of the new
+  /// factors are constrained last and their neighbours just before them.
+  /// kConstrainedAmd: SuiteSparse CAMD, minimum degree on the pattern of the information matrix.
+  /// kConstrainedColamd: SuiteSparse CCOLAMD on the factor/variable incidence (GTSAM's choice).
+  /// sphere2500: CAMD builds a tree of 1.47 M entries instead of 1.68 M (CHOLMOD's batch AMD on
+  /// the whole graph: 1.52 M), and re-eliminates with 28 % fewer flops (59.9 instead of 83.1
+  /// Gflop over the replay); final error 1135.44 instead of 1135.57. w20000 (3-dof poses, small
+  /// cliques): the same cost over its first 6000 poses.
+  enum class Ordering { kConstrainedAmd, kConstrainedColamd };
+  Ordering ordering = Ordering::kConstrainedAmd;
   /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
   /// than this (max abs tangent component) since the clique was last solved, and a variable within
   /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
