@@ -6,7 +6,8 @@
 //
 // Incremental replay: each step adds the next pose (increasing id) with the odometry-chain guess
 // from the current estimate and all edges whose newest pose it is; the first pose gets a tight
-// prior (the gauge). A step's time covers the update and reading the newest pose's estimate. The
+// prior (the gauge). A step's time covers reading the estimates the guess starts from, the update
+// and reading the newest pose's estimate. The
 // final error is that of the full estimate after the last step, on the file's edges only. With
 // --lag N the FixedLagSmoother keeps the newest N poses; edges to poses that already left the
 // window are dropped (and counted), and a pose keeps the estimate it had when it left.
@@ -65,10 +66,15 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
   const std::size_t steps =
       opt.max_steps > 0 ? std::min(opt.max_steps, replay.numSteps()) : replay.numSteps();
   for (std::size_t i = 0; i < steps; ++i) {
-    const Values& current = isam ? isam->estimate() : window->estimate();
-    PoseGraphReplay::Step step = replay.step(i, current);
-    st.dropped_edges += step.dropped_edges;
     const auto t0 = std::chrono::steady_clock::now();
+    // The guess reads the earlier poses' current estimates, inside the step's time: from the
+    // incremental smoother one pose at a time (its estimate is retracted on demand).
+    Values earlier;
+    if (isam)
+      for (Key k : replay.earlierPoses(i))
+        if (isam->contains(k)) earlier.insert(k, isam->estimate<T>(k));
+    PoseGraphReplay::Step step = replay.step(i, isam ? earlier : window->estimate());
+    st.dropped_edges += step.dropped_edges;
     if (isam) {
       const IncrementalUpdateResult r = isam->update(step.factors, step.values);
       st.relinearized += r.variables_relinearized;

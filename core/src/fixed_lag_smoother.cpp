@@ -3,8 +3,8 @@
 #include <set>
 #include <stdexcept>
 #include <strata/core/errors.hpp>
-#include <strata/core/linearized_prior_factor.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
+#include <strata/core/linearized_prior_factor.hpp>
 #include <strata/core/marginalization.hpp>
 
 namespace strata {
@@ -18,8 +18,8 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 FixedLagSmoother::FixedLagSmoother(const FixedLagSmootherParams& params) : params_(params) {
   if (params.max_states < 0 || params.lag_ns < 0 || (params.max_states == 0 && params.lag_ns == 0))
     throw std::invalid_argument("FixedLagSmoother: set max_states > 0 and/or lag_ns > 0 (got max_states " +
-                                std::to_string(params.max_states) + ", lag_ns " + std::to_string(params.lag_ns) +
-                                ")");
+                                std::to_string(params.max_states) + ", lag_ns " +
+                                std::to_string(params.lag_ns) + ")");
 }
 
 FixedLagUpdateResult FixedLagSmoother::update(const FactorGraph& new_factors, const Values& new_values,
@@ -35,8 +35,8 @@ FixedLagUpdateResult FixedLagSmoother::update(const FactorGraph& new_factors, co
   for (const auto& f : new_factors)
     for (Key k : f->keys())
       if (!values_.exists(k) && !new_values.exists(k))
-        throw ValuesError("FixedLagSmoother::update: factor " + f->describe() + " needs variable " + keyName(k) +
-                          ", which is not in the window (never added, or already marginalised)");
+        throw ValuesError("FixedLagSmoother::update: factor " + f->describe() + " needs variable " +
+                          keyName(k) + ", which is not in the window (never added, or already marginalised)");
 
   // Work on copies so that a throwing optimisation leaves the smoother as it was.
   FactorGraph graph = graph_;

@@ -67,6 +67,8 @@ void rollback(State& s, Journal& j) {
     s.vars.resize(j.num_vars);
     s.lagging.resize(j.num_vars);
     s.relinearize.resize(j.num_vars);
+    // (Only takeStep marks estimates stale, after the point of no return: never a new variable.)
+    if (s.estimate_stale.size() > j.num_vars) s.estimate_stale.resize(j.num_vars);
   }
 }
 
@@ -284,6 +286,7 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       j.theta.emplace_back(v, s.vars[v].theta->clone());
       j.delta.emplace_back(v, s.deltaOf(v));
       j.delta_gn.emplace_back(v, s.deltaGnOf(v));
+      s.freshenEstimate(v);
       s.vars[v].theta->assign(*s.vars[v].estimate);
       s.deltaOf(v).setZero();
       s.deltaGnOf(v).setZero();
@@ -311,6 +314,7 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
       s.factors.push_back(std::move(slot));
       for (int v : s.factors[fi].vars) s.vars[v].factors.push_back(fi);
       linearizeFactor(s, fi);
+      for (int v : s.factors[fi].vars) s.freshenEstimate(v);
       s.factors[fi].error = f->error(s.estimate);
       if (!std::isfinite(s.factors[fi].error))
         throw std::invalid_argument("IncrementalSmoother: factor " + f->describe() +
@@ -397,7 +401,24 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   return result;
 }
 
-const Values& IncrementalSmoother::estimate() const { return s_->estimate; }
+const Values& IncrementalSmoother::estimate() const {
+  s_->freshenAllEstimates();
+  return s_->estimate;
+}
+
+const Values& IncrementalSmoother::estimateWith(Key k) const {
+  if (const auto it = s_->index.find(k); it != s_->index.end()) s_->freshenEstimate(it->second);
+  return s_->estimate;
+}
+
+bool IncrementalSmoother::contains(Key k) const { return s_->index.count(k) > 0; }
+
+Eigen::VectorXd IncrementalSmoother::delta(Key k) const {
+  const auto it = s_->index.find(k);
+  if (it == s_->index.end())
+    throw ValuesError("IncrementalSmoother::delta: variable " + keyName(k) + " is not in the smoother");
+  return s_->deltaOf(it->second);
+}
 const Values& IncrementalSmoother::linearizationPoint() const { return s_->theta; }
 
 Eigen::MatrixXd IncrementalSmoother::marginalCovariance(Key k) const {
@@ -416,6 +437,7 @@ FactorGraph IncrementalSmoother::factors() const {
 }
 
 double IncrementalSmoother::error() const {
+  s_->freshenAllEstimates();
   double e = 0.0;
   for (const FactorSlot& f : s_->factors)
     if (f.active) e += f.factor->error(s_->estimate);

@@ -78,11 +78,16 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     }
     variables_solved += static_cast<int>(c.frontals.size());
     for (int ch : c.children) {
-      // Start loading what the child's check and solve read first: this loop is bound by the
-      // latency of reaching each clique's data.
+      // Start loading what the child's check and solve read first (its separator's last
+      // solution, the first line of each column of Tᵀ, d): this loop is bound by the latency of
+      // reaching each clique's data.
       const Clique& child = s.cliques[ch];
       __builtin_prefetch(child.solved_separator.data());
-      __builtin_prefetch(child.storage.data.get() + static_cast<std::size_t>(child.dim()) * child.dim());
+      const double* m = child.storage.data.get();
+      const int n = child.dim();
+      for (int k = 0; k < std::min(child.frontal_dim, 6); ++k)
+        __builtin_prefetch(m + child.frontal_dim + static_cast<std::size_t>(k) * n);
+      __builtin_prefetch(m + static_cast<std::size_t>(n) * n);
       stack.push_back(ch);
     }
   }
@@ -140,7 +145,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     // Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
     for (int v : moving) {
       s.deltaOf(v) = s.deltaGnOf(v);
-      s.refreshEstimate(v, s.deltaOf(v).data());
+      s.markEstimateStale(v);
       s.lagging[v] = 0;
       flagIfPastThreshold(v);
     }
@@ -151,12 +156,18 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   // The factors the step touches; the linear model of each, ½‖A δ + b‖², at the current delta.
   std::vector<int> touched;
   const int fst = s.nextFactorStamp();
-  for (int v : moving)
+  // The loops over the moving variables and the touched factors are bound by the latency of
+  // reaching each one's heap data (factor lists, A, b): it is prefetched a few iterations ahead.
+  constexpr std::size_t kAhead = 4;
+  for (std::size_t i = 0; i < moving.size(); ++i) {
+    if (i + kAhead < moving.size()) __builtin_prefetch(s.vars[moving[i + kAhead]].factors.data());
+    const int v = moving[i];
     for (int fi : s.vars[v].factors)
       if (s.factor_stamp[fi] != fst && s.factors[fi].active) {
         s.factor_stamp[fi] = fst;
         touched.push_back(fi);
       }
+  }
   // In factor order, which is roughly the order of their data in memory: the loops below are
   // bound by the latency of loading it, and scattered loads cost ~5 % more.
   std::sort(touched.begin(), touched.end());
@@ -174,6 +185,14 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   std::vector<double> f_rjp(nt), f_jpjp(nt), f_rjg(nt, 0.0), f_jgjg(nt, 0.0), f_jpjg(nt, 0.0);
   double error_before = 0.0, gp = 0.0, pJJp = 0.0;
   for (std::size_t t = 0; t < nt; ++t) {
+    if (t + kAhead < nt) {
+      const FactorSlot& g = s.factors[touched[t + kAhead]];
+      __builtin_prefetch(g.vars.data());
+      __builtin_prefetch(g.lin.b.data());
+      const double* a = g.lin.A.data();
+      const std::size_t size = static_cast<std::size_t>(g.lin.A.size());
+      for (std::size_t k = 0; k < size; k += 8) __builtin_prefetch(a + k);  // 64-byte lines
+    }
     const FactorSlot& f = s.factors[touched[t]];
     const int rows = static_cast<int>(f.lin.b.size());
     auto r = r_all.segment(row_offset[t], rows);
@@ -262,6 +281,14 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
   std::vector<double> trial_error(nt), var_step(n);
   std::vector<char> exact(nt);
   Eigen::VectorXd step(n), trial(n);
+  // Per moving variable (by local offset): the try whose trial point its estimate holds, or −1
+  // (then it is θ ⊕ δ0, or marked stale). Only the variables of evaluated factors are retracted
+  // to a trial point; the others are marked stale when the step is taken.
+  std::vector<int> at_trial(n, -1);
+  auto leaveTrial = [&] {
+    for (int v : moving)
+      if (at_trial[s.local[v]] >= 0) s.markEstimateStale(v);
+  };
   // A factor that throws while a trial point is evaluated must not leave the estimate there: it
   // goes back to θ ⊕ δ, and the step is carried over.
   try {
@@ -314,20 +341,34 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
           e = s.stamp[f.vars[k]] == st && var_step[s.local[f.vars[k]]] > P.exact_error_step;
         exact[t] = e;
       }
-      bool at_delta0 = attempt == 0;  // else the estimate holds the last trial
       for (std::size_t t = 0; t < nt; ++t) {
         FactorSlot& f = s.factors[touched[t]];
         if (!exact[t] || !f.error_stale) continue;
-        if (!at_delta0) {
-          for (int v : moving) s.refreshEstimate(v, delta0.data() + s.local[v]);
-          at_delta0 = true;
+        for (int v : f.vars) {
+          if (s.stamp[v] == st && at_trial[s.local[v]] >= 0) {  // back from an earlier trial
+            s.refreshEstimate(v, delta0.data() + s.local[v]);
+            at_trial[s.local[v]] = -1;
+            s.markEstimateFresh(v);
+          } else {
+            s.freshenEstimate(v);
+          }
         }
         const double fresh = f.factor->error(s.estimate);
         error_before += fresh - f.error;
         f.error = fresh;
         f.error_stale = false;
       }
-      for (int v : moving) s.refreshEstimate(v, trial.data() + s.local[v]);
+      for (std::size_t t = 0; t < nt; ++t) {
+        if (!exact[t]) continue;
+        for (int v : s.factors[touched[t]].vars) {
+          if (s.stamp[v] != st) {
+            s.freshenEstimate(v);
+          } else if (at_trial[s.local[v]] != attempt) {
+            s.refreshEstimate(v, trial.data() + s.local[v]);
+            at_trial[s.local[v]] = attempt;
+          }
+        }
+      }
       double actual = 0.0;
       for (std::size_t t = 0; t < nt; ++t) {
         if (exact[t]) {
@@ -357,6 +398,10 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         const bool full = b1 == 1.0 && b2 == 0.0;
         for (int v : moving) {
           s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
+          if (at_trial[s.local[v]] == attempt)
+            s.markEstimateFresh(v);  // it holds θ ⊕ (δ0 + step), the new θ ⊕ δ
+          else
+            s.markEstimateStale(v);
           // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the
           // rest of the step is carried over to the next update.
           // (When p did not descend, the current delta is the better solution of the model.)
@@ -388,8 +433,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         // kept disagreeing with the cost: the linearisation points are stale, so the next update
         // relinearises these variables whatever their delta and relinearize_skip (it begins a
         // sweep; under relinearize_max_reeliminated, behind what is left of the last one).
+        leaveTrial();
         for (int v : moving) {
-          s.refreshEstimate(v, s.deltaOf(v).data());
           if (!s.lagging[v]) s.lagging_list.push_back(v);
           s.lagging[v] = 1;
           if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
@@ -406,8 +451,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       }
     }
   } catch (...) {
+    leaveTrial();
     for (int v : moving) {
-      s.refreshEstimate(v, s.deltaOf(v).data());
       if (!s.lagging[v]) s.lagging_list.push_back(v);
       s.lagging[v] = 1;
     }

@@ -193,10 +193,46 @@ struct State {
 
   Eigen::Map<Eigen::VectorXd> deltaOf(int v) { return {delta.data() + vars[v].offset, vars[v].dim}; }
   Eigen::Map<Eigen::VectorXd> deltaGnOf(int v) { return {delta_gn.data() + vars[v].offset, vars[v].dim}; }
-  /// estimate_v ← θ_v ⊕ δ_v.
+  /// estimate_v ← θ_v ⊕ d.
   void refreshEstimate(int v, const double* d) {
     vars[v].estimate->assign(*vars[v].theta);
     vars[v].estimate->retractInPlace(d);
+  }
+
+  // The estimate θ ⊕ δ is brought up to date lazily. A variable that the dogleg moved without
+  // evaluating a factor on it is marked stale and is retracted when it is next read (estimate(),
+  // a factor's error, a relinearisation): after a loop closure most of the ~2000 moving poses of
+  // sphere2500 step too little for an evaluation, and none of them is read before the next update
+  // moves it again. Invariant: a variable is marked, or its estimate is θ ⊕ δ.
+  std::vector<char> estimate_stale;
+  std::vector<int> stale_estimates;  // the marked ones (and some refreshed since, unmarked)
+  void markEstimateStale(int v) {
+    if (estimate_stale.size() < vars.size()) estimate_stale.resize(vars.size(), 0);
+    if (estimate_stale[v]) return;
+    estimate_stale[v] = 1;
+    stale_estimates.push_back(v);
+    if (stale_estimates.size() > 2 * vars.size() + 64) {  // drop the refreshed ones, once each
+      std::vector<int> still;
+      for (int u : stale_estimates)
+        if (estimate_stale[u] == 1) estimate_stale[u] = 2, still.push_back(u);
+      for (int u : still) estimate_stale[u] = 1;
+      stale_estimates = std::move(still);
+    }
+  }
+  bool estimateStale(int v) const {
+    return static_cast<std::size_t>(v) < estimate_stale.size() && estimate_stale[v];
+  }
+  void markEstimateFresh(int v) {
+    if (estimateStale(v)) estimate_stale[v] = 0;
+  }
+  void freshenEstimate(int v) {
+    if (!estimateStale(v)) return;
+    refreshEstimate(v, delta.data() + vars[v].offset);
+    estimate_stale[v] = 0;
+  }
+  void freshenAllEstimates() {
+    for (int v : stale_estimates) freshenEstimate(v);
+    stale_estimates.clear();
   }
 };
 

@@ -22,7 +22,8 @@ namespace {
 /// Makes OpenMP parallel regions inactive (run by the calling thread) for its lifetime.
 class SerialOpenMP {
  public:
-  explicit SerialOpenMP(bool active) : active_(active && omp_get_max_active_levels && omp_set_max_active_levels) {
+  explicit SerialOpenMP(bool active)
+      : active_(active && omp_get_max_active_levels && omp_set_max_active_levels) {
     if (active_) {
       saved_ = omp_get_max_active_levels();
       omp_set_max_active_levels(0);
@@ -55,8 +56,8 @@ struct BlockLinearSystem::Cholmod {
   }
 };
 
-BlockLinearSystem::BlockLinearSystem(const FactorGraph& graph, const Values& values, const std::set<Key>& fixed,
-                                     const LinearSolverParams& params)
+BlockLinearSystem::BlockLinearSystem(const FactorGraph& graph, const Values& values,
+                                     const std::set<Key>& fixed, const LinearSolverParams& params)
     : params_(params) {
   // Unknowns: every key some factor touches, minus the fixed ones.
   std::unordered_map<Key, int> index;
@@ -64,7 +65,8 @@ BlockLinearSystem::BlockLinearSystem(const FactorGraph& graph, const Values& val
   for (const auto& f : graph)
     for (Key k : f->keys()) {
       if (!values.exists(k))
-        throw ValuesError("factor " + f->describe() + " refers to variable " + keyName(k) + ", which has no value");
+        throw ValuesError("factor " + f->describe() + " refers to variable " + keyName(k) +
+                          ", which has no value");
       if (!fixed.count(k) && index.emplace(k, 0).second) keys.push_back(k);
     }
   std::sort(keys.begin(), keys.end());
@@ -305,7 +307,8 @@ using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 /// unrolled at compile time: Eigen's general product costs more than the arithmetic at this size.
 template <int R, int C>
 void addProductFixed(double* dst, int stride, const Eigen::MatrixXd& A, int ca, int cb) {
-  Eigen::Map<Eigen::Matrix<double, R, C>, 0, Eigen::OuterStride<>> blk(dst, R, C, Eigen::OuterStride<>(stride));
+  Eigen::Map<Eigen::Matrix<double, R, C>, 0, Eigen::OuterStride<>> blk(dst, R, C,
+                                                                       Eigen::OuterStride<>(stride));
   blk.noalias() += A.middleCols<R>(ca).transpose().lazyProduct(A.middleCols<C>(cb));
 }
 
@@ -352,7 +355,9 @@ bool BlockLinearSystem::factorize(const Eigen::VectorXd& damping) {
   for (int i = 0; i < dim_; ++i) values_[diag_index_[i]] = h_diag_(i) + (damp ? damping(i) : 0.0);
   failed_key_ = 0;
   auto keyOfColumn = [&](int col) {
-    const int v = static_cast<int>(std::upper_bound(var_offset_.begin(), var_offset_.end(), col) - var_offset_.begin()) - 1;
+    const int v = static_cast<int>(std::upper_bound(var_offset_.begin(), var_offset_.end(), col) -
+                                   var_offset_.begin()) -
+                  1;
     return var_keys_[std::max(v, 0)];
   };
   if (!cholmod_) {
@@ -367,7 +372,8 @@ bool BlockLinearSystem::factorize(const Eigen::VectorXd& damping) {
       int bad = dim_ - 1;
       for (int k = 1; k <= dim_; ++k) {
         Eigen::LLT<Eigen::MatrixXd> part(Hf.topLeftCorner(k, k));
-        if (part.info() != Eigen::Success || part.matrixL()(k - 1, k - 1) < 1e-10 * std::sqrt(std::abs(Hf(k - 1, k - 1)) + 1e-300)) {
+        if (part.info() != Eigen::Success ||
+            part.matrixL()(k - 1, k - 1) < 1e-10 * std::sqrt(std::abs(Hf(k - 1, k - 1)) + 1e-300)) {
           bad = k - 1;
           break;
         }
@@ -387,7 +393,8 @@ bool BlockLinearSystem::factorize(const Eigen::VectorXd& damping) {
     failed_key_ = keyOfColumn(perm ? perm[std::min<int>(k, dim_ - 1)] : k);
     return false;
   }
-  if (c.status < CHOLMOD_OK) throw std::runtime_error("CHOLMOD factorization failed with status " + std::to_string(c.status));
+  if (c.status < CHOLMOD_OK)
+    throw std::runtime_error("CHOLMOD factorization failed with status " + std::to_string(c.status));
   return true;
 }
 
@@ -419,7 +426,8 @@ double BlockLinearSystem::jacobianNormSquared(const Eigen::VectorXd& v) const {
     for (std::size_t a = 0; a < e.var.size(); ++a) {
       const int var = e.var[a];
       if (var < 0) continue;
-      Jv.noalias() += lin.A.middleCols(e.col_in_A[a], var_dim_[var]) * v.segment(var_offset_[var], var_dim_[var]);
+      Jv.noalias() +=
+          lin.A.middleCols(e.col_in_A[a], var_dim_[var]) * v.segment(var_offset_[var], var_dim_[var]);
     }
     sum += Jv.squaredNorm();
   }

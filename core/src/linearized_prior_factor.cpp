@@ -43,13 +43,18 @@ LinearizedPriorFactor::LinearizedPriorFactor(std::vector<Key> keys, const Values
     const std::string type = xbar_.typeNameOf(k);
     const int d = xbar_.dim(k);
     Chart c;
-    if (type == typeName<SO3>()) c = Chart::kSO3;
-    else if (type == typeName<SE3>()) c = Chart::kSE3;
-    else if (type == typeName<SE2>()) c = Chart::kSE2;
-    else if (type == "double" || type == "Vector" + std::to_string(d)) c = Chart::kVector;
+    if (type == typeName<SO3>())
+      c = Chart::kSO3;
+    else if (type == typeName<SE3>())
+      c = Chart::kSE3;
+    else if (type == typeName<SE2>())
+      c = Chart::kSE2;
+    else if (type == "double" || type == "Vector" + std::to_string(d))
+      c = Chart::kVector;
     else
-      throw std::invalid_argument("LinearizedPriorFactor: variable " + keyName(k) + " has type " + type +
-                                  ", whose chart Jacobian is unknown (supported: vectors, double, SO3, SE3, SE2)");
+      throw std::invalid_argument(
+          "LinearizedPriorFactor: variable " + keyName(k) + " has type " + type +
+          ", whose chart Jacobian is unknown (supported: vectors, double, SO3, SE3, SE2)");
     chart_.push_back(c);
     offset_.push_back(total_dim_);
     total_dim_ += d;
@@ -58,7 +63,8 @@ LinearizedPriorFactor::LinearizedPriorFactor(std::vector<Key> keys, const Values
     throw std::invalid_argument("LinearizedPriorFactor: H is " + std::to_string(H.rows()) + "x" +
                                 std::to_string(H.cols()) + " and g has " + std::to_string(g.size()) +
                                 " entries, but the variables have dimension " + std::to_string(total_dim_));
-  if (!H.allFinite() || !g.allFinite()) throw std::invalid_argument("LinearizedPriorFactor: non-finite H or g");
+  if (!H.allFinite() || !g.allFinite())
+    throw std::invalid_argument("LinearizedPriorFactor: non-finite H or g");
   const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
   if (!(H - H.transpose()).isZero(1e-9 * scale))
     throw std::invalid_argument("LinearizedPriorFactor: H is not symmetric");
@@ -94,7 +100,9 @@ double LinearizedPriorFactor::linearize(const Values& values, LinearizedFactor& 
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     const int o = offset_[i];
     switch (chart_[i]) {
-      case Chart::kVector: out.A.middleCols(o, values.dim(keys_[i])) = R_.middleCols(o, values.dim(keys_[i])); break;
+      case Chart::kVector:
+        out.A.middleCols(o, values.dim(keys_[i])) = R_.middleCols(o, values.dim(keys_[i]));
+        break;
       case Chart::kSO3:
         out.A.middleCols<3>(o) = R_.middleCols<3>(o) * SO3::rightJacobianInverse(d.segment<3>(o));
         break;

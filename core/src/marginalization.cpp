@@ -32,7 +32,8 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   std::vector<const Factor*> involved;
   std::set<Key> touched, blanket;
   for (const auto& f : graph) {
-    const bool hit = std::any_of(f->keys().begin(), f->keys().end(), [&](Key k) { return removed.count(k) > 0; });
+    const bool hit =
+        std::any_of(f->keys().begin(), f->keys().end(), [&](Key k) { return removed.count(k) > 0; });
     if (!hit) {
       result.graph.add(f);
       continue;
@@ -65,12 +66,14 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
     f->linearize(values, lin);
     const auto& keys = f->keys();
     std::vector<int> col(keys.size()), d(keys.size());
-    for (std::size_t i = 0, c = 0; i < keys.size(); c += d[i], ++i) col[i] = static_cast<int>(c), d[i] = values.dim(keys[i]);
+    for (std::size_t i = 0, c = 0; i < keys.size(); c += d[i], ++i)
+      col[i] = static_cast<int>(c), d[i] = values.dim(keys[i]);
     for (std::size_t i = 0; i < keys.size(); ++i) {
       const auto Ai = lin.A.middleCols(col[i], d[i]);
       g.segment(offset[keys[i]], d[i]) += Ai.transpose() * lin.b;
       for (std::size_t j = 0; j < keys.size(); ++j)
-        H.block(offset[keys[i]], offset[keys[j]], d[i], d[j]) += Ai.transpose() * lin.A.middleCols(col[j], d[j]);
+        H.block(offset[keys[i]], offset[keys[j]], d[i], d[j]) +=
+            Ai.transpose() * lin.A.middleCols(col[j], d[j]);
     }
   }
 

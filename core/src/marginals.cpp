@@ -20,7 +20,8 @@ Eigen::MatrixXd Marginals::jointCovariance(const std::vector<Key>& keys) const {
   int total = 0;
   for (Key k : keys) {
     const int off = sys_->offset(k);
-    if (off < 0) throw ValuesError("Marginals: " + keyName(k) + " is not an unknown of this graph (fixed or absent)");
+    if (off < 0)
+      throw ValuesError("Marginals: " + keyName(k) + " is not an unknown of this graph (fixed or absent)");
     offsets.push_back(off);
     dims.push_back(values_->dim(k));
     total += dims.back();

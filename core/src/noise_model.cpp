@@ -7,7 +7,8 @@ namespace {
 void requireSquareSpd(const Eigen::MatrixXd& m, const char* what) {
   if (m.rows() == 0 || m.rows() != m.cols())
     throw std::invalid_argument(std::string("NoiseModel::") + what + ": matrix must be square and non-empty");
-  if (!m.allFinite()) throw std::invalid_argument(std::string("NoiseModel::") + what + ": matrix has NaN/Inf");
+  if (!m.allFinite())
+    throw std::invalid_argument(std::string("NoiseModel::") + what + ": matrix has NaN/Inf");
   if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + m.cwiseAbs().maxCoeff()))
     throw std::invalid_argument(std::string("NoiseModel::") + what + ": matrix is not symmetric");
 }
@@ -16,7 +17,8 @@ void requireSquareSpd(const Eigen::MatrixXd& m, const char* what) {
 NoiseModel NoiseModel::isotropic(int dim, double sigma) {
   if (dim <= 0) throw std::invalid_argument("NoiseModel::isotropic: dimension must be positive");
   if (!(sigma > 0.0 && std::isfinite(sigma)))
-    throw std::invalid_argument("NoiseModel::isotropic: sigma must be positive and finite, got " + std::to_string(sigma));
+    throw std::invalid_argument("NoiseModel::isotropic: sigma must be positive and finite, got " +
+                                std::to_string(sigma));
   NoiseModel m;
   m.kind_ = Kind::kIsotropic;
   m.dim_ = dim;
@@ -28,7 +30,8 @@ NoiseModel NoiseModel::diagonal(const Eigen::VectorXd& sigmas) {
   if (sigmas.size() == 0) throw std::invalid_argument("NoiseModel::diagonal: no sigmas");
   for (int i = 0; i < sigmas.size(); ++i)
     if (!(sigmas(i) > 0.0 && std::isfinite(sigmas(i))))
-      throw std::invalid_argument("NoiseModel::diagonal: sigma " + std::to_string(i) + " must be positive and finite");
+      throw std::invalid_argument("NoiseModel::diagonal: sigma " + std::to_string(i) +
+                                  " must be positive and finite");
   NoiseModel m;
   m.kind_ = Kind::kDiagonal;
   m.dim_ = static_cast<int>(sigmas.size());
@@ -60,9 +63,12 @@ NoiseModel NoiseModel::covariance(const Eigen::MatrixXd& cov) {
 
 Eigen::MatrixXd NoiseModel::sqrtInformation() const {
   switch (kind_) {
-    case Kind::kIsotropic: return Eigen::MatrixXd::Identity(dim_, dim_) * inv_sigmas_(0);
-    case Kind::kDiagonal: return inv_sigmas_.asDiagonal();
-    case Kind::kFull: return sqrt_info_;
+    case Kind::kIsotropic:
+      return Eigen::MatrixXd::Identity(dim_, dim_) * inv_sigmas_(0);
+    case Kind::kDiagonal:
+      return inv_sigmas_.asDiagonal();
+    case Kind::kFull:
+      return sqrt_info_;
   }
   return {};
 }

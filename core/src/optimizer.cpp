@@ -8,9 +8,12 @@ namespace strata {
 
 std::string toString(OptimizerMethod m) {
   switch (m) {
-    case OptimizerMethod::kGaussNewton: return "gauss_newton";
-    case OptimizerMethod::kLevenbergMarquardt: return "levenberg_marquardt";
-    case OptimizerMethod::kDogleg: return "dogleg";
+    case OptimizerMethod::kGaussNewton:
+      return "gauss_newton";
+    case OptimizerMethod::kLevenbergMarquardt:
+      return "levenberg_marquardt";
+    case OptimizerMethod::kDogleg:
+      return "dogleg";
   }
   return "?";
 }
@@ -65,7 +68,8 @@ struct Run {
   /// Shared stopping rules after an accepted step; returns true to stop.
   bool converged(double old_error, double new_error, const Eigen::VectorXd& delta) {
     if (new_error <= p.absolute_error_tol) return stop("absolute error below tolerance", true);
-    if (old_error - new_error <= p.relative_error_tol * old_error) return stop("relative error decrease below tolerance", true);
+    if (old_error - new_error <= p.relative_error_tol * old_error)
+      return stop("relative error decrease below tolerance", true);
     if (delta.lpNorm<Eigen::Infinity>() <= p.step_tol) return stop("step below tolerance", true);
     return false;
   }
@@ -170,8 +174,10 @@ struct Run {
         const double new_error = tryStep(delta);
         const double rho = (error - new_error) / std::max(predicted, 1e-300);
         log(it, new_error, delta.norm(), radius, "radius");
-        if (rho > 0.75) radius = std::max(radius, 3.0 * delta.norm());
-        else if (rho < 0.25) radius = 0.5 * delta.norm();
+        if (rho > 0.75)
+          radius = std::max(radius, 3.0 * delta.norm());
+        else if (rho < 0.25)
+          radius = 0.5 * delta.norm();
         if (acceptable(new_error, predicted, rho)) {
           if (acceptStep(delta)) return;
           break;
@@ -196,16 +202,23 @@ OptimizerResult optimize(const FactorGraph& graph, const Values& initial, const 
   if (!std::isfinite(run.error)) {
     for (const auto& f : graph)
       if (!std::isfinite(f->error(initial)))
-        throw std::invalid_argument("optimize: factor " + f->describe() +
-                                    " has a non-finite error at the initial values (NaN/Inf in its variables or measurement)");
+        throw std::invalid_argument(
+            "optimize: factor " + f->describe() +
+            " has a non-finite error at the initial values (NaN/Inf in its variables or measurement)");
     throw std::invalid_argument("optimize: the initial error is not finite");
   }
   if (params.check_underconstrained && run.sys.dim() > 0 && !run.sys.factorize())
     run.sys.throwUnderconstrained("at the initial estimate");
   switch (params.method) {
-    case OptimizerMethod::kGaussNewton: run.gaussNewton(); break;
-    case OptimizerMethod::kLevenbergMarquardt: run.levenbergMarquardt(); break;
-    case OptimizerMethod::kDogleg: run.dogleg(); break;
+    case OptimizerMethod::kGaussNewton:
+      run.gaussNewton();
+      break;
+    case OptimizerMethod::kLevenbergMarquardt:
+      run.levenbergMarquardt();
+      break;
+    case OptimizerMethod::kDogleg:
+      run.dogleg();
+      break;
   }
   run.res.final_error = run.error;
   run.res.time_s = std::chrono::duration<double>(Clock::now() - t0).count();

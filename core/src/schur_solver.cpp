@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <type_traits>
 #include <strata/core/errors.hpp>
 #include <strata/core/schur_solver.hpp>
+#include <type_traits>
 #include <unordered_map>
 
 namespace strata {
@@ -29,9 +29,9 @@ using Mat = Eigen::MatrixXd;
 using MapMat = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
 
 struct CamEntry {
-  int var;     // reduced variable
-  int col;     // column offset in the factor's A
-  int w_off;   // offset of W = A_cᵀ A_l in the W buffer (−1 without landmark)
+  int var;    // reduced variable
+  int col;    // column offset in the factor's A
+  int w_off;  // offset of W = A_cᵀ A_l in the W buffer (−1 without landmark)
 };
 struct FactorEntry {
   const Factor* factor;
@@ -42,8 +42,8 @@ struct FactorEntry {
 struct Landmark {
   Key key;
   int dim;
-  int offset;      // in the full tangent vector
-  int h_off;       // V block and its inverse in the landmark buffers
+  int offset;                // in the full tangent vector
+  int h_off;                 // V block and its inverse in the landmark buffers
   std::vector<int> entries;  // camera entries observing it
   int pair_begin = 0;        // into lm_pairs
 };
@@ -67,7 +67,9 @@ class SchurSystem {
     for (const auto& [k, v] : values) dim_of.emplace(k, v->dim());
     for (const auto& f : graph) {
       for (Key k : f->keys()) {
-        if (!dim_of.count(k)) throw ValuesError("optimizeSchur: " + f->describe() + " needs variable " + keyName(k) + ", which is missing");
+        if (!dim_of.count(k))
+          throw ValuesError("optimizeSchur: " + f->describe() + " needs variable " + keyName(k) +
+                            ", which is missing");
         if (p.fixed.count(k)) continue;
         (eliminate(k) ? lm_index : cam_index).emplace(k, 0);
       }
@@ -98,7 +100,7 @@ class SchurSystem {
 
     // Factors, their camera entries and the S block pattern.
     std::map<std::pair<int, int>, int> slot_of;  // (row var ≤ col var) → slot
-    std::unordered_map<long long, char> seen;   // fast pre-filter of repeated pairs
+    std::unordered_map<long long, char> seen;    // fast pre-filter of repeated pairs
     const long long ncams = static_cast<long long>(cam_keys_.size());
     auto slotFor = [&](int a, int b) {
       const auto [lo, hi] = std::minmax(a, b);
@@ -115,8 +117,9 @@ class SchurSystem {
         if (auto it = var_of.find(k); it != var_of.end()) {
           if (it->second < 0) {
             if (fe.lm >= 0)
-              throw std::invalid_argument("optimizeSchur: " + f->describe() + " touches two eliminated variables (" +
-                                          keyName(lms_[fe.lm].key) + ", " + keyName(k) + ")");
+              throw std::invalid_argument("optimizeSchur: " + f->describe() +
+                                          " touches two eliminated variables (" + keyName(lms_[fe.lm].key) +
+                                          ", " + keyName(k) + ")");
             fe.lm = -1 - it->second;
             fe.lm_col = col;
           } else {
@@ -140,7 +143,8 @@ class SchurSystem {
     W_.assign(wsize, 0.0);
     for (const auto& l : lms_)
       for (std::size_t a = 0; a < l.entries.size(); ++a)
-        for (std::size_t b = a; b < l.entries.size(); ++b) slotFor(cams_[l.entries[a]].var, cams_[l.entries[b]].var);
+        for (std::size_t b = a; b < l.entries.size(); ++b)
+          slotFor(cams_[l.entries[a]].var, cams_[l.entries[b]].var);
     for (int v = 0; v < static_cast<int>(cam_keys_.size()); ++v) slotFor(v, v);
 
     // CSC (upper triangle; diagonal blocks stored whole, CHOLMOD reads only their upper part).
@@ -155,7 +159,8 @@ class SchurSystem {
         row_start[c].push_back(stride);
         stride += cam_dim_[r];
       }
-      for (int j = 0; j < cam_dim_[c]; ++j) col_ptr_[cam_off_[c] + j + 1] = col_ptr_[cam_off_[c] + j] + stride;
+      for (int j = 0; j < cam_dim_[c]; ++j)
+        col_ptr_[cam_off_[c] + j + 1] = col_ptr_[cam_off_[c] + j] + stride;
       for (int j = 0; j < cam_dim_[c]; ++j)
         for (int r : rows_of_col[c])
           for (int i = 0; i < cam_dim_[r]; ++i) row_idx_.push_back(cam_off_[r] + i);
@@ -182,7 +187,8 @@ class SchurSystem {
     for (auto& l : lms_) {
       l.pair_begin = static_cast<int>(lm_pairs_.size());
       for (std::size_t a = 0; a < l.entries.size(); ++a)
-        for (std::size_t b = a; b < l.entries.size(); ++b) lm_pairs_.push_back(ref(cams_[l.entries[a]].var, cams_[l.entries[b]].var));
+        for (std::size_t b = a; b < l.entries.size(); ++b)
+          lm_pairs_.push_back(ref(cams_[l.entries[a]].var, cams_[l.entries[b]].var));
     }
     diag_idx_.resize(cdim_);
     for (int v = 0; v < nc; ++v) {
@@ -204,7 +210,8 @@ class SchurSystem {
       cc_.nmethods = 1;
       cc_.method[0].ordering = CHOLMOD_AMD;
       cc_.postorder = 1;
-      cc_.supernodal = p.linear_solver.type == LinearSolverType::kCholmodSimplicial ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
+      cc_.supernodal = p.linear_solver.type == LinearSolverType::kCholmodSimplicial ? CHOLMOD_SIMPLICIAL
+                                                                                    : CHOLMOD_SUPERNODAL;
       cc_.final_ll = 1;
       cc_.print = 0;
       cc_.error_handler = nullptr;
@@ -231,15 +238,17 @@ class SchurSystem {
   const Eigen::VectorXd& gradient() const { return g_; }
   const Eigen::VectorXd& hessianDiagonal() const { return hdiag_; }
   std::string description() const {
-    return "schur(" + std::to_string(cam_keys_.size()) + " reduced variables, " + std::to_string(lms_.size()) +
-           " eliminated; S " + std::to_string(cdim_) + "x" + std::to_string(cdim_) + ", " +
+    return "schur(" + std::to_string(cam_keys_.size()) + " reduced variables, " +
+           std::to_string(lms_.size()) + " eliminated; S " + std::to_string(cdim_) + "x" +
+           std::to_string(cdim_) + ", " +
            (dense_ ? std::string("dense Cholesky") : std::string("CHOLMOD supernodal, AMD")) + ")";
   }
 
   double linearize(const Values& values) {
     if (uniform_dr_ == 2 && uniform_dc_ == 9 && uniform_dl_ == 3) return linearizeT<9, 3, 2>(values);
     if (uniform_dr_ == 2 && uniform_dc_ == 6 && uniform_dl_ == 3) return linearizeT<6, 3, 2>(values);
-    return dispatch<double>([&](auto dc, auto dl) { return linearizeT<decltype(dc)::value, decltype(dl)::value>(values); });
+    return dispatch<double>(
+        [&](auto dc, auto dl) { return linearizeT<decltype(dc)::value, decltype(dl)::value>(values); });
   }
 
   /// DR: the residual dimension of every factor when they all share it (reprojections: 2).
@@ -260,7 +269,8 @@ class SchurSystem {
       if (fe.lm >= 0) {
         const Landmark& l = lms_[fe.lm];
         const auto Al = A.template block<DR, DL>(0, fe.lm_col, rows, l.dim);
-        Eigen::Map<Eigen::Matrix<double, DL, DL>>(&V_[l.h_off], l.dim, l.dim).noalias() += Al.transpose().lazyProduct(Al);
+        Eigen::Map<Eigen::Matrix<double, DL, DL>>(&V_[l.h_off], l.dim, l.dim).noalias() +=
+            Al.transpose().lazyProduct(Al);
         g_.segment(l.offset, l.dim).noalias() += Al.transpose().lazyProduct(lin.b.template head<DR>(rows));
       }
       int pair = fe.pair_begin;
@@ -268,7 +278,8 @@ class SchurSystem {
         const CamEntry& ea = cams_[a];
         const int da = cam_dim_[ea.var];
         const auto Aa = A.template block<DR, DC>(0, ea.col, rows, da);
-        g_.segment(cam_off_[ea.var], da).noalias() += Aa.transpose().lazyProduct(lin.b.template head<DR>(rows));
+        g_.segment(cam_off_[ea.var], da).noalias() +=
+            Aa.transpose().lazyProduct(lin.b.template head<DR>(rows));
         if (fe.lm >= 0) {
           const int dl = lms_[fe.lm].dim;
           Eigen::Map<Eigen::Matrix<double, DC, DL>>(&W_[ea.w_off], da, dl).noalias() =
@@ -282,13 +293,16 @@ class SchurSystem {
           const Slot& s = slots_[pr.slot];
           using MapC = Eigen::Map<MC, 0, Eigen::OuterStride<>>;
           if (!pr.transposed) {
-            MapC(&U_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() += Aa.transpose().lazyProduct(Ab);
+            MapC(&U_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() +=
+                Aa.transpose().lazyProduct(Ab);
           } else {
-            MapC(&U_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() += Ab.transpose().lazyProduct(Aa);
+            MapC(&U_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() +=
+                Ab.transpose().lazyProduct(Aa);
           }
           // A pair of entries on the same variable adds to the diagonal block twice, in both triangles.
           if (ea.var == eb.var && a != b)
-            MapC(&U_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() += Ab.transpose().lazyProduct(Aa);
+            MapC(&U_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() +=
+                Ab.transpose().lazyProduct(Aa);
         }
       }
     }
@@ -300,7 +314,9 @@ class SchurSystem {
 
   /// δ of (H + diag(damping)) δ = −g by elimination; false when a block is not positive definite.
   bool solve(const Eigen::VectorXd& damping, Eigen::VectorXd& delta, Key& failed) {
-    return dispatch<bool>([&](auto dc, auto dl) { return solveT<decltype(dc)::value, decltype(dl)::value>(damping, delta, failed); });
+    return dispatch<bool>([&](auto dc, auto dl) {
+      return solveT<decltype(dc)::value, decltype(dl)::value>(damping, delta, failed);
+    });
   }
 
   template <int DC, int DL>
@@ -345,12 +361,15 @@ class SchurSystem {
           const PairRef& pr = lm_pairs_[pair];
           const Slot& s = slots_[pr.slot];
           if (!pr.transposed) {
-            MapC(&S_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() -= ys[a].lazyProduct(Wb.transpose());
+            MapC(&S_[s.base], da, db, Eigen::OuterStride<>(s.stride)).noalias() -=
+                ys[a].lazyProduct(Wb.transpose());
           } else {
-            MapC(&S_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb.lazyProduct(ys[a].transpose());
+            MapC(&S_[s.base], db, da, Eigen::OuterStride<>(s.stride)).noalias() -=
+                Wb.lazyProduct(ys[a].transpose());
           }
           if (ea.var == eb.var && a != b)
-            MapC(&S_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() -= Wb.lazyProduct(ys[a].transpose());
+            MapC(&S_[s.base], da, da, Eigen::OuterStride<>(s.stride)).noalias() -=
+                Wb.lazyProduct(ys[a].transpose());
         }
       }
     }
@@ -363,9 +382,12 @@ class SchurSystem {
       for (int e : l.entries) {
         const CamEntry& ce = cams_[e];
         const int d = cam_dim_[ce.var];
-        r.noalias() -= Eigen::Map<const MW>(&W_[ce.w_off], d, l.dim).transpose().lazyProduct(delta.segment(cam_off_[ce.var], d));
+        r.noalias() -= Eigen::Map<const MW>(&W_[ce.w_off], d, l.dim)
+                           .transpose()
+                           .lazyProduct(delta.segment(cam_off_[ce.var], d));
       }
-      delta.segment(l.offset, l.dim).noalias() = Eigen::Map<const ML>(&Vinv_[l.h_off], l.dim, l.dim).lazyProduct(r);
+      delta.segment(l.offset, l.dim).noalias() =
+          Eigen::Map<const ML>(&Vinv_[l.h_off], l.dim, l.dim).lazyProduct(r);
     }
     return true;
   }
@@ -373,11 +395,13 @@ class SchurSystem {
   void retract(Values& values, const Eigen::VectorXd& delta, double sign) {
     step_buffer_ = sign * delta;
     const Eigen::VectorXd& d = step_buffer_;
-    for (std::size_t v = 0; v < cam_keys_.size(); ++v) values.retractInPlace(cam_keys_[v], d.data() + cam_off_[v]);
+    for (std::size_t v = 0; v < cam_keys_.size(); ++v)
+      values.retractInPlace(cam_keys_[v], d.data() + cam_off_[v]);
     for (const auto& l : lms_) values.retractInPlace(l.key, d.data() + l.offset);
   }
   Key keyOfReducedColumn(int col) const {
-    const int v = static_cast<int>(std::upper_bound(cam_off_.begin(), cam_off_.end(), col) - cam_off_.begin()) - 1;
+    const int v =
+        static_cast<int>(std::upper_bound(cam_off_.begin(), cam_off_.end(), col) - cam_off_.begin()) - 1;
     return cam_keys_[std::max(v, 0)];
   }
 
@@ -388,17 +412,24 @@ class SchurSystem {
   template <class R, class F>
   R dispatch(F&& f) {
     using D = std::integral_constant<int, Eigen::Dynamic>;
-    if (uniform_dc_ == 9 && uniform_dl_ == 3) return f(std::integral_constant<int, 9>{}, std::integral_constant<int, 3>{});
-    if (uniform_dc_ == 6 && uniform_dl_ == 3) return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 3>{});
-    if (uniform_dc_ == 6 && uniform_dl_ == 1) return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 1>{});
+    if (uniform_dc_ == 9 && uniform_dl_ == 3)
+      return f(std::integral_constant<int, 9>{}, std::integral_constant<int, 3>{});
+    if (uniform_dc_ == 6 && uniform_dl_ == 3)
+      return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 3>{});
+    if (uniform_dc_ == 6 && uniform_dl_ == 1)
+      return f(std::integral_constant<int, 6>{}, std::integral_constant<int, 1>{});
     return f(D{}, D{});
   }
   template <class MW>
   std::vector<MW>& ysT() {
-    if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 9, 3>>) return ys93_;
-    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 3>>) return ys63_;
-    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 1>>) return ys61_;
-    else return ys_;
+    if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 9, 3>>)
+      return ys93_;
+    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 3>>)
+      return ys63_;
+    else if constexpr (std::is_same_v<MW, Eigen::Matrix<double, 6, 1>>)
+      return ys61_;
+    else
+      return ys_;
   }
 
  private:
@@ -424,7 +455,9 @@ class SchurSystem {
       failed = keyOfReducedColumn(perm ? perm[std::min(k, cdim_ - 1)] : k);
       return false;
     }
-    if (cc_.status < CHOLMOD_OK) throw std::runtime_error("optimizeSchur: CHOLMOD factorization failed, status " + std::to_string(cc_.status));
+    if (cc_.status < CHOLMOD_OK)
+      throw std::runtime_error("optimizeSchur: CHOLMOD factorization failed, status " +
+                               std::to_string(cc_.status));
     cholmod_dense B;
     B.nrow = cdim_;
     B.ncol = 1;
@@ -477,7 +510,8 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
   res.linear_solver = sys.description();
   double error = sys.linearize(res.values);
   res.initial_error = error;
-  if (!std::isfinite(error)) throw std::runtime_error("optimizeSchur: the initial error is not finite (NaN/Inf in a residual)");
+  if (!std::isfinite(error))
+    throw std::runtime_error("optimizeSchur: the initial error is not finite (NaN/Inf in a residual)");
   auto finish = [&](const char* why, bool conv) {
     res.termination = why;
     res.converged = conv;
@@ -488,7 +522,8 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
   double lambda = p.lambda_initial, nu = 2.0;
   Eigen::VectorXd delta, D;
   for (int it = 0; it < p.max_iterations; ++it) {
-    if (sys.dim() == 0 || sys.gradient().lpNorm<Eigen::Infinity>() <= p.gradient_tol) return finish("gradient below tolerance", true);
+    if (sys.dim() == 0 || sys.gradient().lpNorm<Eigen::Infinity>() <= p.gradient_tol)
+      return finish("gradient below tolerance", true);
     D = sys.hessianDiagonal().cwiseMax(p.min_diagonal).cwiseMin(p.max_diagonal);
     while (true) {
       Key failed = 0;
@@ -496,7 +531,9 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
         lambda *= nu;
         nu *= 2.0;
         if (lambda > p.lambda_max)
-          throw UnderconstrainedError("optimizeSchur: the system stays singular at " + keyName(failed) + " even with maximal damping", {failed});
+          throw UnderconstrainedError(
+              "optimizeSchur: the system stays singular at " + keyName(failed) + " even with maximal damping",
+              {failed});
         continue;
       }
       ++res.linear_solves;
@@ -509,7 +546,8 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
       const double new_error = graph.error(res.values);
       const double rho = (error - new_error) / std::max(predicted, 1e-300);
       if (p.verbose)
-        std::fprintf(stderr, "iter %3d  error %.10g  |step| %.3e  lambda %.3e\n", it, new_error, delta.norm(), lambda);
+        std::fprintf(stderr, "iter %3d  error %.10g  |step| %.3e  lambda %.3e\n", it, new_error, delta.norm(),
+                     lambda);
       if (std::isfinite(new_error) && predicted > 0.0 && rho > p.min_gain_ratio) {
         lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
         nu = 2.0;
@@ -517,12 +555,14 @@ OptimizerResult optimizeSchur(const FactorGraph& graph, const Values& initial, c
         const double old = error;
         error = sys.linearize(res.values);
         if (error <= p.absolute_error_tol) return finish("absolute error below tolerance", true);
-        if (old - error <= p.relative_error_tol * old) return finish("relative error decrease below tolerance", true);
+        if (old - error <= p.relative_error_tol * old)
+          return finish("relative error decrease below tolerance", true);
         if (delta.lpNorm<Eigen::Infinity>() <= p.step_tol) return finish("step below tolerance", true);
         break;
       }
       sys.retract(res.values, delta, -1.0);
-      if (delta.lpNorm<Eigen::Infinity>() <= p.step_tol) return finish("step below tolerance (no further decrease possible)", true);
+      if (delta.lpNorm<Eigen::Infinity>() <= p.step_tol)
+        return finish("step below tolerance (no further decrease possible)", true);
       lambda *= nu;
       nu *= 2.0;
       if (lambda > p.lambda_max) return finish("damping reached lambda_max without a decrease", true);

@@ -22,18 +22,22 @@ void Values::insert(const Values& other) {
 }
 
 std::unique_ptr<detail::ValueBase>* Values::find(Key k) {
-  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  auto it =
+      std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
   return (it != map_.end() && it->first == k) ? &it->second : nullptr;
 }
 
 std::unique_ptr<detail::ValueBase>& Values::slotForInsert(Key k) {
-  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
-  if (it != map_.end() && it->first == k) throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
+  auto it =
+      std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  if (it != map_.end() && it->first == k)
+    throw ValuesError("Values::insert: variable " + keyName(k) + " exists already");
   return map_.emplace(it, k, nullptr)->second;
 }
 
 void Values::erase(Key k) {
-  auto it = std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
+  auto it =
+      std::lower_bound(map_.begin(), map_.end(), k, [](const auto& e, Key key) { return e.first < key; });
   if (it == map_.end() || it->first != k) throw ValuesError("Values::erase: no variable " + keyName(k));
   map_.erase(it);
 }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <strata/core/errors.hpp>
 #include <strata/factors/pose_graph_replay.hpp>
 #include <strata/factors/prior_factor.hpp>
@@ -79,6 +80,22 @@ PoseGraphReplay::Step PoseGraphReplay::step(std::size_t i, const Values& estimat
   if (file_.is3d)
     return makeStep<SE3>(file_, file_factors_, poses_.at(i), i, edges_at_.at(i), estimate, prior_sigma_);
   return makeStep<SE2>(file_, file_factors_, poses_.at(i), i, edges_at_.at(i), estimate, prior_sigma_);
+}
+
+std::vector<Key> PoseGraphReplay::earlierPoses(std::size_t i) const {
+  const Key pose = poses_.at(i);
+  std::vector<Key> keys;
+  auto add = [&](std::uint64_t from, std::uint64_t to) {
+    for (Key k : {X(from), X(to)})
+      if (k != pose && std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  };
+  for (std::size_t e : edges_at_.at(i)) {
+    if (file_.is3d)
+      add(file_.edges3[e].from, file_.edges3[e].to);
+    else
+      add(file_.edges2[e].from, file_.edges2[e].to);
+  }
+  return keys;
 }
 
 }  // namespace strata

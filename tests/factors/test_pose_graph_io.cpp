@@ -1,4 +1,5 @@
 // Pose-graph files: parsing conventions, clear errors on bad input, and the real benchmark graphs.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
+#include <strata/factors/pose_graph_replay.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
@@ -52,7 +54,8 @@ TEST_CASE("Malformed pose-graph lines are reported with file and line", "[io]") 
       {"EDGE_SE2 0 1 1 0 zero 1 0 0 1 0 1\n", "bad number 'zero'|:1"},
       {"EDGE_SE2 0 1 1 0 0 1 0 0 -1 0 1\n", "information matrix is not positive definite|:1"},
       {"EDGE_SE2 0 1 1 0 nan 1 0 0 1 0 1\n", "bad number 'nan'|:1"},
-      {"EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 0 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n", "quaternion has zero norm|:1"},
+      {"EDGE_SE3:QUAT 0 1 0 0 0 0 0 0 0 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n",
+       "quaternion has zero norm|:1"},
       {"EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1 7\n", "unexpected extra field '7'|:1"},
       {"LANDMARK 3 4\n", "unsupported record 'LANDMARK'|:1"},
       {"VERTEX_SE2 0 0 0 0\nVERTEX_SE3:QUAT 1 0 0 0 0 0 0 1\n", "3D record in a 2D pose graph|:2"},
@@ -93,8 +96,9 @@ TEST_CASE("Arbitrary bytes give an InputError, never a crash", "[io]") {
 }
 
 TEST_CASE("TORO and g2o versions of sphere2500 and w20000 define the same problem", "[io][data]") {
-  for (const auto& [toro, g2o] : {std::pair<const char*, const char*>{"gtsam_graphs/sphere2500.txt", "pose_graphs/sphere2500.g2o"},
-                                  {"gtsam_graphs/w20000.txt", "pose_graphs/w20000.g2o"}}) {
+  for (const auto& [toro, g2o] :
+       {std::pair<const char*, const char*>{"gtsam_graphs/sphere2500.txt", "pose_graphs/sphere2500.g2o"},
+        {"gtsam_graphs/w20000.txt", "pose_graphs/w20000.g2o"}}) {
     const PoseGraphFile a = readPoseGraph(testing::requireData(toro));
     const PoseGraphFile b = readPoseGraph(testing::requireData(g2o));
     CHECK(a.numEdges() == b.numEdges());
@@ -124,8 +128,8 @@ TEST_CASE("Written g2o files read back to the same graph", "[io]") {
 }
 
 TEST_CASE("Disconnected poses are named", "[io]") {
-  const std::string p = writeTemp("split.g2o",
-                                  "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 5 6 1 0 0 1 0 0 1 0 1\n");
+  const std::string p =
+      writeTemp("split.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 5 6 1 0 0 1 0 0 1 0 1\n");
   const PoseGraphFile f = readPoseGraph(p);
   CHECK(f.unreachableFrom(X(0)) == std::vector<Key>{X(5), X(6)});
   CHECK_THROWS_WITH(chordalInitialization(f, X(0), f.initialGuess()), Catch::Contains("x5"));
@@ -135,12 +139,15 @@ TEST_CASE("Chordal initialisation recovers noise-free poses exactly", "[io]") {
   // A 3D loop with measurements from known poses: the chordal relaxation is then exact.
   std::vector<SE3> truth;
   for (int i = 0; i < 30; ++i)
-    truth.push_back(SE3::exp((Vector6() << 0.3 * std::sin(i), 0.2 * i, 0.1, i * 0.5, std::cos(i), 0.1 * i).finished()));
+    truth.push_back(
+        SE3::exp((Vector6() << 0.3 * std::sin(i), 0.2 * i, 0.1, i * 0.5, std::cos(i), 0.1 * i).finished()));
   PoseGraphFile f;
   f.is3d = true;
   for (int i = 0; i < 30; ++i)
     for (int j : {i + 1, i + 7})
-      if (j < 30) f.edges3.push_back({std::uint64_t(i), std::uint64_t(j), truth[i].inverse() * truth[j], Matrix6::Identity() * 10.0, 0});
+      if (j < 30)
+        f.edges3.push_back({std::uint64_t(i), std::uint64_t(j), truth[i].inverse() * truth[j],
+                            Matrix6::Identity() * 10.0, 0});
   Values anchor;
   anchor.insert(X(0), truth[0]);
   const Values init = chordalInitialization(f, X(0), anchor);
@@ -155,10 +162,37 @@ TEST_CASE("sphere2500: chordal start and LM reach the known optimum region", "[o
   for (OptimizerMethod m : {OptimizerMethod::kLevenbergMarquardt, OptimizerMethod::kDogleg}) {
     p.method = m;
     const OptimizerResult r = optimize(f.factors(), init, p);
-    INFO(toString(m) << ": " << r.final_error << " after " << r.iterations << " iterations, " << r.termination);
+    INFO(toString(m) << ": " << r.final_error << " after " << r.iterations << " iterations, "
+                     << r.termination);
     // Published optima of this problem: Ceres 1136.29, GTSAM 1136.95 (GTSAM's error convention).
     CHECK(r.converged);
     CHECK(r.final_error < 1137.0);
     CHECK(r.final_error > 1100.0);
   }
+}
+
+TEST_CASE("A one-pose-at-a-time replay step reads only the earlier poses its edges reach", "[io]") {
+  // Poses 0-1-2-3 in a chain, with a loop closure 3→0 and a duplicate odometry edge 2→3.
+  const std::string p = writeTemp("replay.g2o",
+                                  "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nVERTEX_SE2 2 2 0 0\n"
+                                  "VERTEX_SE2 3 3 0 0\n"
+                                  "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 1 0 0 1 0 1\n"
+                                  "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\nEDGE_SE2 3 0 -3 0 0 1 0 0 1 0 1\n"
+                                  "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\n");
+  const PoseGraphFile f = readPoseGraph(p);
+  PoseGraphReplay replay(f);
+  REQUIRE(replay.numSteps() == 4);
+  CHECK(replay.earlierPoses(0).empty());
+  CHECK(replay.earlierPoses(1) == std::vector<Key>{X(0)});
+  std::vector<Key> last = replay.earlierPoses(3);
+  std::sort(last.begin(), last.end());
+  CHECK(last == std::vector<Key>{X(0), X(2)});
+  // Those poses' estimates are all the step needs: its guess comes from the newest of them.
+  Values earlier;
+  earlier.insert(X(0), SE2(0.0, 0.0, 0.0));
+  earlier.insert(X(2), SE2(2.0, 0.5, 0.0));
+  const PoseGraphReplay::Step step = replay.step(3, earlier);
+  CHECK(step.factors.size() == 3);
+  CHECK(step.dropped_edges == 0);
+  CHECK((step.values.at<SE2>(X(3)).translation() - Eigen::Vector2d(3.0, 0.5)).norm() < 1e-12);
 }

@@ -167,6 +167,42 @@ TEST_CASE("on a nonlinear SE3 problem the incremental smoother reaches the batch
   }
 }
 
+TEST_CASE("reading the estimate one variable at a time gives the values the whole estimate holds") {
+  // The estimate θ ⊕ δ is retracted on demand: a smoother read one pose per update must hold
+  // exactly (bit for bit) what one read in full after every update holds, and both θ ⊕ δ.
+  testing::Se3Stream stream;
+  IncrementalSmoother whole, lazy;
+  std::vector<Key> keys;
+  auto thetaPlusDelta = [](const IncrementalSmoother& s, Key k) {
+    return s.linearizationPoint().at<SE3>(k).retract(s.delta(k));
+  };
+  for (int i = 0; i < 120; ++i) {
+    FactorGraph f;
+    Values v;
+    stream.step(i, f, v, whole.estimate());
+    whole.update(f, v);
+    lazy.update(f, v);
+    for (const auto& kv : v) keys.push_back(kv.first);
+    (void)lazy.estimate<SE3>(keys.back());
+    if (i % 40 == 39) {
+      Values one_by_one;
+      Values reference;
+      for (Key k : keys) {
+        one_by_one.insert(k, lazy.estimate<SE3>(k));
+        reference.insert(k, thetaPlusDelta(lazy, k));
+      }
+      INFO("after update " << i);
+      CHECK(maxDifference(one_by_one, whole.estimate()) == 0.0);
+      CHECK(maxDifference(one_by_one, reference) == 0.0);
+    }
+  }
+  CHECK(lazy.error() == whole.error());
+  CHECK(maxDifference(lazy.estimate(), whole.estimate()) == 0.0);
+  CHECK(lazy.contains(keys.front()));
+  CHECK_FALSE(lazy.contains(X(100000)));
+  CHECK_THROWS_AS(lazy.delta(X(100000)), ValuesError);
+}
+
 TEST_CASE("marginal covariances from the Bayes tree equal the dense inverse of the Hessian") {
   testing::Se3Stream stream;
   IncrementalSmoother smoother;

@@ -164,12 +164,18 @@ class IncrementalSmoother {
   IncrementalUpdateResult update(const FactorGraph& new_factors = {}, const Values& new_values = {},
                                  const std::vector<std::size_t>& factors_to_remove = {});
 
-  /// θ_lin ⊕ δ for every variable.
+  /// θ_lin ⊕ δ for every variable. (Retracted on demand: the variables a step moved are brought
+  /// up to date here, or one at a time by estimate<T>(k), which is the cheaper read per update.)
   const Values& estimate() const;
   template <class T>
   const T& estimate(Key k) const {
-    return estimate().at<T>(k);
+    return estimateWith(k).at<T>(k);
   }
+  /// Whether the variable is in the smoother.
+  bool contains(Key k) const;
+  /// The applied delta δ of a variable from its linearisation point (tangent, CONVENTIONS
+  /// order): estimate = θ_lin ⊕ δ. Throws ValuesError for an unknown key.
+  Eigen::VectorXd delta(Key k) const;
   /// Linearisation points.
   const Values& linearizationPoint() const;
   /// Marginal covariance of a variable in its tangent space (at the linearisation point), from
@@ -190,6 +196,8 @@ class IncrementalSmoother {
   std::size_t factorNonzeros() const;
 
  private:
+  /// The estimate, with k's value (if there) up to date.
+  const Values& estimateWith(Key k) const;
   std::unique_ptr<incremental::State> s_;
 };
 

@@ -34,6 +34,9 @@ class PoseGraphReplay {
   /// Step i against the current `estimate` (which holds poses 0 … i−1, or the ones a fixed-lag
   /// window kept: edges to the others are dropped and counted).
   Step step(std::size_t i, const Values& estimate) const;
+  /// The earlier poses that step i's edges reach, each once: all that step(i, ·) reads of the
+  /// estimate.
+  std::vector<Key> earlierPoses(std::size_t i) const;
   /// The file's between factors (no prior): the error figures are measured on these.
   const FactorGraph& fileFactors() const { return file_factors_; }
 
