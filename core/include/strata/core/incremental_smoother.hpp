@@ -65,9 +65,9 @@ struct IncrementalSmootherParams {
   /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
   /// multiple of its threshold is relinearised all the same: so far from its linearisation point
   /// the linear model no longer holds, and waiting lets Gauss-Newton overshoot, flip sign at each
-  /// relinearisation and grow (sphere2500: error 1135.8 instead of 1145.1, with as many variables
-  /// re-eliminated; 7 gives 1134.2 for 8 % more). On w20000 it changes nothing but the cost
-  /// (1.3× the re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
+  /// relinearisation and grow (sphere2500: error 1135.4 instead of 1145.7, with largest steps of
+  /// 27 instead of 51 ms; measured with CCOLAMD: 7 gives 1134.2 for 8 % more). On w20000 it changes nothing
+  /// but the cost (1.3× the re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
   double relinearize_now_multiple = 10.0;
   /// Bounds the cost of relinearising, so that no single update stalls: an update relinearises
   /// the waiting variables (in tree order, subtree by subtree) only while the part of the Bayes
@@ -76,8 +76,8 @@ struct IncrementalSmootherParams {
   /// next updates, whatever relinearize_skip says, before any variable that passed its threshold
   /// since; at least one variable is relinearised per update. The bound should be well above what
   /// a sweep relinearises per update on average, or the sweeps fall behind and the linearisation
-  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 33–51 ms instead of
-  /// 51–70 ms, 9 % more in all, error 1134.1. It helps where the largest steps are the
+  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 17 ms instead of
+  /// 27 ms, 12 % more in all, error 1134.1. It helps where the largest steps are the
   /// relinearisation sweeps: w20000 (3-dof poses) at 500 takes twice the time over its first 6000
   /// poses, and its largest step does not shrink. 0: no bound (GTSAM's behaviour).
   int relinearize_max_reeliminated = 0;
@@ -109,7 +109,7 @@ struct IncrementalSmootherParams {
   /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
   /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
   /// gain ratio changes little. sphere2500: 17 % of the touched factors evaluated, the dogleg step
-  /// 25–35 % faster, and a final error bit-identical to the one at 0 (1135.6);
+  /// 25–35 % faster, and a final error bit-identical to the one at 0 (1135.44);
   /// w20000: 18.7606, as at 0. 0 evaluates every factor the step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
