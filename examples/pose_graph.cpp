@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
     if (file.ignored_equivalences > 0)
       std::cerr << "warning: " << file.ignored_equivalences << " EQUIV records ignored, " << input << "\n";
     if (incremental) {
-      if (ordering != "amd" && ordering != "colamd")
+      if (replay_opt.lag == 0 && ordering != "amd" && ordering != "colamd")
         throw std::invalid_argument("--ordering " + ordering +
                                     " is not available with --incremental (amd | colamd)");
       replay_opt.params.ordering = ordering == "amd"

@@ -169,7 +169,7 @@ TEST_CASE("on a nonlinear SE3 problem the incremental smoother reaches the batch
 
 TEST_CASE("reading the estimate one variable at a time gives the values the whole estimate holds") {
   // The estimate θ ⊕ δ is retracted on demand: a smoother read one pose per update must hold
-  // exactly (bit for bit) what one read in full after every update holds, and both θ ⊕ δ.
+  // exactly (bit for bit) what one read in full after every update holds, and that is θ ⊕ δ.
   testing::Se3Stream stream;
   IncrementalSmoother whole, lazy;
   std::vector<Key> keys;
@@ -193,7 +193,9 @@ TEST_CASE("reading the estimate one variable at a time gives the values the whol
       }
       INFO("after update " << i);
       CHECK(maxDifference(one_by_one, whole.estimate()) == 0.0);
-      CHECK(maxDifference(one_by_one, reference) == 0.0);
+      // (Against θ ⊕ δ recomputed here, to round-off: a variable just relinearised holds θ
+      // itself, and θ ⊕ 0 may differ from it in the last bit.)
+      CHECK(maxDifference(one_by_one, reference) < 1e-12);
     }
   }
   CHECK(lazy.error() == whole.error());

@@ -165,7 +165,10 @@ class IncrementalSmoother {
                                  const std::vector<std::size_t>& factors_to_remove = {});
 
   /// θ_lin ⊕ δ for every variable. (Retracted on demand: the variables a step moved are brought
-  /// up to date here, or one at a time by estimate<T>(k), which is the cheaper read per update.)
+  /// up to date here, or one at a time by estimate<T>(k), which is the cheaper read per update.
+  /// So these const reads write the smoother's cached values: do not call them concurrently from
+  /// several threads; and a reference kept across update() holds old values for the variables
+  /// the update moved until estimate() is called again.)
   const Values& estimate() const;
   template <class T>
   const T& estimate(Key k) const {
