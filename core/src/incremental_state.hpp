@@ -203,21 +203,12 @@ struct State {
   // evaluating a factor on it is marked stale and is retracted when it is next read (estimate(),
   // a factor's error, a relinearisation): after a loop closure most of the ~2000 moving poses of
   // sphere2500 step too little for an evaluation, and none of them is read before the next update
-  // moves it again. Invariant: a variable is marked, or its estimate is θ ⊕ δ.
+  // moves it again. Invariant: a variable is marked, or its estimate is θ ⊕ δ. (A whole read
+  // scans the marks: a byte per variable, nothing beside the retractions it does.)
   std::vector<char> estimate_stale;
-  std::vector<int> stale_estimates;  // the marked ones (and some refreshed since, unmarked)
   void markEstimateStale(int v) {
     if (estimate_stale.size() < vars.size()) estimate_stale.resize(vars.size(), 0);
-    if (estimate_stale[v]) return;
     estimate_stale[v] = 1;
-    stale_estimates.push_back(v);
-    if (stale_estimates.size() > 2 * vars.size() + 64) {  // drop the refreshed ones, once each
-      std::vector<int> still;
-      for (int u : stale_estimates)
-        if (estimate_stale[u] == 1) estimate_stale[u] = 2, still.push_back(u);
-      for (int u : still) estimate_stale[u] = 1;
-      stale_estimates = std::move(still);
-    }
   }
   bool estimateStale(int v) const {
     return static_cast<std::size_t>(v) < estimate_stale.size() && estimate_stale[v];
@@ -231,8 +222,7 @@ struct State {
     estimate_stale[v] = 0;
   }
   void freshenAllEstimates() {
-    for (int v : stale_estimates) freshenEstimate(v);
-    stale_estimates.clear();
+    for (std::size_t v = 0; v < estimate_stale.size(); ++v) freshenEstimate(static_cast<int>(v));
   }
 };
 
