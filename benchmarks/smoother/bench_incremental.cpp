@@ -119,9 +119,10 @@ BENCHMARK(BM_ReplaySphere2500)
     ->ArgName("relinearize_skip")
     ->Arg(1)
     ->Arg(10)
+    ->Arg(20)
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
-BENCHMARK(BM_ReplayW20000)->ArgName("relinearize_skip")->Arg(10)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_ReplayW20000)->ArgName("relinearize_skip")->Arg(20)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

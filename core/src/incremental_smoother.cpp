@@ -100,38 +100,57 @@ std::vector<int> postOrder(const State& s) {
   return rank;
 }
 
+/// Estimated work of re-eliminating clique c as it stands, in Mflop-equivalents: its dense
+/// Cholesky, plus what a clique and its factors cost beyond their flops (allocation, zeroing,
+/// assembly of the factors' blocks, the small BLAS calls). The two constants fit the measured
+/// elimination times of sphere2500's updates (least squares over every update, time ≈ 0.042 ms
+/// per Mflop + 3.1 µs per clique + 0.12 µs per squared frontal variable dimension, the blocks
+/// each factor adds being d × d); on w20000's the same model overestimates by ~30 %.
+double cliqueWork(const State& s, const Clique& c) {
+  constexpr double kPerClique = 0.075, kPerSquaredDim = 0.0028;
+  double d2 = 0.0;
+  for (int v : c.frontals) d2 += static_cast<double>(s.vars[v].dim) * s.vars[v].dim;
+  return eliminationFlop(c.frontal_dim, c.separator_dim) * 1e-6 + kPerClique + kPerSquaredDim * d2;
+}
+
 /// Which of `candidates` (in priority order) to relinearise now: each in turn is taken if the
 /// cliques to re-eliminate (the paths to the root from the taken candidates' factors' variables
-/// and from `touched_anyway`) then still hold at most `budget` frontal variables; the first
-/// candidate always. A candidate that does not fit may be followed by one that does (its path
-/// joins the marked part sooner); after 32 that do not, the rest wait without being walked.
-/// budget 0: all of them.
+/// and from `touched_anyway`) then still hold at most `max_variables` frontal variables and an
+/// estimated work of at most `max_mflop` (cliqueWork; a bound of 0 is none); the first candidate
+/// always. A candidate that does not fit may be followed by one that does (its path joins the
+/// marked part sooner); after 32 that do not, the rest wait without being walked.
 std::vector<char> withinBudget(const State& s, const std::vector<int>& candidates,
-                               const std::vector<int>& touched_anyway, int budget) {
-  std::vector<char> take(candidates.size(), budget <= 0);
-  if (budget <= 0 || candidates.empty()) return take;
+                               const std::vector<int>& touched_anyway, int max_variables, double max_mflop) {
+  const bool bounded = max_variables > 0 || max_mflop > 0.0;
+  std::vector<char> take(candidates.size(), !bounded);
+  if (!bounded || candidates.empty()) return take;
   std::vector<char> mark(s.cliques.size(), 0);
   std::vector<int> path;
-  long cost = 0;
+  long variables = 0;
+  double work = 0.0;
   auto walk = [&](int v) {
     for (int c = s.vars[v].clique; c >= 0 && !mark[c]; c = s.cliques[c].parent) {
       mark[c] = 1;
       path.push_back(c);
-      cost += static_cast<long>(s.cliques[c].frontals.size());
+      variables += static_cast<long>(s.cliques[c].frontals.size());
+      if (max_mflop > 0.0) work += cliqueWork(s, s.cliques[c]);
     }
   };
   for (int v : touched_anyway) walk(v);
   int refused = 0;
   for (std::size_t i = 0; i < candidates.size() && refused < 32; ++i) {
     path.clear();
-    const long before = cost;
+    const long variables_before = variables;
+    const double work_before = work;
     for (int fi : s.vars[candidates[i]].factors)
       for (int u : s.factors[fi].vars) walk(u);
-    if (i == 0 || cost <= budget) {
+    if (i == 0 ||
+        ((max_variables <= 0 || variables <= max_variables) && (max_mflop <= 0.0 || work <= max_mflop))) {
       take[i] = 1;
     } else {
       for (int c : path) mark[c] = 0;
-      cost = before;
+      variables = variables_before;
+      work = work_before;
       ++refused;
     }
   }
@@ -146,12 +165,13 @@ IncrementalSmoother::IncrementalSmoother(const IncrementalSmootherParams& params
       !(params.exact_error_step >= 0.0) || !(params.trust_region_initial > 0.0) ||
       !(params.trust_region_max >= params.trust_region_initial) || params.max_trust_region_tries < 1 ||
       params.relinearize_skip < 1 || !(params.rank_tolerance >= 0.0) ||
-      params.relinearize_max_reeliminated < 0 || !(params.relinearize_now_multiple >= 0.0))
+      params.relinearize_max_reeliminated < 0 || !(params.relinearize_max_mflop >= 0.0) ||
+      !(params.relinearize_now_multiple >= 0.0))
     throw std::invalid_argument(
         "IncrementalSmoother: thresholds and exact_error_step must be ≥ 0, trust_region_initial > 0, "
         "trust_region_max ≥ "
         "trust_region_initial, max_trust_region_tries ≥ 1, relinearize_skip ≥ 1, "
-        "relinearize_now_multiple ≥ 0 and relinearize_max_reeliminated ≥ 0");
+        "relinearize_now_multiple ≥ 0, relinearize_max_reeliminated ≥ 0 and relinearize_max_mflop ≥ 0");
   for (const auto& [symbol, thr] : params.relinearize_threshold_by_symbol)
     if (!(thr >= 0.0))
       throw std::invalid_argument(std::string("IncrementalSmoother: relinearize threshold for '") + symbol +
@@ -231,20 +251,11 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     j.force_relinearize = s.force_relinearize;
     j.relinearize_list = s.relinearize_list;
     j.sweep_list = s.sweep_list;
-    const int budget = s.params.relinearize_max_reeliminated;
-    std::vector<int> rank;  // clique post-order, computed when first needed
-    // With a budget, candidates go subtree by subtree, so that the variables relinearised in one
-    // update share their paths to the root.
-    auto sortByTree = [&](std::vector<int>& vars) {
-      if (budget <= 0 || vars.size() < 2) return;
-      if (rank.empty()) rank = postOrder(s);
-      const auto at = [&](int v) { return s.vars[v].clique >= 0 ? rank[s.vars[v].clique] : -1; };
-      std::sort(vars.begin(), vars.end(), [&](int a, int b) { return at(a) < at(b); });
-    };
+    const bool budget = s.params.relinearize_max_reeliminated > 0 || s.params.relinearize_max_mflop > 0.0;
+    const std::size_t sorted_sweep = s.sweep_list.size();  // what is left of the last sweep: in tree order
     if (++s.updates % s.params.relinearize_skip == 0 || s.force_relinearize) {
       // A sweep begins: every waiting variable joins it, behind what is left of the last sweep
       // (first in, first out, so that no part of the tree waits for ever).
-      sortByTree(s.relinearize_list);
       s.sweep_list.insert(s.sweep_list.end(), s.relinearize_list.begin(), s.relinearize_list.end());
       s.relinearize_list.clear();
     }
@@ -261,19 +272,36 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
     if (!s.sweep_list.empty() || !urgent.empty()) {
       // The sweep first, so that it always advances (by one variable at least), then the
       // urgent variables.
-      sortByTree(urgent);
       std::vector<int> candidates = s.sweep_list;
       const std::size_t num_sweep = candidates.size();
       candidates.insert(candidates.end(), urgent.begin(), urgent.end());
       std::vector<int> anyway;  // re-eliminated whatever is relinearised
-      if (budget > 0) {
+      if (budget) {
         for (const auto& f : new_factors)
           for (Key k : f->keys())
             if (const auto it = s.index.find(k); it != s.index.end()) anyway.push_back(it->second);
         for (std::size_t fi : removal)
           for (int v : s.factors[fi].vars) anyway.push_back(v);
       }
-      const std::vector<char> take = withinBudget(s, candidates, anyway, budget);
+      const auto select = [&] {
+        return withinBudget(s, candidates, anyway, s.params.relinearize_max_reeliminated,
+                            s.params.relinearize_max_mflop);
+      };
+      std::vector<char> take = select();
+      if (std::find(take.begin(), take.end(), 0) != take.end()) {
+        // The budget cuts this update short: the candidates go subtree by subtree (what joined
+        // the sweep at its start, and the urgent ones), so that the variables relinearised
+        // together share their paths to the root. (Only then: the post-order visits the whole
+        // tree, which costs more than a small update.)
+        const std::vector<int> rank = postOrder(s);
+        const auto at = [&](int v) { return s.vars[v].clique >= 0 ? rank[s.vars[v].clique] : -1; };
+        const auto byTree = [&](int a, int b) { return at(a) < at(b); };
+        std::stable_sort(candidates.begin() + static_cast<std::ptrdiff_t>(sorted_sweep),
+                         candidates.begin() + static_cast<std::ptrdiff_t>(num_sweep), byTree);
+        std::stable_sort(candidates.begin() + static_cast<std::ptrdiff_t>(num_sweep), candidates.end(),
+                         byTree);
+        take = select();
+      }
       s.relinearize_list = std::move(rest);
       s.sweep_list.clear();
       for (std::size_t i = 0; i < candidates.size(); ++i)
@@ -338,8 +366,10 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
         removed[c] = 1;
         removed_cliques.push_back(c);
       }
-    for (int c : removed_cliques)
+    for (int c : removed_cliques) {
       for (int v : s.cliques[c].frontals) affected.push_back(v);
+      result.work_estimate_mflop += cliqueWork(s, s.cliques[c]);
+    }
     for (std::size_t v = j.num_vars; v < s.vars.size(); ++v) affected.push_back(static_cast<int>(v));
     for (int c : removed_cliques)
       for (int ch : s.cliques[c].children)

@@ -388,29 +388,37 @@ TEST_CASE("a variable far past its threshold is relinearised at once, whatever r
 TEST_CASE("a relinearisation budget bounds each update's re-elimination, and the sweeps still converge") {
   // Threshold 0: every variable that moved waits for the next sweep (every 5th update), so a
   // sweep has up to 150 variables to relinearise, and a path from an old pose to the root is
-  // 20-100 variables long; a budget of 40 spreads the sweep over the following updates.
-  // Whenever more than the one variable always allowed is relinearised, the part of the tree
-  // re-eliminated (apart from the new variables) stays within the budget. Without new factors,
-  // the updates converge to the batch optimum as without a budget, only in more updates (each
-  // relinearises a part of what moved).
-  const int budget = 40;
+  // 20-100 variables long; a budget of 40 variables, or of 2 Mflop-equivalents of estimated
+  // work, spreads the sweep over the following updates. Whenever more than the one variable
+  // always allowed is relinearised, the part of the tree re-eliminated (apart from the new
+  // variables) stays within the budget. Without new factors, the updates converge to the batch
+  // optimum as without a budget, only in more updates (each relinearises a part of what moved).
+  const bool by_work = GENERATE(false, true);
+  const int max_variables = 40;
+  const double max_mflop = 2.0;
   testing::Se3Stream stream;
   IncrementalSmootherParams params;
   params.relinearize_threshold = 0.0;
   params.relinearize_skip = 5;
-  params.relinearize_max_reeliminated = budget;
+  params.relinearize_max_reeliminated = by_work ? 0 : max_variables;
+  params.relinearize_max_mflop = by_work ? max_mflop : 0.0;
   params.wildfire_threshold = 0.0;
+  INFO((by_work ? "work budget " : "variable budget "));
   IncrementalSmoother smoother(params);
   FactorGraph all;
   Values initial;
-  int updates = 0, continued = 0, largest = 0;
+  int updates = 0, continued = 0;
+  double largest = 0.0;  // of the budget's measure, as a fraction of the budget
   auto check = [&](const IncrementalUpdateResult& r, int new_variables) {
     ++updates;
     if (r.variables_relinearized > 0 && updates % params.relinearize_skip != 0) ++continued;
     if (r.variables_relinearized > 1) {
       INFO("update " << updates << ": relinearised " << r.variables_relinearized);
-      CHECK(r.variables_reeliminated - new_variables <= budget);
-      largest = std::max(largest, r.variables_reeliminated - new_variables);
+      const double used = by_work
+                              ? r.work_estimate_mflop / max_mflop
+                              : static_cast<double>(r.variables_reeliminated - new_variables) / max_variables;
+      CHECK(used <= 1.0);
+      largest = std::max(largest, used);
     }
   };
   for (int i = 0; i < 150; ++i) {
@@ -423,12 +431,28 @@ TEST_CASE("a relinearisation budget bounds each update's re-elimination, and the
   }
   // The budget did cut sweeps short (they went on between the scheduled updates) and was used.
   CHECK(continued > 50);
-  CHECK(largest > budget / 2);
+  CHECK(largest > 0.5);
   for (int k = 0; k < 400; ++k) check(smoother.update(), 0);
   const OptimizerResult batch = batchSolve(all, initial);
   INFO("after 400 updates without factors: " << smoother.error() << ", batch " << batch.final_error);
   CHECK(smoother.error() <= batch.final_error * (1.0 + 1e-9));
   CHECK(maxDifference(batch.values, smoother.estimate()) < 1e-6);
+}
+
+TEST_CASE("the work estimate the budget bounds is that of the cliques an update replaces") {
+  // One pose x0 with a prior: one clique of 6 frontal dimensions and no separator. A second prior
+  // on x0 replaces that clique, whose estimated work is its Cholesky flops 6³/3 plus 0.075 for the
+  // clique and 0.0028·6² for the pose. The first update replaces nothing.
+  IncrementalSmoother smoother;
+  FactorGraph f;
+  f.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.1));
+  Values v;
+  v.insert(X(0), SE3());
+  CHECK(smoother.update(f, v).work_estimate_mflop == 0.0);
+  REQUIRE(smoother.numCliques() == 1);
+  FactorGraph g;
+  g.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.2));
+  CHECK(smoother.update(g).work_estimate_mflop == Approx(72e-6 + 0.075 + 0.0028 * 36).epsilon(1e-12));
 }
 
 TEST_CASE("the Bayes tree's stored entries and widest clique are reported") {
@@ -589,6 +613,9 @@ TEST_CASE("bad updates are refused with the offending key, index or factor named
   negative_budget.relinearize_max_reeliminated = -1;
   CHECK_THROWS_WITH(IncrementalSmoother(negative_budget),
                     Catch::Contains("relinearize_max_reeliminated ≥ 0"));
+  IncrementalSmootherParams nan_work;
+  nan_work.relinearize_max_mflop = std::nan("");
+  CHECK_THROWS_WITH(IncrementalSmoother(nan_work), Catch::Contains("relinearize_max_mflop ≥ 0"));
   IncrementalSmootherParams nan_step;
   nan_step.exact_error_step = std::nan("");
   CHECK_THROWS_WITH(IncrementalSmoother(nan_step), Catch::Contains("exact_error_step must be ≥ 0"));
@@ -598,12 +625,11 @@ namespace {
 
 /// Replays a pose-graph file one pose at a time and returns the final error on the file's edges,
 /// next to the batch optimiser's (chordal guess, LM, smallest id fixed: the pose_graph example).
-std::pair<double, double> replayAndBatch(const std::string& path, int relinearize_skip) {
+/// The smoother runs with its default parameters.
+std::pair<double, double> replayAndBatch(const std::string& path) {
   const PoseGraphFile file = readPoseGraph(path);
   PoseGraphReplay replay(file);
-  IncrementalSmootherParams params;
-  params.relinearize_skip = relinearize_skip;
-  IncrementalSmoother smoother(params);
+  IncrementalSmoother smoother;
   for (std::size_t i = 0; i < replay.numSteps(); ++i) {
     PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
     smoother.update(step.factors, step.values);
@@ -622,17 +648,18 @@ std::pair<double, double> replayAndBatch(const std::string& path, int relineariz
 }  // namespace
 
 TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch optimum") {
-  // The issue asks for 1 %. Without relinearize_now_multiple it ends 0.8 % above (a pose
-  // oscillates between relinearisations); with it, at the batch optimum.
+  // The issue asks for 1 %. At relinearize_skip 10 without relinearize_now_multiple it ended
+  // 0.8 % above (a pose oscillated between relinearisations); the defaults end at the batch
+  // optimum (1134.12 against 1136.23).
   const std::string path = testing::requireData("pose_graphs/sphere2500.g2o");
-  const auto [incremental, batch] = replayAndBatch(path, 10);
+  const auto [incremental, batch] = replayAndBatch(path);
   INFO("incremental " << incremental << ", batch " << batch);
   CHECK(incremental <= 1.005 * batch);
 }
 
 TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optimum") {
   const std::string path = testing::requireData("pose_graphs/w20000.g2o");
-  const auto [incremental, batch] = replayAndBatch(path, 10);
+  const auto [incremental, batch] = replayAndBatch(path);
   INFO("incremental " << incremental << ", batch " << batch);
   CHECK(incremental <= 1.01 * batch);
 }

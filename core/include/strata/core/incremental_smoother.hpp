@@ -55,39 +55,62 @@ struct IncrementalSmootherParams {
   /// Per-type thresholds by key symbol ('x' poses, 'v' velocities, 'b' biases, ...), overriding
   /// `relinearize_threshold` for the variables of that symbol.
   std::map<char, double> relinearize_threshold_by_symbol;
-  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, same default); in
-  /// between, the variables past their threshold wait (unless far past it: see
-  /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. 1 costs more on large graphs
-  /// with loops (sphere2500: twice the time, for the same final error). An update whose step the
-  /// trust region refused relinearises in the next update whatever this says (within
-  /// relinearize_max_reeliminated, if set).
-  int relinearize_skip = 10;
+  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, whose default is
+  /// 10); in between, the variables past their threshold wait (unless far past it: see
+  /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. With the work bound of
+  /// relinearize_max_mflop spreading each sweep over a few updates, 20 does better than 10 on
+  /// both files (interleaved runs): sphere2500 in 0.84–0.88× the time, final error 1134.12
+  /// instead of 1135.47, largest step the same (~20 ms); w20000 in 0.93× (first 6000 poses) and
+  /// 0.94× (all) the time, the same error. 1 costs more on large graphs with loops (sphere2500: twice the
+  /// time, for the same final error). An update whose step the trust region refused relinearises in the next
+  /// update whatever this says (within relinearize_max_mflop and relinearize_max_reeliminated).
+  int relinearize_skip = 20;
   /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
   /// multiple of its threshold is relinearised all the same: so far from its linearisation point
   /// the linear model no longer holds, and waiting lets Gauss-Newton overshoot, flip sign at each
-  /// relinearisation and grow (sphere2500: error 1135.4 instead of 1145.7, with largest steps of
-  /// 27 instead of 51 ms; measured with CCOLAMD: 7 gives 1134.2 for 8 % more). On w20000 it changes nothing
-  /// but the cost (1.3× the re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
+  /// relinearisation and grow (sphere2500 at relinearize_skip 10 without the work bound: error
+  /// 1135.4 instead of 1145.7, with largest steps of 27 instead of 51 ms; measured with CCOLAMD: 7
+  /// gives 1134.2 for 8 % more). On w20000 it changes nothing but the cost (1.3× the
+  /// re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
   double relinearize_now_multiple = 10.0;
   /// Bounds the cost of relinearising, so that no single update stalls: an update relinearises
   /// the waiting variables (in tree order, subtree by subtree) only while the part of the Bayes
-  /// tree to re-eliminate, counted in variables on the cliques as they stand and including what
-  /// the new factors re-eliminate anyway, stays within this. The rest of the sweep follows in the
-  /// next updates, whatever relinearize_skip says, before any variable that passed its threshold
-  /// since; at least one variable is relinearised per update. The bound should be well above what
-  /// a sweep relinearises per update on average, or the sweeps fall behind and the linearisation
-  /// goes stale. sphere2500 at 500 with relinearize_skip 20: largest step 17 ms instead of
-  /// 27 ms, 12 % more in all, error 1134.1. It helps where the largest steps are the
-  /// relinearisation sweeps: w20000 (3-dof poses) at 500 takes twice the time over its first 6000
-  /// poses, and its largest step does not shrink. 0: no bound (GTSAM's behaviour).
+  /// tree to re-eliminate, including what the new factors re-eliminate anyway, stays within
+  /// these bounds, taken on the cliques as they stand. The rest of the sweep follows in the next
+  /// updates, whatever relinearize_skip says, before any variable that passed its threshold
+  /// since; at least one variable is relinearised per update. A bound should be well above what
+  /// a sweep costs per update on average, or the sweeps fall behind and the linearisation goes
+  /// stale.
+  ///
+  /// relinearize_max_mflop bounds the estimated work of the re-elimination, in
+  /// Mflop-equivalents: the dense Cholesky flops of the cliques (nf³/3 + nf²·ns + nf·ns²), plus
+  /// 0.075 per clique and 0.0028 per squared dimension of each frontal variable, for what they
+  /// cost beyond their flops (allocation, zeroing, assembly of d × d factor blocks, small BLAS
+  /// calls). Those two constants fit the measured elimination time of every update of sphere2500
+  /// (least squares; 0.042 ms per Mflop on the reference machine, so 300 is about 13 ms). It is
+  /// the work that counts: at relinearize_skip 10, sphere2500's largest sweeps (6-dof poses, 1000–1400
+  /// variables, cliques up to 552 wide) are ~450 Mflop-equivalents (19 ms); w20000's (3-dof, up to 126 wide)
+  /// pass 300 from pose ~4200 on and are ~700 (22 ms) at 7000 variables. At 300 (the default)
+  /// against 0 (no bound, GTSAM's behaviour), both at relinearize_skip 20: sphere2500 ends at
+  /// 1134.12 instead of 1135.86, its largest step 29–33 ms instead of 39 ms while this machine
+  /// ran slow (20 ms when it did not), in about the same total time. w20000 takes 1.26× the time
+  /// (112 s against 89 s): there a sweep relinearises ~90 % of the graph, and every update that
+  /// carries a part of it moves the whole estimate; its largest steps are the dogleg's refused
+  /// tries, which the bound does not touch (216 against 260 ms), and its error is 18.7606 either
+  /// way. 0 is the better choice for such graphs.
+  double relinearize_max_mflop = 300.0;
+  /// The same bound counted in frontal variables (0: none). Variables are a poor measure of the
+  /// work across graphs: at 500, sphere2500 with relinearize_skip 20 has its largest step at
+  /// 17 ms, 12 % more in all, but w20000 (3-dof poses, small cliques) takes 2.4× the time over
+  /// its first 6000 poses (both without the work bound, against relinearize_skip 10 unbounded).
   int relinearize_max_reeliminated = 0;
   /// Fill-reducing order of the re-eliminated variables; either way the variables of the new
   /// factors are constrained last and their neighbours just before them.
   /// kConstrainedAmd: SuiteSparse CAMD, minimum degree on the pattern of the information matrix.
   /// kConstrainedColamd: SuiteSparse CCOLAMD on the factor/variable incidence (GTSAM's choice).
-  /// sphere2500: CAMD builds a tree of 1.47 M entries instead of 1.68 M (CHOLMOD's batch AMD on
-  /// the whole graph: 1.52 M), and re-eliminates with 28 % fewer flops (59.9 instead of 83.1
-  /// Gflop over the replay); final error 1135.44 instead of 1135.57. w20000 (3-dof poses, small
+  /// sphere2500 (relinearize_skip 10, no work bound): CAMD builds a tree of 1.47 M entries instead of 1.68 M
+  /// (CHOLMOD's batch AMD on the whole graph: 1.52 M), and re-eliminates with 28 % fewer flops (59.9 instead
+  /// of 83.1 Gflop over the replay); final error 1135.44 instead of 1135.57. w20000 (3-dof poses, small
   /// cliques): the same cost over its first 6000 poses.
   enum class Ordering { kConstrainedAmd, kConstrainedColamd };
   Ordering ordering = Ordering::kConstrainedAmd;
@@ -108,8 +131,8 @@ struct IncrementalSmootherParams {
   /// update has been refused, its later tries evaluate every factor. For a factor whose
   /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
   /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
-  /// gain ratio changes little. sphere2500: 17 % of the touched factors evaluated, the dogleg step
-  /// 25–35 % faster, and a final error bit-identical to the one at 0 (1135.44);
+  /// gain ratio changes little. sphere2500 (relinearize_skip 10, no work bound): 17 % of the touched factors
+  /// evaluated, the dogleg step 25–35 % faster, and a final error bit-identical to the one at 0 (1135.44);
   /// w20000: 18.7606, as at 0. 0 evaluates every factor the step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
@@ -130,6 +153,9 @@ struct IncrementalUpdateResult {
   /// Floating-point work of the re-elimination, in millions (dense clique Cholesky: nf³/3 +
   /// nf²·ns + nf·ns² per clique of nf frontal and ns separator dimensions).
   double elimination_mflop = 0.0;
+  /// The estimated work of re-eliminating the cliques this update replaced, as they stood (the
+  /// measure relinearize_max_mflop bounds; the new variables are not in it).
+  double work_estimate_mflop = 0.0;
   int factors_recomputed = 0;        ///< linearised in this update (new or relinearised)
   int variables_solved = 0;          ///< back-substituted (the rest kept their solution)
   int variables_moved = 0;           ///< whose estimate changed
