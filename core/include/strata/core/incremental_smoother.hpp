@@ -87,7 +87,9 @@ struct IncrementalSmootherParams {
   /// 0.075 per clique and 0.0028 per squared dimension of each frontal variable, for what they
   /// cost beyond their flops (allocation, zeroing, assembly of d × d factor blocks, small BLAS
   /// calls). Those two constants fit the measured elimination time of every update of sphere2500
-  /// (least squares; 0.042 ms per Mflop on the reference machine, so 300 is about 13 ms). It is
+  /// (least squares; 0.042 ms per Mflop on the reference machine, so 300 is about 13 ms by the
+  /// fit; the updates at the bound measured 15–18 ms of elimination on its good days, about 1.5×
+  /// that on its slow ones, and they are sphere2500's largest steps). It is
   /// the work that counts: at relinearize_skip 10, sphere2500's largest sweeps (6-dof poses, 1000–1400
   /// variables, cliques up to 552 wide) are ~450 Mflop-equivalents (19 ms); w20000's (3-dof, up to 126 wide)
   /// pass 300 from pose ~4200 on and are ~700 (22 ms) at 7000 variables. At 300 (the default)
