@@ -385,9 +385,7 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   }
 
   // Commit: the new cliques replace the removed top of the tree.
-  std::size_t freed = 0;
-  for (int c : removed_cliques) freed += s.cliques[c].storage.capacity, s.freeClique(c);
-  s.trimBufferPool(freed);
+  for (int c : removed_cliques) s.freeClique(c);
   for (std::size_t i = 0; i < affected.size(); ++i) s.vars[affected[i]].clique = er.clique_of[i];
   for (std::size_t i = 0; i < orphans.size(); ++i) s.cliques[orphans[i]].parent = er.orphan_parent[i];
   s.roots.erase(std::remove_if(s.roots.begin(), s.roots.end(), [&](int c) { return !s.cliques[c].alive; }),

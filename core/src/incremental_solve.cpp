@@ -48,7 +48,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     c.solved_separator = Eigen::Map<const Eigen::VectorXd>(xs, ns);
     // R x = d − T xs with R = Lᵀ; Tᵀ is stored, so T xs is a dot product per frontal row.
     const int n = c.dim();
-    const double* m = c.storage.data.get();
+    const double* m = c.storage.data;
     Eigen::Map<Eigen::VectorXd> xf(x, nf);
     xf = c.d();
     if (nf == 6) {  // one pose: fixed-size products and solve
@@ -83,7 +83,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
       // reaching each clique's data.
       const Clique& child = s.cliques[ch];
       __builtin_prefetch(child.solved_separator.data());
-      const double* m = child.storage.data.get();
+      const double* m = child.storage.data;
       const int n = child.dim();
       for (int k = 0; k < std::min(child.frontal_dim, 6); ++k)
         __builtin_prefetch(m + child.frontal_dim + static_cast<std::size_t>(k) * n);

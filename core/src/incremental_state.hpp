@@ -9,9 +9,12 @@
 #include <map>
 #include <memory>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <strata/core/incremental_smoother.hpp>
+
+#include "huge_page_arena.hpp"
 
 namespace strata {
 
@@ -39,11 +42,22 @@ struct FactorSlot {
   bool active = true;
 };
 
-/// Uninitialised doubles (a clique's storage is assembled from zero where it is used; zeroing it
-/// all on allocation would double the cost of the large ones).
+/// Uninitialised doubles from the State's arena (a clique's storage is assembled from zero where
+/// it is used; zeroing it all on allocation would double the cost of the large ones). Move-only;
+/// State::freeClique gives it back.
 struct Buffer {
-  std::unique_ptr<double[]> data;
+  double* data = nullptr;
   std::size_t capacity = 0;
+  Buffer() = default;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  Buffer(Buffer&& o) noexcept
+      : data(std::exchange(o.data, nullptr)), capacity(std::exchange(o.capacity, 0)) {}
+  Buffer& operator=(Buffer&& o) noexcept {
+    std::swap(data, o.data);
+    std::swap(capacity, o.capacity);
+    return *this;
+  }
 };
 
 /// A clique: the conditional R δ_F + T δ_S = d of its frontal variables F given its separator S
@@ -64,13 +78,13 @@ struct Clique {
   bool alive = false;
 
   int dim() const { return frontal_dim + separator_dim; }
-  Eigen::Map<Eigen::MatrixXd> matrix() { return {storage.data.get(), dim(), dim()}; }
-  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {storage.data.get(), dim(), dim()}; }
+  Eigen::Map<Eigen::MatrixXd> matrix() { return {storage.data, dim(), dim()}; }
+  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {storage.data, dim(), dim()}; }
   Eigen::Map<Eigen::VectorXd> vector() {
-    return {storage.data.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
+    return {storage.data + static_cast<std::size_t>(dim()) * dim(), dim()};
   }
   Eigen::Map<const Eigen::VectorXd> vector() const {
-    return {storage.data.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
+    return {storage.data + static_cast<std::size_t>(dim()) * dim(), dim()};
   }
   /// L = Rᵀ (use its lower triangle), Tᵀ (|S| × |F|), d, H_msg (lower triangle), y_msg.
   auto L() const { return matrix().topLeftCorner(frontal_dim, frontal_dim); }
@@ -116,43 +130,12 @@ struct State {
   long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update
 
-  // Storage of freed cliques, by capacity, for the next ones: the large cliques near the root are
-  // then not allocated (and page-faulted) afresh in each update. Only large buffers are kept.
-  std::multimap<std::size_t, Buffer> buffer_pool;
-  static constexpr std::size_t kPooledBufferMin = 1 << 14;  // doubles
-  /// Storage of at least `size` doubles: a pooled buffer when one fits and is at most 4× larger
-  /// (so that a small clique does not hold a root-sized buffer), else a new one.
+  // The cliques' storage (see HugePageArena for why not malloc).
+  HugePageArena arena;
   Buffer takeBuffer(std::size_t size) {
-    if (size >= kPooledBufferMin) {
-      const auto it = buffer_pool.lower_bound(size);
-      if (it != buffer_pool.end() && it->first <= 4 * size) {
-        Buffer b = std::move(it->second);
-        buffer_pool.erase(it);
-        return b;
-      }
-    }
-    return Buffer{std::unique_ptr<double[]>(new double[size]), size};
-  }
-  /// Keeps the largest pooled buffers up to the most that any of the last kPoolMemory updates
-  /// freed (`doubles`: what this one freed). A sweep re-eliminates several times what a
-  /// loop closure does: sized to the last update only, the pool would give the sweep's memory
-  /// back between sweeps, and each sweep would page-fault it in afresh (sphere2500: 177 k page
-  /// faults against 52 k with the memory kept, ~0.3 s).
-  static constexpr std::size_t kPoolMemory = 32;  // updates
-  std::vector<std::size_t> freed_recently;        // ring buffer of the freed amounts
-  std::size_t freed_next = 0;
-  void trimBufferPool(std::size_t doubles) {
-    if (freed_recently.size() < kPoolMemory)
-      freed_recently.push_back(doubles);
-    else
-      freed_recently[freed_next++ % kPoolMemory] = doubles;
-    const std::size_t keep = *std::max_element(freed_recently.begin(), freed_recently.end());
-    std::size_t total = 0;
-    for (auto it = buffer_pool.rbegin(); it != buffer_pool.rend(); ++it) total += it->first;
-    while (total > keep && !buffer_pool.empty()) {
-      total -= buffer_pool.begin()->first;
-      buffer_pool.erase(buffer_pool.begin());
-    }
+    Buffer b;
+    b.data = arena.allocate(size, &b.capacity);
+    return b;
   }
   // Scratch, sized to the variables (stamps avoid clearing between uses).
   std::vector<int> stamp, local;
@@ -186,7 +169,8 @@ struct State {
   }
   void freeClique(int c) {
     Buffer& b = cliques[c].storage;
-    if (b.capacity >= kPooledBufferMin) buffer_pool.emplace(b.capacity, std::move(b));
+    arena.release(b.data, b.capacity);
+    b = Buffer{};
     cliques[c] = Clique{};
     free_cliques.push_back(c);
   }

@@ -88,8 +88,8 @@ struct IncrementalSmootherParams {
   /// cost beyond their flops (allocation, zeroing, assembly of d × d factor blocks, small BLAS
   /// calls). Those two constants fit the measured elimination time of every update of sphere2500
   /// (least squares; 0.042 ms per Mflop on the reference machine, so 300 is about 13 ms by the
-  /// fit; the updates at the bound measured 15–18 ms of elimination on its good days, about 1.5×
-  /// that on its slow ones, and they are sphere2500's largest steps). It is
+  /// fit; the updates at the bound measure 12–16 ms of elimination there in its fast spells, and
+  /// they are sphere2500's largest steps). It is
   /// the work that counts: at relinearize_skip 10, sphere2500's largest sweeps (6-dof poses, 1000–1400
   /// variables, cliques up to 552 wide) are ~450 Mflop-equivalents (19 ms); w20000's (3-dof, up to 126 wide)
   /// pass 300 from pose ~4200 on and are ~700 (22 ms) at 7000 variables. At 300 (the default)
