@@ -18,9 +18,10 @@ namespace strata::incremental {
 ///
 /// Why not malloc: a re-eliminated clique's matrix is written from zero, and memory the allocator
 /// gets afresh is page-faulted in on that first write. On this project's machines (a VM) a 4 KB
-/// page fault costs ~9 µs and a 2 MB huge page one ~45 µs, i.e. 0.2 µs per 4 KB; glibc hands
-/// large blocks back (munmap, heap trimming) and takes them anew later. sphere2500's largest
-/// updates spent 6–14 ms of 12–24 ms of elimination in the faults of 4–12 MB of new matrices.
+/// page fault costs ~9 µs and a 2 MB huge page one ~45 µs, i.e. 0.2 µs per 4 KB (~3 ms when the
+/// host has not backed that memory yet); glibc hands large blocks back (munmap, heap trimming)
+/// and takes them anew later. sphere2500's largest updates spent 6–14 ms of 12–24 ms of
+/// elimination in the faults of 4–12 MB of new matrices.
 class HugePageArena {
  public:
   HugePageArena() = default;
