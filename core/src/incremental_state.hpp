@@ -6,7 +6,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <map>
 #include <memory>
 #include <unordered_map>
 #include <utility>
@@ -43,8 +42,8 @@ struct FactorSlot {
 };
 
 /// Uninitialised doubles from the State's arena (a clique's storage is assembled from zero where
-/// it is used; zeroing it all on allocation would double the cost of the large ones). Move-only;
-/// State::freeClique gives it back.
+/// it is used; zeroing it all on allocation would double the cost of the large ones). A handle,
+/// not an owner: State::freeClique gives it back. Move-only, so that no two cliques hold it.
 struct Buffer {
   double* data = nullptr;
   std::size_t capacity = 0;
@@ -54,8 +53,8 @@ struct Buffer {
   Buffer(Buffer&& o) noexcept
       : data(std::exchange(o.data, nullptr)), capacity(std::exchange(o.capacity, 0)) {}
   Buffer& operator=(Buffer&& o) noexcept {
-    std::swap(data, o.data);
-    std::swap(capacity, o.capacity);
+    data = std::exchange(o.data, nullptr);
+    capacity = std::exchange(o.capacity, 0);
     return *this;
   }
 };
@@ -168,9 +167,7 @@ struct State {
     return c;
   }
   void freeClique(int c) {
-    Buffer& b = cliques[c].storage;
-    arena.release(b.data, b.capacity);
-    b = Buffer{};
+    arena.release(cliques[c].storage.data, cliques[c].storage.capacity);
     cliques[c] = Clique{};
     free_cliques.push_back(c);
   }
