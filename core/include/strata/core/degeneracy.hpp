@@ -16,9 +16,21 @@
 //   δ' = P δ,  P = D⁻¹ V_w V_wᵀ D,
 // V_w the well-constrained eigenvectors of H_s. Since H_s is symmetric its eigenvectors are
 // orthonormal, so their V_f⁻¹ V_u is V_w V_wᵀ.
+//
+// The second signal, the spatial distribution of the correspondences (Tuna et al., "X-ICP:
+// Localizability-Aware LiDAR Registration for Robust Localization in Extreme Environments", T-RO
+// 2023): for each eigenvector v of the rotation block and of the translation block, how many
+// correspondences (points pᵢ, unit normals nᵢ) are aligned with it. Correspondence i contributes
+// wᵢ·|cos| of the angle between v and nᵢ (translation) or pᵢ × nᵢ (rotation), counted as
+// "combined" when the angle is ≤ 80° and as "high" when ≤ 45°; v is localizable when
+// combined ≥ 300 or high ≥ 150 (X-ICP's defaults). Unlike an eigenvalue this ignores how
+// strongly a misaligned correspondence pulls: a corridor's axis stays unlocalizable however many
+// slightly tilted wall normals the noise produces, where its eigenvalue grows with their number.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 #include <vector>
 
 #include <strata/core/se3.hpp>
@@ -40,6 +52,34 @@ struct DegeneracyParams {
   double max_condition = 1000.0;
 };
 
+struct LocalizabilityParams {
+  /// A correspondence counts towards "combined" when its normal (or p × n) is within this angle
+  /// of the direction, towards "high" within high_angle_deg. X-ICP's defaults.
+  double combined_angle_deg = 80.0;
+  double high_angle_deg = 45.0;
+  /// Localizable when combined ≥ min_combined or high ≥ min_high (X-ICP's defaults). Both are
+  /// effective numbers of aligned unit-weight correspondences, so they scale with point count:
+  /// a sparse scan of a well-shaped room can fall below them.
+  double min_combined = 300.0;
+  double min_high = 150.0;
+};
+
+/// Per-direction localizability of one registration (X-ICP). Index j of each array refers to
+/// column j of DegeneracyReport::eigenvectors_rotation / eigenvectors_translation.
+struct Localizability {
+  Eigen::Vector3d rotation_combined = Eigen::Vector3d::Zero(), rotation_high = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation_combined = Eigen::Vector3d::Zero(), translation_high = Eigen::Vector3d::Zero();
+  std::array<bool, 3> rotation_localizable{}, translation_localizable{};
+  /// The directions that are not localizable, [v; 0] (rotation) or [0; v] (translation), unit
+  /// length, rotation first.
+  std::vector<Vector6> non_localizable_directions;
+  int correspondences = 0;
+  LocalizabilityParams params;
+
+  bool degenerate() const { return !non_localizable_directions.empty(); }
+  int numNonLocalizable() const { return static_cast<int>(non_localizable_directions.size()); }
+};
+
 /// The analysis of one information matrix. Eigenvalues ascend. A condition number is +∞ when
 /// the smallest eigenvalue is ≤ 0.
 struct DegeneracyReport {
@@ -48,6 +88,8 @@ struct DegeneracyReport {
   Matrix6 eigenvectors;                       // of H_s, columns, unit length (scaled coordinates)
   Eigen::Vector3d eigenvalues_rotation;       // of the 3×3 rotation block of H_s, ascending
   Eigen::Vector3d eigenvalues_translation;    // of the 3×3 translation block of H, ascending
+  Matrix3 eigenvectors_rotation;              // of the rotation block, columns, matching eigenvalues_rotation
+  Matrix3 eigenvectors_translation;           // of the translation block, columns
   double condition_number = 0.0;              // λmax/λmin of H_s
   double condition_number_rotation = 0.0;     // of the rotation block
   double condition_number_translation = 0.0;  // of the translation block
@@ -60,9 +102,13 @@ struct DegeneracyReport {
   /// nothing is degenerate.
   Matrix6 projector = Matrix6::Identity();
   DegeneracyParams params;  // as used: rotation_scale_m holds the resolved L
+  /// Filled by addLocalizability (the correspondences are not part of H).
+  std::optional<Localizability> localizability;
 
   bool degenerate() const { return !degenerate_directions.empty(); }
   int numDegenerate() const { return static_cast<int>(degenerate_directions.size()); }
+  /// Eigenvector i of H_s as a unit tangent direction [ω; ρ] (D⁻¹v, normalised).
+  Vector6 direction(int i) const;
 
   /// The Gauss-Newton step restricted to the well-constrained subspace: the δ minimising
   /// ½δᵀHδ + gᵀδ over span(D⁻¹V_w), i.e. δ = −D⁻¹ Σ_w v vᵀ (D⁻¹ g) / λ. Well defined when H is
@@ -73,6 +119,20 @@ struct DegeneracyReport {
 /// Analyses a symmetric 6×6 information matrix (only its lower triangle is read). Throws
 /// std::invalid_argument on a non-finite entry or rotation scale.
 DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyParams& params = {});
+
+/// X-ICP localizability of the correspondences (points pᵢ and unit normals nᵢ in the frame of
+/// the pose's tangent, i.e. the body or sensor frame the Hessian was built in; optional weights
+/// wᵢ ≥ 0, e.g. the robust IRLS weights, empty = 1) along the report's rotation and translation
+/// eigenvectors. Throws std::invalid_argument on mismatched sizes, a non-finite point, a normal
+/// that is not unit length (to 1e-3) or a negative weight, naming the index.
+Localizability analyzeLocalizability(const DegeneracyReport& report, const std::vector<Vector3>& points,
+                                     const std::vector<Vector3>& normals,
+                                     const std::vector<double>& weights = {},
+                                     const LocalizabilityParams& params = {});
+/// report.localizability = analyzeLocalizability(report, …).
+void addLocalizability(DegeneracyReport& report, const std::vector<Vector3>& points,
+                       const std::vector<Vector3>& normals, const std::vector<double>& weights = {},
+                       const LocalizabilityParams& params = {});
 
 /// Condition number λmax/λmin of a symmetric matrix's eigenvalues (ascending); +∞ when λmin ≤ 0.
 double conditionNumber(double lambda_min, double lambda_max);

@@ -1,0 +1,166 @@
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <strata/core/partial_pose_factor.hpp>
+
+namespace strata {
+
+namespace {
+
+// An orthonormal basis (columns) of span(U), rank by a 1e-9 relative threshold.
+Eigen::MatrixXd orthonormalSpan(const std::vector<Vector6>& U) {
+  if (U.empty()) return Eigen::MatrixXd(6, 0);
+  Eigen::MatrixXd M(6, static_cast<Eigen::Index>(U.size()));
+  for (std::size_t j = 0; j < U.size(); ++j) {
+    if (!U[j].allFinite())
+      throw std::invalid_argument("withholdDirections: direction " + std::to_string(j) + " is not finite");
+    const double n = U[j].norm();
+    M.col(static_cast<Eigen::Index>(j)) = n > 0.0 ? Vector6(U[j] / n) : Vector6::Zero();
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU);
+  const Eigen::VectorXd& s = svd.singularValues();
+  Eigen::Index r = 0;
+  while (r < s.size() && s(r) > 1e-9 * std::max(1.0, s(0))) ++r;
+  return svd.matrixU().leftCols(r);
+}
+
+}  // namespace
+
+SqrtInformation6 sqrtInformation(const Matrix6& H) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6> es(Matrix6(H.selfadjointView<Eigen::Lower>()));
+  const Vector6& l = es.eigenvalues();
+  const double threshold = std::max(1e-12 * l(5), 1e-300);
+  int first = 0;
+  while (first < 6 && !(l(first) > threshold)) ++first;
+  SqrtInformation6 W(6 - first, 6);
+  for (int i = first; i < 6; ++i) W.row(i - first) = std::sqrt(l(i)) * es.eigenvectors().col(i).transpose();
+  return W;
+}
+
+SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
+                                       const std::vector<Vector6>& withheld) {
+  if (!H_in.allFinite() || !g.allFinite())
+    throw std::invalid_argument("withholdDirections: non-finite H or g");
+  const Matrix6 H = H_in.selfadjointView<Eigen::Lower>();
+  SubspaceInformation out;
+  const Eigen::MatrixXd U = orthonormalSpan(withheld);
+  out.withheld = static_cast<int>(U.cols());
+  if (out.withheld == 0) {
+    out.information = H;
+    out.gradient = g;
+    return out;
+  }
+  // Step 1: square root H = RᵀR and r₀ with Rᵀr₀ = g (the part of g outside range(H) carries no
+  // Gauss-Newton information and is dropped, as in LinearizedPriorFactor).
+  const Eigen::SelfAdjointEigenSolver<Matrix6> es(H);
+  const double lmax = std::max(0.0, es.eigenvalues()(5));
+  const double threshold = std::max(1e-12 * lmax, 1e-300);
+  Eigen::MatrixXd R(0, 6);
+  Eigen::VectorXd r0(0);
+  for (int i = 0; i < 6; ++i) {
+    const double l = es.eigenvalues()(i);
+    if (!(l > threshold)) continue;
+    const Vector6 v = es.eigenvectors().col(i);
+    R.conservativeResize(R.rows() + 1, Eigen::NoChange);
+    r0.conservativeResize(r0.size() + 1);
+    R.row(R.rows() - 1) = std::sqrt(l) * v.transpose();
+    r0(r0.size() - 1) = v.dot(g) / std::sqrt(l);
+  }
+  // Step 2: remove from the residual space what the withheld directions can change:
+  // Π = QQᵀ, Q an orthonormal basis of range(R U).
+  if (R.rows() > 0) {
+    const Eigen::MatrixXd B = R * U;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(B, Eigen::ComputeThinU);
+    const Eigen::VectorXd& s = svd.singularValues();
+    Eigen::Index rank = 0;
+    while (rank < s.size() && s(rank) > 1e-10 * std::sqrt(lmax)) ++rank;
+    const Eigen::MatrixXd Q = svd.matrixU().leftCols(rank);
+    const Eigen::MatrixXd Rw = R - Q * (Q.transpose() * R);
+    const Eigen::VectorXd rw = r0 - Q * (Q.transpose() * r0);
+    out.information = Rw.transpose() * Rw;
+    out.gradient = Rw.transpose() * rw;
+  }
+  // Step 3: the projector with null space span(U), range ⟂_{H+μI} U.
+  const Eigen::MatrixXd K = (H + std::max(1e-9 * lmax, 1e-300) * Matrix6::Identity()) * U;
+  out.projector = Matrix6::Identity() - U * (K.transpose() * U).ldlt().solve(K.transpose());
+  return out;
+}
+
+PartialPoseFactor::PartialPoseFactor(Key key, const SE3& measured, const Matrix6& information)
+    : Factor({key}), measured_(measured) {
+  if (!information.allFinite())
+    throw std::invalid_argument("PartialPoseFactor on " + keyName(key) + ": non-finite information");
+  const double scale = std::max(1.0, information.cwiseAbs().maxCoeff());
+  if (!(information - information.transpose()).isZero(1e-9 * scale))
+    throw std::invalid_argument("PartialPoseFactor on " + keyName(key) + ": information is not symmetric");
+  W_ = strata::sqrtInformation(information);
+  if (W_.rows() == 0)
+    throw std::invalid_argument("PartialPoseFactor on " + keyName(key) +
+                                ": the information constrains no direction");
+}
+
+namespace {
+// e = [Log(R_zᵀR); R_zᵀ(t − t_z)] and, when asked, ∂e/∂δ.
+Vector6 poseError(const SE3& Z, const SE3& X, Matrix6* J) {
+  const SO3 Rzt = Z.rotation().inverse();
+  Matrix3 Jr_inv;
+  Vector6 e;
+  e.head<3>() = (Rzt * X.rotation()).log(J ? &Jr_inv : nullptr);
+  e.tail<3>() = Rzt.matrix() * (X.translation() - Z.translation());
+  if (J) {
+    J->setZero();
+    J->topLeftCorner<3, 3>() = Jr_inv;
+    J->bottomRightCorner<3, 3>() = (Rzt * X.rotation()).matrix();
+  }
+  return e;
+}
+}  // namespace
+
+double PartialPoseFactor::linearize(const Values& values, LinearizedFactor& out) const {
+  Matrix6 J;
+  const Vector6 e = poseError(measured_, values.at<SE3>(keys_[0]), &J);
+  out.b = W_ * e;
+  out.A = W_ * J;
+  return 0.5 * out.b.squaredNorm();
+}
+
+double PartialPoseFactor::error(const Values& values) const {
+  return 0.5 * (W_ * poseError(measured_, values.at<SE3>(keys_[0]), nullptr)).squaredNorm();
+}
+
+void linearizeOnPose(const std::vector<FactorPtr>& factors, Key key, const SE3& pose, Matrix6& H,
+                     Vector6& g) {
+  Values at;
+  at.insert(key, pose);
+  H.setZero();
+  g.setZero();
+  LinearizedFactor lin;
+  for (const FactorPtr& f : factors) {
+    if (!f) throw std::invalid_argument("linearizeOnPose: null factor in the batch on " + keyName(key));
+    if (f->keys().size() != 1 || f->keys()[0] != key)
+      throw std::invalid_argument("linearizeOnPose: " + f->describe() + " is not a factor on " +
+                                  keyName(key) + " alone");
+    f->linearize(at, lin);
+    H.noalias() += lin.A.transpose() * lin.A;
+    g.noalias() += lin.A.transpose() * lin.b;
+  }
+}
+
+std::shared_ptr<LinearizedPriorFactor> restrictFactors(const std::vector<FactorPtr>& factors, Key key,
+                                                       const SE3& pose,
+                                                       const std::vector<Vector6>& withheld) {
+  Matrix6 H;
+  Vector6 g;
+  linearizeOnPose(factors, key, pose, H, g);
+  const SubspaceInformation sub = withholdDirections(H, g, withheld);
+  if (sqrtInformation(sub.information).rows() == 0) return nullptr;
+  Values at;
+  at.insert(key, pose);
+  // Symmetrised: R_wᵀR_w is symmetric only to rounding, and LinearizedPriorFactor checks it.
+  const Matrix6 Hw = 0.5 * (sub.information + sub.information.transpose());
+  return std::make_shared<LinearizedPriorFactor>(std::vector<Key>{key}, at, Hw, sub.gradient);
+}
+
+}  // namespace strata
