@@ -119,7 +119,8 @@ GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& s
   rec.min_eigenvalue = rep.eigenvalues(0);
 
   rec.withheld = flaggedDirections(in, rep, st);
-  const SubspaceInformation sub = withholdDirections(rep.information, Vector6::Zero(), rec.withheld);
+  const SubspaceInformation sub =
+      withholdDirections(rep.information, Vector6::Zero(), rec.withheld, rep.params.rotation_scale_m);
   const int kept = sub.kept();
   auto reject = [&](const std::string& why) {
     d.outcome = GateOutcome::kReject;
@@ -127,6 +128,7 @@ GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& s
     return d;
   };
   if (kept == 0) return reject("all directions degenerate");
+  if (sqrtInformation(rep.information).rows() == 0) return reject("no information");
   if (kept < policy_.min_kept_directions)
     return reject("only " + std::to_string(kept) + " directions kept (min " +
                   std::to_string(policy_.min_kept_directions) + ")");

@@ -40,9 +40,11 @@ SqrtInformation6 sqrtInformation(const Matrix6& H) {
 }
 
 SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
-                                       const std::vector<Vector6>& withheld) {
+                                       const std::vector<Vector6>& withheld, double rotation_scale_m) {
   if (!H_in.allFinite() || !g.allFinite())
     throw std::invalid_argument("withholdDirections: non-finite H or g");
+  if (!(rotation_scale_m > 0.0) || !std::isfinite(rotation_scale_m))
+    throw std::invalid_argument("withholdDirections: rotation_scale_m must be positive and finite");
   const Matrix6 H = H_in.selfadjointView<Eigen::Lower>();
   SubspaceInformation out;
   const Eigen::MatrixXd U = orthonormalSpan(withheld);
@@ -82,8 +84,13 @@ SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
     out.information = Rw.transpose() * Rw;
     out.gradient = Rw.transpose() * rw;
   }
-  // Step 3: the projector with null space span(U), range ⟂_{H+μI} U.
-  const Eigen::MatrixXd K = (H + std::max(1e-9 * lmax, 1e-300) * Matrix6::Identity()) * U;
+  // Step 3: the projector with null space span(U), range ⟂ U in the metric H + μD².
+  Vector6 dinv;
+  dinv << Eigen::Vector3d::Constant(1.0 / rotation_scale_m), Eigen::Vector3d::Ones();
+  const Matrix6 Hs = dinv.asDiagonal() * H * dinv.asDiagonal();
+  const double lmax_s = Eigen::SelfAdjointEigenSolver<Matrix6>(Hs, Eigen::EigenvaluesOnly).eigenvalues()(5);
+  const Vector6 d2 = dinv.cwiseInverse().cwiseAbs2();
+  const Eigen::MatrixXd K = (H + std::max(1e-9 * lmax_s, 1e-300) * Matrix6(d2.asDiagonal())) * U;
   out.projector = Matrix6::Identity() - U * (K.transpose() * U).ldlt().solve(K.transpose());
   return out;
 }

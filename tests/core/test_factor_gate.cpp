@@ -93,8 +93,9 @@ TEST_CASE("Projector and withheld information: P² = P, P u = 0, nothing along u
 
   std::mt19937 rng(3);
   const Vector6 g = randomVector6(rng, 10.0);
-  const SubspaceInformation sub = withholdDirections(H, g, rep.degenerate_directions);
+  const SubspaceInformation sub = withholdDirections(H, g, rep.degenerate_directions, L);
   REQUIRE(sub.withheld == 2);
+  CHECK((sub.projector - rep.projector).norm() < 1e-9 * rep.projector.norm());
   for (const Matrix6& P : {rep.projector, sub.projector}) {
     CHECK((P * P - P).norm() < 1e-9 * P.norm());
     for (const Vector6& u : rep.degenerate_directions) CHECK((P * u).norm() < 1e-9);
@@ -287,6 +288,9 @@ TEST_CASE("IMU chain: the partial factor leaves the marginal covariance along z 
   REQUIRE(d.outcome == GateOutcome::kPartial);
   REQUIRE(d.factors.size() == 1);
   CHECK(d.record.directions_kept == 5);
+  // An exact null space, lever arm ≠ 1: still the report's projector.
+  CHECK(in.degeneracy->params.rotation_scale_m != Approx(1.0));
+  CHECK((d.projector - in.degeneracy->projector).norm() < 1e-9);
 
   FactorGraph with = c.graph;
   with.add(d.factors[0]);

@@ -28,9 +28,11 @@ using SqrtInformation6 = Eigen::Matrix<double, Eigen::Dynamic, 6>;
 struct SubspaceInformation {
   Matrix6 information = Matrix6::Zero();  // H_w: H_w u = 0 for every withheld u
   Vector6 gradient = Vector6::Zero();     // g_w: uᵀg_w = 0
-  /// P = I − U(KᵀU)⁻¹Kᵀ, K = (H + μI)U, μ = 1e-9·λmax(H): P² = P, P u = 0, and its range is the
-  /// H-orthogonal complement of U (the tiny μ keeps it defined when U is an exact null space).
-  /// Maps a tangent update onto the directions the information constrains (solution remapping).
+  /// P = I − U(KᵀU)⁻¹Kᵀ, K = (H + μD²)U, D = diag(L·I₃, I₃), μ = 1e-9·λmax(D⁻¹HD⁻¹): P² = P,
+  /// P u = 0, and its range is {x : Uᵀ(H + μD²)x = 0}, the H-orthogonal complement of U (μ keeps
+  /// it defined when U is an exact null space of H, choosing there the complement orthogonal in
+  /// the scaled coordinates). For U the degenerate eigen-directions of a DegeneracyReport with
+  /// lever arm L it is the report's projector D⁻¹V_wV_wᵀD.
   Matrix6 projector = Matrix6::Identity();
   /// Dimension of span(U) (dependent or repeated directions count once) and of the rest.
   int withheld = 0;
@@ -39,9 +41,11 @@ struct SubspaceInformation {
 
 /// Withholds span(U) from ½δᵀHδ + gᵀδ (see above). H symmetric positive semi-definite (only
 /// its lower triangle is read); directions need not be unit or independent (span is taken with a
-/// 1e-9 relative rank threshold). Throws std::invalid_argument on non-finite input.
+/// 1e-9 relative rank threshold). `rotation_scale_m` is the lever arm L of the projector only
+/// (DegeneracyReport::params.rotation_scale_m); the information does not depend on it. Throws
+/// std::invalid_argument on non-finite input or L ≤ 0.
 SubspaceInformation withholdDirections(const Matrix6& H, const Vector6& g,
-                                       const std::vector<Vector6>& withheld);
+                                       const std::vector<Vector6>& withheld, double rotation_scale_m = 1.0);
 
 /// W with WᵀW = H for a symmetric positive semi-definite H: rows √λ vᵀ of the eigenpairs with
 /// λ > 1e-12·λmax (fewer rows than 6 when H is singular; none when H = 0).
