@@ -7,17 +7,12 @@
 #include <random>
 #include <strata/core/degeneracy.hpp>
 
+#include "random_orthonormal.hpp"
+
 using namespace strata;
 
 namespace {
-Matrix6 randomOrthonormal(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g;
-  Matrix6 A;
-  for (int i = 0; i < 36; ++i) A(i) = g(rng);
-  Eigen::HouseholderQR<Matrix6> qr(A);
-  return qr.householderQ();
-}
+using testing::randomOrthonormal;
 // |cos| of the angle between two directions.
 double alignment(const Vector6& a, const Vector6& b) { return std::abs(a.normalized().dot(b.normalized())); }
 }  // namespace

@@ -18,18 +18,13 @@
 #include <strata/factors/point_to_plane_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
 
+#include "random_orthonormal.hpp"
+
 using namespace strata;
 
 namespace {
 
-Matrix6 randomOrthonormal(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g;
-  Matrix6 A;
-  for (int i = 0; i < 36; ++i) A(i) = g(rng);
-  Eigen::HouseholderQR<Matrix6> qr(A);
-  return qr.householderQ();
-}
+using testing::randomOrthonormal;
 
 Vector6 randomVector6(std::mt19937& rng, double scale) {
   std::normal_distribution<double> g(0.0, scale);
