@@ -183,8 +183,13 @@ TEST_CASE("Localizability against the eigen-analysis on noisy scans of room, cor
       {"corridor", kCorridorLo, kCorridorHi, Vector3::UnitX(), Vector3(0, 0, 1.5), Vector3(20, 0.4, 0.4)},
       {"shaft", kShaftLo, kShaftHi, Vector3::UnitZ(), Vector3(0, 0, 10), Vector3(0.4, 0.4, 5)},
   };
+  // The eigen-analysis at the default condition threshold (1000) and at 300 and 100.
+  const double kappas[] = {1000.0, 300.0, 100.0};
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::printf(
+      "normal  scan   scene     | eigen k=1000 found extra | k=300 found extra | k=100 found extra |"
+      " x-icp found extra (rotation)\n");
   for (double normal_deg : {1.0, 2.0, 3.0})
     for (int sparse = 0; sparse < 2; ++sparse)
       for (const Scene& sc : scenes) {
@@ -192,7 +197,7 @@ TEST_CASE("Localizability against the eigen-analysis on noisy scans of room, cor
         sp.range_noise_m = 0.02;
         sp.normal_noise_rad = normal_deg * kPi / 180.0;
         if (sparse) sp.beams = 8, sp.columns = 180;
-        SignalScore eig, xicp;
+        SignalScore eig[3], xicp;
         for (int f = 0; f < 20; ++f) {
           const Vector3 t = sc.origin + sc.spread.cwiseProduct(Vector3(u(rng), u(rng), u(rng)));
           const SE3 T(SO3::exp(Vector3(0, 0, kPi * u(rng))) *
@@ -201,22 +206,25 @@ TEST_CASE("Localizability against the eigen-analysis on noisy scans of room, cor
           const DegeneracyReport rep = analyse(scanBox(sc.lo, sc.hi, T, sp, rng));
           const Vector3 axis = T.rotation().inverse() * sc.axis;
           const Vector3* a = sc.axis.norm() > 0 ? &axis : nullptr;
-          score(rep.degenerate_directions, a, eig);
+          for (int k = 0; k < 3; ++k)
+            score(analyzeDegeneracy(rep.information, DegeneracyParams{0.0, 1e-6, kappas[k]})
+                      .degenerate_directions,
+                  a, eig[k]);
           score(rep.localizability->non_localizable_directions, a, xicp);
         }
         // X-ICP's angle test holds the axis for normals a few degrees off (its margin is 10°);
-        // the well-shaped room never trips the eigen-analysis. The rest is the comparison,
-        // printed: the eigen test loses the axis once normal errors pass ~1°, X-ICP's absolute
-        // counts flag sparse scans of the room.
+        // the well-shaped room never trips the eigen-analysis at the default threshold. The rest
+        // is the comparison, printed (gate-report.md).
         if (sc.axis.norm() > 0)
           CHECK(xicp.found == xicp.frames);
         else
-          CHECK(eig.extra == 0);
+          CHECK(eig[0].extra == 0);
         std::printf(
-            "normal %.0f deg %s %-9s eigen: found %2d/%d extra %2d (rot %2d) | x-icp: found %2d/%d extra %2d "
-            "(rot %2d)\n",
-            normal_deg, sparse ? "sparse" : "dense ", sc.name, eig.found, eig.frames, eig.extra,
-            eig.extra_rotation, xicp.found, xicp.frames, xicp.extra, xicp.extra_rotation);
+            "%.0f deg  %s %-9s |              %2d    %2d |       %2d    %2d |       %2d    %2d |"
+            "       %2d    %2d (%2d)   of %d frames\n",
+            normal_deg, sparse ? "sparse" : "dense ", sc.name, eig[0].found, eig[0].extra, eig[1].found,
+            eig[1].extra, eig[2].found, eig[2].extra, xicp.found, xicp.extra, xicp.extra_rotation,
+            xicp.frames);
       }
 }
 
