@@ -474,6 +474,16 @@ TEST_CASE("A gated batch of factors: accepted as is, or restricted when degenera
   const auto [along, largest] = informationAlong(*d.factors[0], at, Vector6::Unit(5));
   CHECK(along < 1e-6 * largest);
 
+  // Restricting factors needs the pose they are linearised at.
+  Matrix6 H;
+  Vector6 g;
+  linearizeOnPose(batch, X(2), SE3(), H, g);
+  GateInput no_pose = in;
+  no_pose.stamp_ns = 11;
+  no_pose.pose.reset();
+  no_pose.degeneracy = analyzeDegeneracy(H, DegeneracyParams{0.0, 1e-6, 1000.0});
+  CHECK_THROWS_WITH(gate.submit(no_pose), Catch::Contains("needs its pose"));
+
   // With a floor the same batch is well constrained and enters unchanged.
   const Plane floor{Vector3::UnitZ(), 2.0};
   for (int i = 0; i < 30; ++i)
