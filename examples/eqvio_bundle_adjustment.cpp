@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <strata/frontends/camera/track_bundle_adjustment.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
 
 using namespace strata;
 
@@ -12,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Bundle adjustment on EqVIO EuRoC V1_01 feature tracks with ground-truth-triangulated landmarks"};
   std::string tracks_file = examples::sharedDataDir() + "/eqvio_v1_01_30s/eqvio_processed_30s.csv";
   std::string gt_file = examples::sharedDataDir() + "/euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv";
-  frontends::TrackBundleAdjustmentOptions o;
+  camera::TrackBundleAdjustmentOptions o;
   double rot_deg = 2.0;
   bool json = false;
   app.add_option("--tracks", tracks_file, "eqvio_processed_30s.csv");
@@ -27,9 +28,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&] {
     o.rotation_perturbation = rot_deg * M_PI / 180.0;
-    const auto tracks = frontends::readEqvioTracks(tracks_file);
-    const auto gt = frontends::readOpenVinsGroundTruth(gt_file);
-    const auto r = frontends::bundleAdjustTracks(tracks, gt, o);
+    const auto tracks = camera::readEqvioTracks(tracks_file);
+    const auto gt = datasets::toTrajectory(datasets::readGroundTruthCsv(gt_file).states);
+    const auto r = camera::bundleAdjustTracks(tracks, gt, o);
     std::printf("%d frames, %d landmarks (%d rejected, %d low parallax), %d observations (%d outliers gated)\n", r.frames,
                 r.landmarks, r.landmarks_rejected, r.low_parallax, r.observations, r.outlier_observations);
     std::printf("RMS reprojection: ground truth %.3f px, perturbed %.3f px, optimised %.3f px\n", r.rms_px_ground_truth,

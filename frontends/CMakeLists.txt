@@ -1,4 +1,5 @@
-# strata::frontends — sensor frontends. OpenCV and PCL are allowed here and in examples/ only.
+# strata::frontends — sensor frontends, each in namespace strata::<folder>. OpenCV and PCL are
+# allowed here and in examples/ only.
 # Each subfolder (datasets/, imu/, lidar/, visual/, fusion/) adds its own library target
 # strata_frontends_<name> and appends it to strata::frontends.
 add_library(strata_frontends INTERFACE)

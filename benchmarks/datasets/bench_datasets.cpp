@@ -36,7 +36,7 @@ void BM_LidarScan(benchmark::State& st) {
   std::mt19937_64 rng(1);
   double t = 0.0;
   for (auto _ : st) {
-    benchmark::DoNotOptimize(sim::simulateLidarScan(course().scene, courseTrajectory(), c, t, rng));
+    benchmark::DoNotOptimize(sim::simulateLidarScan(course().scene, courseTrajectory(), c, t, 0, rng));
     t = t > 58.0 ? 0.0 : t + 0.1;
   }
   st.SetLabel("16 x 1800 rays");
@@ -99,7 +99,7 @@ void BM_ReadEurocGroundTruth(benchmark::State& st) {
     st.SkipWithError("shared data missing");
     return;
   }
-  for (auto _ : st) benchmark::DoNotOptimize(readEurocGroundTruth(p));
+  for (auto _ : st) benchmark::DoNotOptimize(readGroundTruthCsv(p));
   st.SetLabel("23091 states");
 }
 BENCHMARK(BM_ReadEurocGroundTruth)->Unit(benchmark::kMillisecond);

@@ -19,9 +19,9 @@
 #include <map>
 #include <string>
 
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
 #include <strata/frontends/lidar/pair_registration.hpp>
-#include <strata/frontends/lidar/scan_io.hpp>
 
 #include "synthetic_scenes.hpp"
 
@@ -48,8 +48,8 @@ const Pair& pair() {
     for (int i = 0; i < 16; ++i) in >> T(i / 4, i % 4);
     if (!in) return q;
     q.reference = SE3(T);
-    q.source = readScan(kDir + "source.ply").points;
-    q.target = readScan(kDir + "target.ply").points;
+    q.source = datasets::readScan(kDir + "source.ply").points;
+    q.target = datasets::readScan(kDir + "target.ply").points;
     for (const auto& v : q.source) q.pcl_source->push_back(pcl::PointXYZ(float(v.x()), float(v.y()), float(v.z())));
     for (const auto& v : q.target) q.pcl_target->push_back(pcl::PointXYZ(float(v.x()), float(v.y()), float(v.z())));
     q.ok = true;
@@ -182,7 +182,7 @@ void BM_OdometryUpdate16Beam(benchmark::State& state) {
   for (int k = 0; k < n; ++k) {
     T = T * SE3::exp(0.1 * twist);
     LidarScan s = synthetic::scanMoving(scene, T, twist, m, &rng);
-    s.stamp_ns = 100'000'000LL * k;
+    s.t_ns = 100'000'000LL * k;
     scans.push_back(std::move(s));
     truth.push_back(T);
   }

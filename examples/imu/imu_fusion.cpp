@@ -14,9 +14,8 @@
 // graph is re-optimised. After each optimisation, IMU factors whose bias estimate left the
 // first-order region (ImuParams thresholds) are re-integrated at the new bias.
 #include <chrono>
-#include <cstdio>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <random>
@@ -27,11 +26,12 @@
 #include <strata/factors/imu_factor.hpp>
 #include <strata/factors/position_prior_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/imu/imu_prediction_eval.hpp>
-#include <strata/frontends/imu/imu_sensor_yaml.hpp>
 
 using namespace strata;
-using namespace strata::frontends;
+using namespace strata::datasets;
+using namespace strata::imu;
 using strata::examples::BadInput;
 
 namespace {
@@ -94,8 +94,8 @@ int run(const Options& o) {
   if (!(o.keyframe_interval_s > 0.0)) throw BadInput("--keyframe-interval must be > 0", "command line");
   if (!(o.fix_rate_hz > 0.0)) throw BadInput("--fix-rate must be > 0", "command line");
   if (!(o.fix_sigma_m > 0.0)) throw BadInput("--fix-sigma must be > 0", "command line");
-  const auto imu = readEurocImuCsv(o.imu);
-  ImuSensorConfig cfg = readImuSensorYaml(o.imu_config);
+  const auto imu = readEurocImu(o.imu);
+  const ImuCalibration cfg = readImuSensorYaml(o.imu_config);
   const GroundTruth gt = readGroundTruthCsv(o.groundtruth);
   validateImuStream(imu, cfg.params, o.imu);
   if (!gt.has_velocity || !gt.has_bias)
@@ -190,20 +190,9 @@ int run(const Options& o) {
   const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   if (!o.output.empty()) {
-    std::ofstream out(o.output);
-    if (!out) throw std::runtime_error("cannot write " + o.output);
-    out << std::fixed << std::setprecision(9);  // ns resolution for the seconds stamp
-    for (std::size_t k = 0; k < n; ++k) {
-      const SE3 T = values.at<SE3>(X(k));
-      const Eigen::Quaterniond q = T.quaternion();
-      // The stamp as exact decimal seconds: a double of 1.4e9 s would round away the last ~100 ns.
-      const std::int64_t t = p.keyframes[k].t_ns;
-      char stamp[32];
-      std::snprintf(stamp, sizeof stamp, "%lld.%09lld", static_cast<long long>(t / 1'000'000'000),
-                    static_cast<long long>(t % 1'000'000'000));
-      out << stamp << " " << T.translation().x() << " " << T.translation().y() << " "
-          << T.translation().z() << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
-    }
+    Trajectory estimate;
+    for (std::size_t k = 0; k < n; ++k) estimate.push_back({p.keyframes[k].t_ns, values.at<SE3>(X(k))});
+    writeTum(o.output, estimate);  // stamps as exact decimal seconds
   }
 
   std::cout << "keyframes: " << n << ", position fixes: " << fixes << " (sigma " << o.fix_sigma_m << " m)\n"

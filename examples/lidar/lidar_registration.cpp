@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include <cli.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/lidar/pair_registration.hpp>
-#include <strata/frontends/lidar/scan_io.hpp>
 
 using namespace strata;
 using namespace strata::lidar;
@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
   return examples::runProgram(app, argc, argv, [&]() {
     if (!(voxel > 0.0 && std::isfinite(voxel))) throw examples::BadInput("voxel size must be positive", "--voxel");
     const SE3 init = init_text.empty() ? SE3() : parseInit(init_text);
-    const LidarScan source = readScan(source_path);
-    const LidarScan target = readScan(target_path);
+    const LidarScan source = datasets::readScan(source_path);
+    const LidarScan target = datasets::readScan(target_path);
     if (source.points.empty()) throw examples::BadInput("scan has no points", source_path);
     if (target.points.empty()) throw examples::BadInput("scan has no points", target_path);
     PairRegistrationParams params;

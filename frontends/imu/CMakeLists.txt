@@ -1,11 +1,7 @@
-# strata_frontends_imu — IMU data for the IMU factors: EuRoC / OpenVINS csv readers, Kalibr-style
-# sensor.yaml (yaml-cpp), and the 1 s prediction evaluation shared by tests and examples.
-find_package(yaml-cpp REQUIRED)
-add_library(strata_frontends_imu
-  src/imu_csv.cpp
-  src/imu_sensor_yaml.cpp
-  src/imu_prediction_eval.cpp)
+# strata_frontends_imu — the IMU-only prediction evaluation (issue 4) shared by tests and examples.
+# IMU csv, ground truth and sensor.yaml are read by frontends/datasets.
+add_library(strata_frontends_imu src/imu_prediction_eval.cpp)
 target_include_directories(strata_frontends_imu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(strata_frontends_imu PUBLIC strata::core strata::factors PRIVATE strata_frontends_datasets yaml-cpp)
+target_link_libraries(strata_frontends_imu PUBLIC strata::core strata::factors strata_frontends_datasets)
 strata_set_warnings(strata_frontends_imu)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_imu)

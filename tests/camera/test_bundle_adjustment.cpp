@@ -8,11 +8,12 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/core/schur_solver.hpp>
 #include <strata/factors/bal_problem.hpp>
+#include <strata/factors/between_factor.hpp>
 #include <strata/factors/camera/radtan_camera.hpp>
 #include <strata/factors/depth_factor.hpp>
-#include <strata/factors/between_factor.hpp>
 #include <strata/factors/inverse_depth_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
+#include <temp_files.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
@@ -93,7 +94,7 @@ TEST_CASE("readBal reads the Dubrovnik problem and names the line of bad input",
   CHECK(p.points.size() == 7);
   CHECK(p.observations.size() == 19);
   CHECK(p.cameras[0](6) == Approx(1.4300319432711681e+03));
-  const std::string bad = (std::filesystem::temp_directory_path() / "strata_bad_bal.txt").string();
+  const std::string bad = testing::tempPath("bad_bal.txt");
   {
     std::ofstream out(bad);
     out << "2 1 2\n0 0 1.0 2.0\n5 0 1.0 2.0\n";
@@ -104,7 +105,7 @@ TEST_CASE("readBal reads the Dubrovnik problem and names the line of bad input",
   } catch (const InputError& e) {
     INFO(e.what());
     CHECK(std::string(e.what()).find("camera index") != std::string::npos);
-    CHECK(std::string(e.what()).find("strata_bad_bal.txt:3") != std::string::npos);
+    CHECK(std::string(e.what()).find("bad_bal.txt:3") != std::string::npos);
   }
 }
 

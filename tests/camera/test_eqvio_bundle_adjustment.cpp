@@ -5,12 +5,14 @@
 #include <iostream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/camera/track_bundle_adjustment.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
 
 TEST_CASE("EqVIO tracks: T_ci is the camera in the IMU frame and the meta intrinsics are EuRoC cam0", "[camera][real]") {
-  const auto tracks = frontends::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
+  const auto tracks =
+      camera::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
   CHECK(tracks.frames.size() == 601);
   CHECK(tracks.intrinsics.fx == Approx(458.654));
   // EuRoC cam0 T_BS translation (sensor.yaml): the extrinsic is body-from-camera.
@@ -19,11 +21,15 @@ TEST_CASE("EqVIO tracks: T_ci is the camera in the IMU frame and the meta intrin
 }
 
 TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tracks", "[camera][real]") {
-  const auto tracks = frontends::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
-  const auto gt = frontends::readOpenVinsGroundTruth(testing::requireData("euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv"));
-  frontends::TrackBundleAdjustmentOptions opt;
+  const auto tracks =
+      camera::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
+  const auto gt = datasets::toTrajectory(
+      datasets::readGroundTruthCsv(
+          testing::requireData("euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv"))
+          .states);
+  camera::TrackBundleAdjustmentOptions opt;
   opt.last_frame = 300;  // 15 s keeps the test short
-  const auto r = frontends::bundleAdjustTracks(tracks, gt, opt);
+  const auto r = camera::bundleAdjustTracks(tracks, gt, opt);
   std::cout << "eqvio BA: " << r.frames << " frames, " << r.landmarks << " landmarks, " << r.observations
             << " observations; RMS px gt " << r.rms_px_ground_truth << " initial " << r.rms_px_initial << " final "
             << r.rms_px_final << "; pose RMSE initial " << r.rot_rmse_deg_initial << " deg " << r.trans_rmse_m_initial
@@ -47,6 +53,6 @@ TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tr
 }
 
 TEST_CASE("EqVIO and ground-truth readers name the line of bad input", "[camera][real]") {
-  CHECK_THROWS_AS(frontends::readEqvioTracks("/nonexistent/tracks.csv"), InputError);
-  CHECK_THROWS_AS(frontends::readOpenVinsGroundTruth("/nonexistent/gt.csv"), InputError);
+  CHECK_THROWS_AS(camera::readEqvioTracks("/nonexistent/tracks.csv"), InputError);
+  CHECK_THROWS_AS(datasets::readGroundTruthCsv("/nonexistent/gt.csv"), InputError);
 }

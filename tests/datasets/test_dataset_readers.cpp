@@ -3,11 +3,14 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
-#include <strata/frontends/datasets/pcd.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/sensor_stream.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
+#include <temp_files.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
@@ -16,11 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string tempFile(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "strata_test_readers";
-  fs::create_directories(dir);
-  const std::string p = (dir / name).string();
-  std::ofstream(p) << text;
-  return p;
+  return testing::writeTempFile(name, text);
 }
 
 // Runs f, which must throw InputError whose message contains every one of `parts`.
@@ -70,9 +69,9 @@ TEST_CASE("EuRoC micro slice: IMU, camera list, sensor.yaml files", "[datasets][
 
   REQUIRE(d.imu_calibration);
   CHECK(d.imu_calibration->rate_hz == 200.0);
-  CHECK(d.imu_calibration->gyroscope_noise_density == Approx(1.6968e-04));
-  CHECK(d.imu_calibration->accelerometer_random_walk == Approx(3.0e-3));
-  CHECK(d.imu_calibration->T_B_S.isApprox(SE3::identity()));
+  CHECK(d.imu_calibration->params.gyro_noise_density == Approx(1.6968e-04));
+  CHECK(d.imu_calibration->params.accel_random_walk == Approx(3.0e-3));
+  CHECK(d.imu_calibration->params.T_B_S.isApprox(SE3::identity()));
 }
 
 TEST_CASE("EuRoC micro slice merges into one time-ordered event stream", "[datasets][data]") {
@@ -113,7 +112,11 @@ TEST_CASE("All eight EuRoC ground truths read with consistent columns", "[datase
     const std::string path = testing::requireData(std::string("euroc_gt/") + s.name + ".csv");
     INFO(path);
     CHECK(detectTrajectoryFormat(path) == TrajectoryFormat::Euroc);
-    const auto gt = readEurocGroundTruth(path);
+    const GroundTruth file = readGroundTruthCsv(path);
+    CHECK((file.layout == "euroc" || file.layout == "openvins"));  // euroc_gt has files of both layouts
+    CHECK(file.has_velocity);
+    CHECK(file.has_bias);
+    const auto& gt = file.states;
     REQUIRE(gt.size() == s.states);
     CHECK(gt.front().t_ns == s.first);
     CHECK(gt.back().t_ns == s.last);
@@ -122,14 +125,13 @@ TEST_CASE("All eight EuRoC ground truths read with consistent columns", "[datase
     std::vector<double> dv;
     for (std::size_t i = 1; i + 1 < gt.size(); ++i) {
       const double dt = 1e-9 * static_cast<double>(gt[i + 1].t_ns - gt[i - 1].t_ns);
-      const Vector3 fd = (gt[i + 1].T_W_B.translation() - gt[i - 1].T_W_B.translation()) / dt;
-      dv.push_back((fd - gt[i].v_W).norm());
+      const Vector3 fd = (gt[i + 1].T_W_B().translation() - gt[i - 1].T_W_B().translation()) / dt;
+      dv.push_back((fd - gt[i].v_W()).norm());
     }
     std::nth_element(dv.begin(), dv.begin() + static_cast<long>(dv.size() / 2), dv.end());
     CHECK(dv[dv.size() / 2] < 0.05);
-    CHECK(gt.front().has_velocity_and_bias);
-    CHECK(std::abs(gt.front().bias_gyro.z() - 0.077) < 0.01);
-    for (const auto& g : gt) REQUIRE(std::abs(g.T_W_B.quaternion().norm() - 1.0) < 1e-12);
+    CHECK(std::abs(gyroBias(gt.front().bias).z() - 0.077) < 0.01);
+    for (const auto& g : gt) REQUIRE(std::abs(g.T_W_B().quaternion().norm() - 1.0) < 1e-12);
   }
   // The OpenVINS copy in the micro slice is the same file as euroc_gt/V1_01_easy.csv.
   const auto a = readTrajectory(testing::requireData("euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv"));
@@ -159,36 +161,6 @@ TEST_CASE("TUM and KITTI writers round-trip, TUM keeps nanosecond stamps exactly
     CHECK(b[i].t_ns == static_cast<std::int64_t>(i));
     CHECK(b[i].T_W_B.isApprox(t[i].T_W_B, 1e-7));
   }
-}
-
-TEST_CASE("PCD with per-point time round-trips, ascii PCD reads too", "[datasets]") {
-  std::vector<LidarPoint> pts;
-  for (int i = 0; i < 100; ++i) {
-    LidarPoint p;
-    p.p = Eigen::Vector3f(0.1f * static_cast<float>(i), -1.0f, 2.5f);
-    p.intensity = static_cast<float>(i % 7);
-    p.ring = static_cast<std::uint16_t>(i % 16);
-    p.t_offset_ns = static_cast<std::uint32_t>(i) * 1000000u;
-    pts.push_back(p);
-  }
-  const std::string path = tempFile("scan.pcd", "");
-  writePcd(path, pts);
-  const LidarScan s = readPcd(path);
-  REQUIRE(s.points.size() == 100);
-  CHECK(s.has_time);
-  CHECK(s.has_ring);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    CHECK(s.points[i].p == pts[i].p);
-    CHECK(s.points[i].ring == pts[i].ring);
-    CHECK(s.points[i].t_offset_ns == pts[i].t_offset_ns);
-  }
-  const std::string ascii = tempFile("a.pcd",
-                                     "VERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
-                                     "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3 0.05\n4 5 6 0.0999\n");
-  const LidarScan a = readPcd(ascii);
-  REQUIRE(a.points.size() == 2);
-  CHECK(a.points[1].p.z() == 6.0f);
-  CHECK(a.points[0].t_offset_ns == 50000000u);  // Velodyne "time" is seconds
 }
 
 TEST_CASE("lidar0 and camera sensor.yaml writers round-trip", "[datasets]") {
@@ -234,12 +206,15 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
   imu("imu_text.csv", "2000,0,0,x,0,0,9.81\n");
   imu("imu_dup.csv", "1000,0,0,0,0,0,9.81\n");
   imu("imu_back.csv", "999,0,0,0,0,0,9.81\n");
-  imu("imu_stamp.csv", "20.5,0,0,0,0,0,9.81\n");
+  imu("imu_stamp.csv", "20.5x,0,0,0,0,0,9.81\n");
+  imu("imu_stamp_s.csv", "1e-7,0,0,0,0,0,9.81\n");  // 100 ns: before the first sample
 
   const std::string gt = tempFile("gt_badq.csv", "#t,px,py,pz,qw,qx,qy,qz\n1,0,0,0,1,0,0,0\n2,0,0,0,0.5,0,0,0\n");
-  requireInputError([&] { readEurocGroundTruth(gt); }, {gt + ":3", "quaternion"});
+  requireInputError([&] { readGroundTruthCsv(gt); }, {gt + ":3", "quaternion"});
   const std::string gt2 = tempFile("gt_cols.csv", "1,0,0,0,1,0,0,0,1\n");
-  requireInputError([&] { readEurocGroundTruth(gt2); }, {gt2 + ":1", "17"});
+  requireInputError([&] { readGroundTruthCsv(gt2); }, {gt2 + ":1", "17"});
+  const std::string gt3 = tempFile("gt_ragged.csv", "1,0,0,0,1,0,0,0\n2,0,0,0,1,0,0,0,0,0,0\n");
+  requireInputError([&] { readGroundTruthCsv(gt3); }, {gt3 + ":2", "like the first row"});
 
   const std::string tum = tempFile("bad.tum", "# c\n1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   requireInputError([&] { readTum(tum); }, {tum + ":3", "8 fields"});
@@ -250,7 +225,7 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
   const std::string unknown = tempFile("bad.traj", "1 2 3 4 5\n");
   requireInputError([&] { detectTrajectoryFormat(unknown); }, {unknown + ":1"});
 
-  const std::string cam = (fs::temp_directory_path() / "strata_test_readers" / "cam_bad").string();
+  const std::string cam = testing::tempPath("cam_bad");
   fs::create_directories(cam);
   std::ofstream(cam + "/data.csv") << "#t,file\n10,10.png\n20\n";
   requireInputError([&] { readEurocCamera(cam); }, {cam + "/data.csv:3"});
@@ -265,12 +240,6 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
   const std::string y3 = tempFile("imu_badT.yaml", "T_BS:\n  cols: 4\n  rows: 4\n  data: [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n");
   requireInputError([&] { readImuSensorYaml(y3); }, {y3 + ":2", "rigid"});
 
-  const std::string pcd = tempFile("trunc.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\nabc");
-  requireInputError([&] { readPcd(pcd); }, {pcd, "truncated"});
-  const std::string pcd2 = tempFile("badhdr.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
-  requireInputError([&] { readPcd(pcd2); }, {pcd2, "SIZE"});
-  const std::string pcd3 = tempFile("novalue.pcd", "VERSION 0.7\nFIELDS x y z\nWIDTH\n");
-  requireInputError([&] { readPcd(pcd3); }, {pcd3 + ":3", "WIDTH"});
   const std::string y4 = tempFile("imu_textT.yaml", "T_BS:\n  cols: four\n  rows: 4\n  data: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]\n");
   requireInputError([&] { readImuSensorYaml(y4); }, {y4 + ":2", "T_BS"});
   const std::string tum3 = tempFile("ns.tum", "1403715273262142976 0 0 0 0 0 0 1\n");
@@ -290,4 +259,58 @@ TEST_CASE("The stream merger rejects duplicate and out-of-order stamps naming st
   CHECK(e[3].kind == SensorKind::Camera);
   requireInputError([&] { m.add("cam1", SensorKind::Camera, {5, 10, 10}); }, {"cam1", "duplicate", "10 ns", "sample 2"});
   requireInputError([&] { m.add("lidar1", SensorKind::Lidar, {5, 20, 15}); }, {"lidar1", "out-of-order", "15 ns"});
+}
+
+TEST_CASE("Every reader of a transform applies the one rotation tolerance", "[datasets]") {
+  // |RᵀR − I| ≈ 2ε for R = diag(1 + ε, 1, 1): 5e-4 is inside kRotationFileTolerance, 5e-3 outside.
+  for (const double eps : {2.5e-4, 2.5e-3}) {
+    INFO("eps = " << eps);
+    const bool ok = 2.0 * eps < kRotationFileTolerance;
+    const std::string r00 = std::to_string(1.0 + eps);
+    const std::string rows = r00 + ",0,0,0, 0,1,0,0, 0,0,1,0.1, 0,0,0,1";
+    const std::string imu =
+        tempFile("imu.yaml", "T_BS:\n  cols: 4\n  rows: 4\n  data: [" + rows +
+                                 "]\ngyroscope_noise_density: 1\ngyroscope_random_walk: 1\n"
+                                 "accelerometer_noise_density: 1\naccelerometer_random_walk: 1\n");
+    const std::string kitti = tempFile("poses.txt", r00 + " 0 0 0 0 1 0 0 0 0 1 0.1\n");
+    const std::string sim = tempFile("sim.yaml", "camera:\n  T_B_C: [" + rows + "]\n");
+    const std::vector<std::function<void()>> readers = {
+        [&] { readImuSensorYaml(imu); }, [&] { readKitti(kitti); }, [&] { sim::loadSimConfig(sim); }};
+    for (const auto& read : readers) {
+      if (ok)
+        CHECK_NOTHROW(read());
+      else
+        requireInputError(read, {"rigid transform"});
+    }
+  }
+}
+
+TEST_CASE("Writers report a failed write as an error naming the file", "[datasets]") {
+  // /dev/full accepts the open and fails every write with ENOSPC: a full disk.
+  REQUIRE(fs::exists("/dev/full"));
+  const std::string full = "/dev/full", missing = testing::tempPath("no_such_dir/out.txt");
+  Trajectory t = {{0, SE3()}, {1000, SE3()}};
+  std::vector<ImuSample> imu(1000);
+  for (std::size_t i = 0; i < imu.size(); ++i) imu[i].t_ns = static_cast<std::int64_t>(i);
+  LidarScan scan;
+  scan.points.assign(100, Vector3(1, 2, 3));
+  const std::vector<std::uint8_t> pixels(64 * 48, 7);
+  for (const std::string& path : {full, missing}) {
+    INFO(path);
+    const std::vector<std::function<void()>> writers = {[&] { writeTum(path, t); },
+                                                        [&] { writeKitti(path, t); },
+                                                        [&] { writeEurocImu(path, imu); },
+                                                        [&] {
+                                                          writeEurocFrameList(path, {1, 2, 3}, "png");
+                                                        },
+                                                        [&] { writePcd(path, scan); },
+                                                        [&] { sim::writePngGray(path, 64, 48, pixels); },
+                                                        [&] { writeImuSensorYaml(path, {}); },
+                                                        [&] { sim::writeSimConfig(path, {}); }};
+    for (const auto& write : writers) CHECK_THROWS_WITH(write(), Catch::Contains(path));
+  }
+  // A good write still succeeds and reads back.
+  const std::string ok = testing::tempPath("ok.tum");
+  writeTum(ok, t);
+  CHECK(readTum(ok).size() == 2);
 }

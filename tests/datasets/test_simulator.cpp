@@ -10,6 +10,7 @@
 #include <strata/frontends/datasets/sensor_stream.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
+#include <temp_files.hpp>
 
 using namespace strata;
 using namespace strata::datasets;
@@ -18,13 +19,13 @@ namespace fs = std::filesystem;
 
 namespace {
 // Strapdown integration of the IMU in W (gravity −g e_z), trapezoidal in rotation and acceleration.
-struct NavState {
+struct Strapdown {
   SO3 R;
   Vector3 v, p;
 };
-NavState integrate(const NavState& x0, const std::vector<ImuSample>& imu, std::size_t from, std::size_t to,
-                   const Vector3& bg = Vector3::Zero(), const Vector3& ba = Vector3::Zero()) {
-  NavState x = x0;
+Strapdown integrate(const Strapdown& x0, const std::vector<ImuSample>& imu, std::size_t from, std::size_t to,
+                    const Vector3& bg = Vector3::Zero(), const Vector3& ba = Vector3::Zero()) {
+  Strapdown x = x0;
   const Vector3 g(0, 0, -kGravity);
   for (std::size_t k = from; k < to; ++k) {
     const double dt = 1e-9 * static_cast<double>(imu[k + 1].t_ns - imu[k].t_ns);
@@ -66,17 +67,18 @@ TEST_CASE("Noise-free IMU integrates back to the ground truth of every scenario"
     const ImuSimulation sim = simulateImu(traj, c, 0, rng, false);
     const auto& gt = sim.ground_truth;
     // Starts at rest, level and gravity-only specific force.
-    CHECK(gt.front().v_W.norm() < 1e-9);
+    CHECK(gt.front().v_W().norm() < 1e-9);
     CHECK((sim.samples.front().accel - Vector3(0, 0, kGravity)).norm() < 1e-6);
     // Whole-flight dead reckoning (40 s, 16000 steps): the trapezoidal scheme's error is O(Δt²).
-    const NavState x0{gt.front().T_W_B.rotation(), gt.front().v_W, gt.front().T_W_B.translation()};
-    const NavState x = integrate(x0, sim.samples, 0, sim.samples.size() - 1);
+    const Strapdown x0{gt.front().T_W_B().rotation(), gt.front().v_W(), gt.front().T_W_B().translation()};
+    const Strapdown x = integrate(x0, sim.samples, 0, sim.samples.size() - 1);
     const auto& end = gt.back();
-    INFO("dead-reckoning error after 40 s: " << (x.p - end.T_W_B.translation()).norm() << " m, "
-                                              << (x.R.inverse() * end.T_W_B.rotation()).log().norm() * 180.0 / M_PI << " deg");
-    CHECK((x.p - end.T_W_B.translation()).norm() < 0.05);
-    CHECK((x.v - end.v_W).norm() < 0.01);
-    CHECK((x.R.inverse() * end.T_W_B.rotation()).log().norm() * 180.0 / M_PI < 0.05);
+    INFO("dead-reckoning error after 40 s: "
+         << (x.p - end.T_W_B().translation()).norm() << " m, "
+         << (x.R.inverse() * end.T_W_B().rotation()).log().norm() * 180.0 / M_PI << " deg");
+    CHECK((x.p - end.T_W_B().translation()).norm() < 0.05);
+    CHECK((x.v - end.v_W()).norm() < 0.01);
+    CHECK((x.R.inverse() * end.T_W_B().rotation()).log().norm() * 180.0 / M_PI < 0.05);
   }
 }
 
@@ -87,28 +89,27 @@ TEST_CASE("IMU noise and bias random walk have the configured densities", "[data
   std::mt19937_64 a(7), b(7);
   const ImuSimulation clean = simulateImu(traj, c, 0, a, false), noisy = simulateImu(traj, c, 0, b, true);
   const double dt = 1.0 / c.rate_hz;
-  double g2 = 0, a2 = 0, wg2 = 0, wa2 = 0;
+  double g2 = 0, a2 = 0;
+  ImuBias wb2 = ImuBias::Zero();  // squared bias steps per component
   const std::size_t n = clean.samples.size();
   for (std::size_t k = 0; k < n; ++k) {
     const auto& gt = noisy.ground_truth[k];
-    g2 += (noisy.samples[k].gyro - clean.samples[k].gyro - gt.bias_gyro).squaredNorm();
-    a2 += (noisy.samples[k].accel - clean.samples[k].accel - gt.bias_accel).squaredNorm();
-    if (k > 0) {
-      wg2 += (gt.bias_gyro - noisy.ground_truth[k - 1].bias_gyro).squaredNorm();
-      wa2 += (gt.bias_accel - noisy.ground_truth[k - 1].bias_accel).squaredNorm();
-    }
+    g2 += (noisy.samples[k].gyro - clean.samples[k].gyro - gyroBias(gt.bias)).squaredNorm();
+    a2 += (noisy.samples[k].accel - clean.samples[k].accel - accelBias(gt.bias)).squaredNorm();
+    if (k > 0) wb2 += (gt.bias - noisy.ground_truth[k - 1].bias).cwiseAbs2();
   }
   const double m = 3.0 * static_cast<double>(n);
   // 60000 squared normals: the sample standard deviation is within 1 % with overwhelming probability.
   CHECK(std::sqrt(g2 / m) == Approx(c.gyroscope_noise_density / std::sqrt(dt)).epsilon(0.02));
   CHECK(std::sqrt(a2 / m) == Approx(c.accelerometer_noise_density / std::sqrt(dt)).epsilon(0.02));
+  const double wg2 = wb2.head<3>().sum(), wa2 = wb2.tail<3>().sum();
   CHECK(std::sqrt(wg2 / (m - 3)) == Approx(c.gyroscope_random_walk * std::sqrt(dt)).epsilon(0.02));
   CHECK(std::sqrt(wa2 / (m - 3)) == Approx(c.accelerometer_random_walk * std::sqrt(dt)).epsilon(0.02));
   // Known biases removed, 1 s of dead reckoning from the true state stays within a few cm.
   const auto& g0 = noisy.ground_truth[4000];
-  const NavState x = integrate({g0.T_W_B.rotation(), g0.v_W, g0.T_W_B.translation()}, noisy.samples, 4000, 4200,
-                               g0.bias_gyro, g0.bias_accel);
-  CHECK((x.p - noisy.ground_truth[4200].T_W_B.translation()).norm() < 0.02);
+  const Strapdown x = integrate({g0.T_W_B().rotation(), g0.v_W(), g0.T_W_B().translation()}, noisy.samples,
+                                4000, 4200, gyroBias(g0.bias), accelBias(g0.bias));
+  CHECK((x.p - noisy.ground_truth[4200].T_W_B().translation()).norm() < 0.02);
   // Deterministic for a seed, different across seeds.
   std::mt19937_64 c1(7), c2(8);
   CHECK(simulateImu(traj, c, 0, c1, true).samples[100].gyro == noisy.samples[100].gyro);
@@ -183,22 +184,23 @@ TEST_CASE("A moving LiDAR sweep lands on the walls when each point uses its own 
   c.range_noise_sigma_m = 0.0;
   std::mt19937_64 rng(3);
   const double t0 = 10.0;
-  const auto pts = simulateLidarScan(s.scene, traj, c, t0, rng);
-  CHECK(pts.size() == static_cast<std::size_t>(16 * 1800));
+  const LidarScan scan = simulateLidarScan(s.scene, traj, c, t0, 0, rng);
+  CHECK(scan.points.size() == static_cast<std::size_t>(16 * 1800));
+  REQUIRE(scan.t_offset_ns.size() == scan.points.size());
   const Box& b = s.scene.spaces[0];
   auto wallDistance = [&](const Vector3& p) {
     return std::min({std::abs(p.x() - b.lo.x()), std::abs(p.x() - b.hi.x()), std::abs(p.y() - b.lo.y()),
                      std::abs(p.y() - b.hi.y()), std::abs(p.z() - b.lo.z()), std::abs(p.z() - b.hi.z())});
   };
   double own = 0.0, start = 0.0;
-  for (const auto& p : pts) {
-    const Vector3 pl = p.p.cast<double>();
-    own = std::max(own, wallDistance(traj.pose(t0 + 1e-9 * p.t_offset_ns) * c.T_B_L * pl));
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Vector3& pl = scan.points[i];
+    own = std::max(own, wallDistance(traj.pose(t0 + scan.offsetSeconds(i)) * c.T_B_L * pl));
     start = std::max(start, wallDistance(traj.pose(t0) * c.T_B_L * pl));
   }
-  CHECK(own < 1e-4);    // float storage of the points
+  CHECK(own < 1e-4);    // ns rounding of the firing times
   CHECK(start > 0.1);   // ignoring the motion during the sweep is visibly wrong
-  CHECK(pts.back().t_offset_ns == static_cast<std::uint32_t>(std::llround(0.1 * 1799.0 / 1800.0 * 1e9)));
+  CHECK(scan.t_offset_ns.back() == static_cast<std::uint32_t>(std::llround(0.1 * 1799.0 / 1800.0 * 1e9)));
 }
 
 TEST_CASE("In the elevator shaft a horizontal LiDAR sees only walls (height is unobservable)", "[datasets][sim]") {
@@ -207,11 +209,12 @@ TEST_CASE("In the elevator shaft a horizontal LiDAR sees only walls (height is u
   LidarConfig c;
   std::mt19937_64 rng(5);
   const double t = 15.0;
-  const auto pts = simulateLidarScan(s.scene, traj, c, t, rng);
-  REQUIRE(!pts.empty());
+  const LidarScan scan = simulateLidarScan(s.scene, traj, c, t, 0, rng);
+  REQUIRE(!scan.points.empty());
   const double z = (traj.pose(t) * c.T_B_L).translation().z();
   double dz = 0.0;
-  for (const auto& p : pts) dz = std::max(dz, std::abs((traj.pose(t + 1e-9 * p.t_offset_ns) * c.T_B_L * p.p.cast<double>()).z() - z));
+  for (std::size_t i = 0; i < scan.points.size(); ++i)
+    dz = std::max(dz, std::abs((traj.pose(t + scan.offsetSeconds(i)) * c.T_B_L * scan.points[i]).z() - z));
   // ±15° beams on walls ≤ 1.8 m away reach ±0.5 m (plus the tilt of the drone): no floor, no ceiling.
   CHECK(dz < 1.5);
   CHECK(z > 10.0);
@@ -257,7 +260,7 @@ TEST_CASE("Fisheye rendering: textured walls have corners, the dark room has alm
 }
 
 TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config defaults match", "[datasets][sim]") {
-  const fs::path dir = fs::temp_directory_path() / "strata_test_sim";
+  const fs::path dir = testing::testTempDir() / "sim";
   fs::remove_all(dir);
   SimConfig c = loadSimConfig(defaultSimConfigPath());
   // The shipped YAML equals the built-in defaults.
@@ -280,25 +283,29 @@ TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config 
   CHECK(ds.imu.size() == 401);
   CHECK(ds.cam0.size() == 31);
   CHECK(ds.lidar0.size() == 20);
-  CHECK(ds.ground_truth.size() == 401);
+  CHECK(ds.ground_truth.states.size() == 401);
+  CHECK(ds.ground_truth.has_bias);
   REQUIRE(ds.cam0_calibration);
   CHECK(ds.cam0_calibration->distortion_model == "equidistant");
   REQUIRE(ds.lidar0_calibration);
   CHECK(ds.lidar0_calibration->beam_elevations_deg.size() == 16);
   CHECK(mergedEvents(ds).size() == 401 + 31 + 20);
-  const LidarScan scan = readPcd(ds.lidar0[5].scan_path);
+  // The simulator's output read by the loader of real data: the scan at its data.csv stamp.
+  const LidarScan scan = readScan(ds.lidar0[5]);
   CHECK(scan.points.size() == 16u * 1800u);
-  CHECK(scan.has_time);
+  CHECK(scan.hasTimes());
+  CHECK(scan.ring.size() == scan.points.size());
+  CHECK(scan.t_ns == ds.lidar0[5].t_ns);  // the first column hits a wall in the course
   const cv::Mat img = cv::imread(ds.cam0[10].image_path, cv::IMREAD_UNCHANGED);
   REQUIRE(!img.empty());
   CHECK(img.cols == 64);
   CHECK(img.type() == CV_8U);
   // The ground truth evaluates against itself with zero error.
   EvaluationOptions o;
-  const auto gt = toTrajectory(ds.ground_truth);
+  const auto gt = toTrajectory(ds.ground_truth.states);
   CHECK(evaluateTrajectory(gt, gt, o).ate_rmse_m < 1e-9);
   // Deterministic: a second run with the same seed writes the same IMU file.
-  const fs::path dir2 = fs::temp_directory_path() / "strata_test_sim2";
+  const fs::path dir2 = testing::testTempDir() / "sim2";
   fs::remove_all(dir2);
   c.camera.enabled = false;
   c.lidar.enabled = false;

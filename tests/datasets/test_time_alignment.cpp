@@ -97,7 +97,8 @@ TEST_CASE("Non-monotonic stamps are rejected, keeping the longest increasing run
 TEST_CASE("Real EuRoC V1_01: gyro vs ground-truth rotation rate are aligned, a known shift is recovered",
           "[datasets][time][data]") {
   const auto imu = readEurocImu(testing::requireData("euroc_v1_01_micro/mav0/imu0/data.csv"));
-  const Trajectory gt = toTrajectory(readEurocGroundTruth(testing::requireData("euroc_gt/V1_01_easy.csv")));
+  const Trajectory gt =
+      toTrajectory(readGroundTruthCsv(testing::requireData("euroc_gt/V1_01_easy.csv")).states);
   const SampledSignal gyro = gyroRateMagnitude(imu);
   const TimeOffset aligned = estimateTimeOffset(gyro, rotationRateMagnitude(gt), 200000000LL);
   INFO("offset " << aligned.offset_ns * 1e-6 << " ms, correlation " << aligned.correlation);

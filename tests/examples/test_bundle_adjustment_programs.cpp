@@ -16,7 +16,7 @@ TEST_CASE("bundle-adjustment programs answer --help and refuse bad input with ex
     CHECK(r.exit_code == 2);
     CHECK(r.err.rfind("error: ", 0) == 0);
   }
-  const std::string bad = std::filesystem::temp_directory_path() / "bad.bal";
+  const std::string bad = strata::testing::tempPath("bad.bal");
   std::ofstream(bad) << "2 3 1\n0 0 1.0 2.0\n";  // header promises more than the file holds
   const auto r = runProgram("bundle_adjustment", bad);
   CHECK(r.exit_code == 2);
@@ -24,7 +24,7 @@ TEST_CASE("bundle-adjustment programs answer --help and refuse bad input with ex
 }
 
 TEST_CASE("A generated BAL problem is solved and reported as one JSON line", "[examples]") {
-  const std::string file = std::filesystem::temp_directory_path() / "synthetic.bal";
+  const std::string file = strata::testing::tempPath("synthetic.bal");
   REQUIRE(runProgram("make_synthetic_bal", file + " --cameras 10 --points 60").exit_code == 0);
   const auto r = runProgram("bundle_adjustment", file + " --json");
   REQUIRE(r.exit_code == 0);

@@ -22,7 +22,7 @@ TEST_CASE("pose_graph reports bad input on one line with exit code 2", "[example
   r = runProgram("pose_graph", "--solver magic x.g2o");
   CHECK(r.exit_code == 2);
   CHECK(r.err.rfind("error: ", 0) == 0);
-  const std::string split = std::filesystem::temp_directory_path() / "strata_split.g2o";
+  const std::string split = strata::testing::tempPath("split.g2o");
   std::ofstream(split) << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 4 5 1 0 0 1 0 0 1 0 1\n";
   r = runProgram("pose_graph", split);
   CHECK(r.exit_code == 2);
@@ -32,7 +32,7 @@ TEST_CASE("pose_graph reports bad input on one line with exit code 2", "[example
 
 TEST_CASE("pose_graph --json on w100 prints one object as the last line and writes g2o", "[examples][data]") {
   const std::string input = strata::testing::requireData("gtsam_graphs/w100.graph");
-  const std::string out = std::filesystem::temp_directory_path() / "strata_w100_out.g2o";
+  const std::string out = strata::testing::tempPath("w100_out.g2o");
   const auto r = runProgram("pose_graph", input + " --json --output " + out);
   REQUIRE(r.exit_code == 0);
   const std::string j = r.lastLine();

@@ -10,15 +10,14 @@
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
 #include <strata/factors/pose_graph_replay.hpp>
+#include <temp_files.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
 
 namespace {
 std::string writeTemp(const std::string& name, const std::string& text) {
-  const std::string p = (std::filesystem::temp_directory_path() / ("strata_test_" + name)).string();
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
+  return testing::writeTempFile(name, text);
 }
 }  // namespace
 

@@ -10,12 +10,14 @@
 #include <filesystem>
 #include <fstream>
 #include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/imu/imu_prediction_eval.hpp>
-#include <strata/frontends/imu/imu_sensor_yaml.hpp>
+#include <temp_files.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
-using namespace strata::frontends;
+using namespace strata::datasets;
+using namespace strata::imu;
 
 namespace {
 const std::string kImu = "euroc_v1_01_micro/mav0/imu0/data.csv";
@@ -23,14 +25,12 @@ const std::string kYaml = "euroc_v1_01_micro/mav0/imu0/sensor.yaml";
 const std::string kGt = "euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv";
 
 std::string writeTemp(const std::string& name, const std::string& text) {
-  const std::string p = (std::filesystem::temp_directory_path() / ("strata_imu_" + name)).string();
-  std::ofstream(p) << text;
-  return p;
+  return testing::writeTempFile(name, text);
 }
 }  // namespace
 
 TEST_CASE("EuRoC V1_01: 1 s IMU-only prediction is at least as good as GTSAM's", "[imu][data]") {
-  const auto imu = readEurocImuCsv(testing::requireData(kImu));
+  const auto imu = readEurocImu(testing::requireData(kImu));
   const auto cfg = readImuSensorYaml(testing::requireData(kYaml));
   const auto gt = readGroundTruthCsv(testing::requireData(kGt));
   REQUIRE(imu.size() == 29120);
@@ -87,29 +87,28 @@ TEST_CASE("Ground truth in the EuRoC layout (', ' separators, named header) read
   CHECK(readGroundTruthCsv(ns_secs).states[0].t_ns == 1403715273262142977LL);
   const std::string imu_secs = writeTemp(
       "ns_secs_imu.csv", "1403715273.262142977,0,0,0,0,0,9.8\n1403715273.267142977,0,0,0,0,0,9.8\n");
-  const auto imu = readEurocImuCsv(imu_secs);
+  const auto imu = readEurocImu(imu_secs);
   REQUIRE(imu.size() == 2);
   CHECK(imu[0].t_ns == 1403715273262142977LL);
   CHECK(imu[1].t_ns - imu[0].t_ns == 5000000);
-  CHECK_THROWS_WITH(readEurocImuCsv(writeTemp("bad_secs_imu.csv", "1403715273.26x,0,0,0,0,0,9.8\n")),
+  CHECK_THROWS_WITH(readEurocImu(writeTemp("bad_secs_imu.csv", "1403715273.26x,0,0,0,0,0,9.8\n")),
                     Catch::Contains("timestamp") && Catch::Contains(":1"));
 }
 
 TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
   const std::string bad_imu =
       writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
-  CHECK_THROWS_WITH(readEurocImuCsv(bad_imu),
-                    Catch::Contains(bad_imu + ":3") && Catch::Contains("angular rate"));
+  CHECK_THROWS_WITH(readEurocImu(bad_imu), Catch::Contains(bad_imu + ":3") && Catch::Contains("w_z"));
   const std::string back = writeTemp("back.csv", "100,0,0,0,0,0,9.8\n100,0,0,0,0,0,9.8\n");
-  CHECK_THROWS_WITH(readEurocImuCsv(back),
-                    Catch::Contains("not strictly increasing") && Catch::Contains(":2"));
+  CHECK_THROWS_WITH(readEurocImu(back), Catch::Contains("duplicate timestamp") && Catch::Contains(":2"));
   const std::string short_row = writeTemp("short.csv", "100,0,0,0,0,0\n");
-  CHECK_THROWS_WITH(readEurocImuCsv(short_row), Catch::Contains("expected 7 columns"));
-  CHECK_THROWS_AS(readEurocImuCsv("/nonexistent/imu.csv"), InputError);
+  CHECK_THROWS_WITH(readEurocImu(short_row), Catch::Contains("7 fields"));
+  CHECK_THROWS_AS(readEurocImu("/nonexistent/imu.csv"), InputError);
 
   const std::string gt =
       writeTemp("gt.csv", "#time(ns),px,py,pz,qw,qx,qy,qz\n1,0,0,0,1,0,0,0\n2,0,0,0,0,0,0,0\n");
-  CHECK_THROWS_WITH(readGroundTruthCsv(gt), Catch::Contains("zero quaternion") && Catch::Contains(gt + ":3"));
+  CHECK_THROWS_WITH(readGroundTruthCsv(gt),
+                    Catch::Contains("quaternion norm 0") && Catch::Contains(gt + ":3"));
 
   const std::string yaml = writeTemp("sensor.yaml",
                                      "%YAML:1.0\ngyroscope_noise_density: 1e-4\n"
@@ -118,5 +117,6 @@ TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
   const std::string neg = writeTemp("neg.yaml",
                                     "gyroscope_noise_density: -1\ngyroscope_random_walk: 1e-5\n"
                                     "accelerometer_noise_density: 2e-3\naccelerometer_random_walk: 3e-3\n");
-  CHECK_THROWS_WITH(readImuSensorYaml(neg), Catch::Contains("gyro_noise_density") && Catch::Contains(neg));
+  CHECK_THROWS_WITH(readImuSensorYaml(neg),
+                    Catch::Contains("gyroscope_noise_density") && Catch::Contains(neg));
 }

@@ -110,8 +110,8 @@ inline LidarScan scanMoving(const Scene& scene, const SE3& T_W_end, const Vector
   std::normal_distribution<double> noise(0.0, m.range_noise_m);
   for (int a = 0; a < m.azimuth_steps; ++a) {
     const double az = 2.0 * M_PI * a / m.azimuth_steps;
-    const float t = static_cast<float>(m.sweep_s * a / m.azimuth_steps);
-    const SE3 T_W_L = T_W_end * SE3::exp((static_cast<double>(t) - m.sweep_s) * twist);
+    const auto t_ns = static_cast<std::uint32_t>(std::llround(1e9 * m.sweep_s * a / m.azimuth_steps));
+    const SE3 T_W_L = T_W_end * SE3::exp((1e-9 * t_ns - m.sweep_s) * twist);
     const Eigen::Matrix3d R = T_W_L.rotation().matrix();
     for (int b = 0; b < m.beams; ++b) {
       const double el = (m.min_elevation_deg + (m.max_elevation_deg - m.min_elevation_deg) * b / (m.beams - 1)) * M_PI / 180.0;
@@ -120,10 +120,10 @@ inline LidarScan scanMoving(const Scene& scene, const SE3& T_W_end, const Vector
       if (range <= 0) continue;
       const double noisy = range + (rng && m.range_noise_m > 0 ? noise(*rng) : 0.0);
       s.points.push_back(noisy * d_L);
-      s.time_offsets_s.push_back(t);
+      s.t_offset_ns.push_back(t_ns);
     }
   }
-  s.end_offset_s = m.sweep_s;
+  s.end_offset_ns = std::llround(1e9 * m.sweep_s);
   return s;
 }
 

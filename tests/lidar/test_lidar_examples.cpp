@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <strata/core/se3.hpp>
+#include <temp_files.hpp>
 #include <test_data.hpp>
 
 #include "synthetic_scenes.hpp"
@@ -21,8 +22,9 @@ struct Run {
   std::string out, err;
 };
 Run run(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path();
-  const std::string out = (dir / "strata_lidar_example.out").string(), err = (dir / "strata_lidar_example.err").string();
+  static int count = 0;
+  const std::string stem = "example" + std::to_string(++count);
+  const std::string out = testing::tempPath(stem + ".out"), err = testing::tempPath(stem + ".err");
   Run r;
   const int status = std::system((std::string(STRATA_BIN_DIR) + "/" + args + " > " + out + " 2> " + err).c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -82,9 +84,21 @@ TEST_CASE("lidar_registration --json on the real pair", "[lidar][examples]") {
   CHECK(bad.err.find("--init") != std::string::npos);
 }
 
+// The stamps of a TUM file, in ns.
+std::vector<std::int64_t> tumStamps(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::int64_t> out;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#')
+      out.push_back(std::llround(1e9 * std::stod(line.substr(0, line.find(' ')))));
+  return out;
+}
+
 TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan degenerate", "[lidar][examples]") {
-  const fs::path dir = fs::temp_directory_path() / "strata_lidar_corridor";
-  fs::remove_all(dir);
+  // KITTI odometry layout: sequences/00/velodyne/000000.bin … and sequences/00/times.txt.
+  const fs::path seq = testing::testTempDir() / "00";
+  const fs::path dir = seq / "velodyne";
+  fs::remove_all(seq);
   fs::create_directories(dir);
   const synthetic::Scene scene = synthetic::corridor();
   // The map is built from the sparse 16-beam sweeps themselves: planes fitted to single ring
@@ -98,13 +112,23 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   for (int k = 0; k < n; ++k) {
     const SE3 T(SO3::exp(Eigen::Vector3d(0, 0, 0.02 * k)), Eigen::Vector3d(0.3 * k, 0.05, 0.0));
     const LidarScan s = synthetic::scan(scene, T, m, &rng);
-    std::ofstream f(dir / ("scan_" + std::to_string(k) + ".bin"), std::ios::binary);
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.bin", k);
+    std::ofstream f(dir / name, std::ios::binary);
     for (const auto& p : s.points) {
       const float rec[4] = {float(p.x()), float(p.y()), float(p.z()), 0.0f};
       f.write(reinterpret_cast<const char*>(rec), sizeof(rec));
     }
   }
-  const std::string traj = (dir / "traj.tum").string(), csv = (dir / "scans.csv").string();
+  // Uneven frame times, as KITTI's are (≈ 0.1036 s apart): the stamps must be these, not the
+  // frame indices read as ns.
+  const std::vector<std::int64_t> times = {0,           103'622'400, 207'240'800,
+                                           310'863'200, 414'485'600, 518'108'000};
+  {
+    std::ofstream t(seq / "times.txt");
+    for (const auto ns : times) t << std::to_string(1e-9 * static_cast<double>(ns)) << "\n";
+  }
+  const std::string traj = testing::tempPath("traj.tum"), csv = testing::tempPath("scans.csv");
   const Run r = run("lidar_odometry " + dir.string() + " --trajectory " + traj + " --csv " + csv +
                       " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --json");
   INFO(r.err);
@@ -113,14 +137,24 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   CHECK(jsonNumber(json, "scans") == n);
   CHECK(jsonNumber(json, "degenerate_scans") == n - 1);
   CHECK(jsonNumber(json, "max_ms") >= jsonNumber(json, "mean_ms"));
-  std::ifstream t(traj), c(csv);
-  int lines = 0;
-  for (std::string line; std::getline(t, line);) ++lines;
-  CHECK(lines == n);
+  std::ifstream c(csv);
   int rows = 0;
   for (std::string line; std::getline(c, line);) ++rows;
   CHECK(rows == n + 1);  // header
-  if (std::getenv("STRATA_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir);
+  const std::vector<std::int64_t> stamps = tumStamps(traj);
+  REQUIRE(stamps.size() == times.size());
+  for (std::size_t k = 0; k < times.size(); ++k)
+    CHECK(std::llabs(stamps[k] - times[k]) <= 1000);  // µs in times.txt
+
+  // Without times.txt the frame period gives the stamps.
+  fs::remove(seq / "times.txt");
+  const Run by_period = run("lidar_odometry " + dir.string() + " --period 0.2 --trajectory " + traj +
+                            " --csv " + csv + " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2");
+  INFO(by_period.err);
+  REQUIRE(by_period.code == 0);
+  const std::vector<std::int64_t> periodic = tumStamps(traj);
+  REQUIRE(periodic.size() == static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) CHECK(periodic[static_cast<std::size_t>(k)] == 200'000'000LL * k);
 
   const Run missing = run("lidar_odometry " + (dir / "nothing").string());
   CHECK(missing.code == 2);

@@ -2,14 +2,13 @@
 // fits, trimming), deskew, scan readers, and odometry on a synthetic moving sensor.
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <iostream>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
-#include <strata/frontends/lidar/scan_io.hpp>
 #include <strata/frontends/lidar/voxel_downsample.hpp>
 
 #include "synthetic_scenes.hpp"
@@ -27,9 +26,6 @@ double distanceToScene(const synthetic::Scene& scene, const Eigen::Vector3d& x) 
       best = std::min(best, std::abs(h.dot(r.normal())));
   }
   return best;
-}
-std::string tempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("strata_lidar_" + name)).string();
 }
 }  // namespace
 
@@ -129,56 +125,8 @@ TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan
   CHECK(worst_fixed < 1e-5);
   CHECK(worst_raw > 0.05);
   LidarScan bad = s;
-  bad.time_offsets_s.pop_back();
+  bad.t_offset_ns.pop_back();
   CHECK_THROWS_AS(deskew(bad, twist), InputError);
-  bad = s;
-  bad.time_offsets_s[3] = -1.0f;
-  CHECK_THROWS_AS(deskew(bad, twist), InputError);
-}
-
-TEST_CASE("Scan readers: ASCII PCD with times, ASCII PLY, KITTI bin, and errors naming the file", "[lidar]") {
-  const std::string pcd = tempPath("scan.pcd"), ply = tempPath("scan.ply"), bin = tempPath("scan.bin");
-  {
-    std::ofstream f(pcd);
-    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\n"
-         "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3 0.5\n4 5 6 0.55\nnan nan nan 0.6\n";
-  }
-  {
-    std::ofstream f(ply);
-    f << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-         "end_header\n1 0 0\n0 2 0\n";
-  }
-  {
-    std::ofstream f(bin, std::ios::binary);
-    const float data[8] = {1, 2, 3, 0.5f, -1, -2, -3, 0.1f};
-    f.write(reinterpret_cast<const char*>(data), sizeof(data));
-  }
-  const LidarScan a = readScan(pcd);
-  REQUIRE(a.points.size() == 2);
-  CHECK((a.points[1] - Eigen::Vector3d(4, 5, 6)).norm() < 1e-6);
-  REQUIRE(a.time_offsets_s.size() == 2);
-  CHECK(a.time_offsets_s[1] == Approx(0.05).margin(1e-6));  // relative to the first point
-  const LidarScan b = readScan(ply);
-  REQUIRE(b.points.size() == 2);
-  CHECK((b.points[1] - Eigen::Vector3d(0, 2, 0)).norm() < 1e-6);
-  const LidarScan c = readScan(bin);
-  REQUIRE(c.points.size() == 2);
-  CHECK((c.points[1] - Eigen::Vector3d(-1, -2, -3)).norm() < 1e-6);
-  {
-    std::ofstream f(bin, std::ios::binary | std::ios::app);
-    f.write("abc", 3);
-  }
-  try {
-    readScan(bin);
-    FAIL("a truncated .bin must throw");
-  } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find(bin) != std::string::npos);
-  }
-  CHECK_THROWS_AS(readScan(tempPath("missing.pcd")), InputError);
-  CHECK_THROWS_AS(readScan(tempPath("scan.xyz")), InputError);
-  std::remove(pcd.c_str());
-  std::remove(ply.c_str());
-  std::remove(bin.c_str());
 }
 
 TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "[lidar]") {
@@ -202,10 +150,10 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   double worst = 0.0;
   for (int k = 0; k < 15; ++k) {
     LidarScan s = synthetic::scanMoving(scene, truth, twist, m, &rng);
-    s.stamp_ns = 100'000'000LL * k;
+    s.t_ns = 100'000'000LL * k;
     // An IMU-like motion prior for the first two sweeps only; constant velocity afterwards.
     const LidarOdometryResult r = k < 2 ? odo.process(s, twist) : odo.process(s);
-    CHECK(r.stamp_ns == s.stamp_ns + 100'000'000LL);
+    CHECK(r.t_ns == s.t_ns + 100'000'000LL);
     // Poses are in the frame of the first scan.
     const SE3 expected = first.inverse() * truth;
     worst = std::max(worst, (r.T_map_sensor.translation() - expected.translation()).norm());
@@ -223,6 +171,6 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   CHECK(worst < 0.01);
   LidarScan late;
   late.points = {{1, 0, 0}};
-  late.stamp_ns = 0;
+  late.t_ns = 0;
   CHECK_THROWS_AS(odo.process(late), InputError);
 }

@@ -5,8 +5,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/lidar/pair_registration.hpp>
-#include <strata/frontends/lidar/scan_io.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
@@ -30,8 +30,8 @@ SE3 perturbation(const Eigen::Vector3d& axis, double angle_deg, const Eigen::Vec
 TEST_CASE("Real scan pair: registration from identity and perturbed guesses", "[lidar][real]") {
   const std::string dir = "lidar_small_gicp/";
   const SE3 reference = readReference(testing::requireData(dir + "T_target_source.txt"));
-  const LidarScan source = readScan(testing::requireData(dir + "source.ply"));
-  const LidarScan target = readScan(testing::requireData(dir + "target.ply"));
+  const LidarScan source = datasets::readScan(testing::requireData(dir + "source.ply"));
+  const LidarScan target = datasets::readScan(testing::requireData(dir + "target.ply"));
   REQUIRE(source.points.size() == 69792);
   REQUIRE(target.points.size() == 69088);
 

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "temp_files.hpp"
+
 namespace strata::testing {
 
 struct ProgramRun {
@@ -27,9 +29,9 @@ struct ProgramRun {
 };
 
 inline ProgramRun runProgram(const std::string& program, const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string out = (dir / ("strata_run_" + program + ".out")).string();
-  const std::string err = (dir / ("strata_run_" + program + ".err")).string();
+  static int run = 0;  // several runs in one case keep their outputs apart too
+  const std::string stem = "run" + std::to_string(++run) + "_" + program;
+  const std::string out = testing::tempPath(stem + ".out"), err = testing::tempPath(stem + ".err");
   const std::string cmd = std::string(STRATA_BIN_DIR) + "/" + program + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   ProgramRun r;

@@ -7,7 +7,7 @@
 #include <strata/factors/triangulation.hpp>
 #include <strata/frontends/camera/track_bundle_adjustment.hpp>
 
-namespace strata::frontends {
+namespace strata::camera {
 
 namespace {
 
@@ -58,7 +58,7 @@ PoseErrors alignedPoseErrors(const std::vector<SE3>& truth, const Values& v) {
 
 }  // namespace
 
-TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const std::vector<StampedPose>& gt,
+TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const datasets::Trajectory& gt,
                                                const TrackBundleAdjustmentOptions& opt) {
   TrackBundleAdjustmentReport rep;
   const PinholeCamera camera(tracks.intrinsics);
@@ -70,7 +70,7 @@ TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const 
   for (const auto& fr : tracks.frames) {
     if (fr.index < opt.first_frame || fr.index > opt.last_frame) continue;
     SE3 T;
-    if (!interpolatePose(gt, fr.stamp_ns, T)) continue;
+    if (!interpolatePose(gt, fr.t_ns, T)) continue;
     const int slot = static_cast<int>(truth.size());
     truth.push_back(T);
     for (const auto& f : fr.features) tracks_of[f.landmark].push_back({slot, tracks.intrinsics.denormalize(f.normalized)});
@@ -191,4 +191,4 @@ TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const 
   return rep;
 }
 
-}  // namespace strata::frontends
+}  // namespace strata::camera

@@ -1,5 +1,7 @@
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
@@ -22,10 +24,9 @@ Vector3 parse3(const std::vector<std::string>& f, std::size_t first, const char*
   return v;
 }
 
-std::FILE* openForWrite(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write file " + path);
-  return f;
+// EuRoC files separate by ", " or ","; exports of the same columns by blanks.
+std::vector<std::string> splitCsvOrBlanks(const std::string& line) {
+  return splitFields(line, line.find(',') != std::string::npos);
 }
 
 // data.csv of a frame-like sensor: `t,filename`; the path is resolved against dir/data/.
@@ -52,16 +53,17 @@ std::vector<ImuSample> readEurocImu(const std::string& csv_path) {
   std::vector<ImuSample> out;
   std::string line;
   while (reader.next(line)) {
-    const auto f = splitFields(line, true);
+    const auto f = splitCsvOrBlanks(line);
     const std::string where = reader.where();
     if (f.size() != 7) throwInput("IMU line needs 7 fields (t, w_xyz, a_xyz), got " + std::to_string(f.size()), where);
     ImuSample s;
-    s.t_ns = parseInt64(f[0], "timestamp", where);
+    s.t_ns = parseStampNs(f[0], where);
     checkAfter(s.t_ns, out.empty() ? nullptr : &out.back().t_ns, where);
     s.gyro = parse3(f, 1, "w_", where);
     s.accel = parse3(f, 4, "a_", where);
     out.push_back(s);
   }
+  if (out.empty()) throwInput("no IMU samples", csv_path);
   return out;
 }
 
@@ -77,39 +79,63 @@ std::vector<LidarScanRef> readEurocLidar(const std::string& lidar_dir) {
   return out;
 }
 
-std::vector<GroundTruthState> readEurocGroundTruth(const std::string& csv_path) {
+GroundTruth readGroundTruthCsv(const std::string& csv_path) {
+  // Comment lines are skipped by LineReader; the header names the layout. A header without '#'
+  // (a first line with letters) is skipped too.
+  GroundTruth gt;
+  gt.layout = "plain";
+  {
+    std::ifstream in(csv_path);
+    std::string first;
+    if (in && std::getline(in, first)) {
+      if (first.find("p_RS_R_x") != std::string::npos)
+        gt.layout = "euroc";
+      else if (first.find("px") != std::string::npos)
+        gt.layout = "openvins";
+    }
+  }
   LineReader reader(csv_path);
-  std::vector<GroundTruthState> out;
   std::string line;
+  std::size_t columns = 0;
   while (reader.next(line)) {
-    const auto f = splitFields(line, true);
+    const auto f = splitCsvOrBlanks(line);
     const std::string where = reader.where();
-    if (f.size() != 17 && f.size() != 8)
-      throwInput("ground-truth line needs 17 fields (t, p, q_wxyz, v, b_w, b_a) or 8 (t, p, q_wxyz), got " +
+    if (columns == 0 && std::isalpha(static_cast<unsigned char>(line[line.find_first_not_of(" \t")])))
+      continue;
+    if (columns == 0) {
+      columns = f.size();
+      if (columns != 8 && columns != 11 && columns != 17)
+        throwInput(
+            "ground-truth line needs 17 fields (t, p, q_wxyz, v, b_w, b_a), 11 (t, p, q_wxyz, v) or 8 (t, p, "
+            "q_wxyz), got " +
+                std::to_string(columns),
+            where);
+    } else if (f.size() != columns) {
+      throwInput("expected " + std::to_string(columns) + " fields like the first row, got " +
                      std::to_string(f.size()),
                  where);
+    }
     GroundTruthState s;
-    s.t_ns = parseInt64(f[0], "timestamp", where);
-    checkAfter(s.t_ns, out.empty() ? nullptr : &out.back().t_ns, where);
+    s.t_ns = parseStampNs(f[0], where);
+    checkAfter(s.t_ns, gt.states.empty() ? nullptr : &gt.states.back().t_ns, where);
     const Vector3 p = parse3(f, 1, "p_", where);
     const auto q = checkedQuaternion(parseDouble(f[4], "qw", where), parseDouble(f[5], "qx", where),
                                      parseDouble(f[6], "qy", where), parseDouble(f[7], "qz", where), where);
-    s.T_W_B = SE3(q, p);
-    if (f.size() == 17) {
-      s.v_W = parse3(f, 8, "v_", where);
-      s.bias_gyro = parse3(f, 11, "b_w_", where);
-      s.bias_accel = parse3(f, 14, "b_a_", where);
-      s.has_velocity_and_bias = true;
-    }
-    out.push_back(s);
+    s.state.pose = SE3(q, p);
+    if (columns >= 11) s.state.velocity = parse3(f, 8, "v_", where);
+    if (columns == 17) s.bias = makeImuBias(parse3(f, 11, "b_w_", where), parse3(f, 14, "b_a_", where));
+    gt.states.push_back(s);
   }
-  return out;
+  if (gt.states.empty()) throwInput("no ground-truth states", csv_path);
+  gt.has_velocity = columns >= 11;
+  gt.has_bias = columns == 17;
+  return gt;
 }
 
 Trajectory toTrajectory(const std::vector<GroundTruthState>& states) {
   Trajectory t;
   t.reserve(states.size());
-  for (const auto& s : states) t.push_back({s.t_ns, s.T_W_B});
+  for (const auto& s : states) t.push_back({s.t_ns, s.T_W_B()});
   return t;
 }
 
@@ -120,14 +146,14 @@ void writeEurocImu(const std::string& csv_path, const std::vector<ImuSample>& sa
   for (const auto& s : samples)
     std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(s.t_ns), s.gyro.x(), s.gyro.y(),
                  s.gyro.z(), s.accel.x(), s.accel.y(), s.accel.z());
-  std::fclose(f);
+  closeWritten(f, csv_path);
 }
 
 void writeEurocFrameList(const std::string& csv_path, const std::vector<std::int64_t>& stamps, const std::string& ext) {
   std::FILE* f = openForWrite(csv_path);
   std::fprintf(f, "#timestamp [ns],filename\n");
   for (auto t : stamps) std::fprintf(f, "%lld,%lld.%s\n", static_cast<long long>(t), static_cast<long long>(t), ext.c_str());
-  std::fclose(f);
+  closeWritten(f, csv_path);
 }
 
 void writeEurocGroundTruth(const std::string& csv_path, const std::vector<GroundTruthState>& states) {
@@ -136,14 +162,16 @@ void writeEurocGroundTruth(const std::string& csv_path, const std::vector<Ground
                   "v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], "
                   "b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n");
   for (const auto& s : states) {
-    const auto& p = s.T_W_B.translation();
-    const auto q = s.T_W_B.quaternion();
-    std::fprintf(f, "%lld,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n",
-                 static_cast<long long>(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), s.v_W.x(), s.v_W.y(),
-                 s.v_W.z(), s.bias_gyro.x(), s.bias_gyro.y(), s.bias_gyro.z(), s.bias_accel.x(), s.bias_accel.y(),
-                 s.bias_accel.z());
+    const auto& p = s.T_W_B().translation();
+    const auto q = s.T_W_B().quaternion();
+    const Vector3 bg = gyroBias(s.bias), ba = accelBias(s.bias);
+    std::fprintf(f,
+                 "%lld,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%."
+                 "12g,%.12g\n",
+                 static_cast<long long>(s.t_ns), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(), s.v_W().x(),
+                 s.v_W().y(), s.v_W().z(), bg.x(), bg.y(), bg.z(), ba.x(), ba.y(), ba.z());
   }
-  std::fclose(f);
+  closeWritten(f, csv_path);
 }
 
 EurocDataset loadEuroc(const std::string& root) {
@@ -161,7 +189,7 @@ EurocDataset loadEuroc(const std::string& root) {
   if (fs::exists(mav0 / "lidar0" / "sensor.yaml"))
     d.lidar0_calibration = readLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string());
   const fs::path gt = mav0 / "state_groundtruth_estimate0" / "data.csv";
-  if (fs::exists(gt)) d.ground_truth = readEurocGroundTruth(gt.string());
+  if (fs::exists(gt)) d.ground_truth = readGroundTruthCsv(gt.string());
   return d;
 }
 

@@ -1,7 +1,8 @@
+#include <zlib.h>
 #include <cstdio>
 #include <stdexcept>
 #include <strata/frontends/datasets/simulator.hpp>
-#include <zlib.h>
+#include <strata/frontends/datasets/text_parsing.hpp>
 
 namespace strata::datasets::sim {
 namespace {
@@ -34,8 +35,7 @@ void writePngGray(const std::string& path, int w, int h, const std::vector<std::
   if (compress2(z.data(), &len, raw.data(), static_cast<uLong>(raw.size()), Z_BEST_SPEED) != Z_OK)
     throw std::runtime_error("zlib compression failed for " + path);
   z.resize(len);
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot write file " + path);
+  std::FILE* f = openForWrite(path, "wb");
   static const unsigned char sig[8] = {137, 80, 78, 71, 13, 10, 26, 10};
   std::fwrite(sig, 1, 8, f);
   std::vector<unsigned char> ihdr;
@@ -45,7 +45,7 @@ void writePngGray(const std::string& path, int w, int h, const std::vector<std::
   chunk(f, "IHDR", ihdr);
   chunk(f, "IDAT", z);
   chunk(f, "IEND", {});
-  std::fclose(f);
+  closeWritten(f, path);
 }
 
 }  // namespace strata::datasets::sim

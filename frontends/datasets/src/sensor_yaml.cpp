@@ -1,12 +1,13 @@
 // sensor.yaml files of the ASL layout. They start with OpenCV's "%YAML:1.0" directive, which is not
 // YAML 1.2; it is turned into a comment before yaml-cpp parses the text (line numbers are kept).
+#include <yaml-cpp/yaml.h>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
-#include <yaml-cpp/yaml.h>
+#include <strata/frontends/datasets/trajectory.hpp>
 
 namespace strata::datasets {
 namespace {
@@ -96,11 +97,7 @@ struct YamlFile {
     if (d.size() != 16) throwInput("key '" + key + "' data needs 16 numbers, got " + std::to_string(d.size()), at(n));
     Eigen::Matrix4d T;
     for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = d[static_cast<std::size_t>(i)];
-    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-    const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-    if (!(orth < 1e-3) || R.determinant() < 0.0 || (T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
-      throwInput("key '" + key + "' is not a rigid transform (|RᵀR − I| = " + std::to_string(orth) + ")", at(n));
-    return SE3(T);
+    return checkedRigidTransform(T, "key '" + key + "'", at(n));
   }
 };
 
@@ -118,23 +115,19 @@ void emitList(std::ostream& o, const char* key, const V& v) {
   o << "]\n";
 }
 
-void writeText(const std::string& path, const std::string& text) {
-  std::ofstream o(path);
-  if (!o) throw std::runtime_error("cannot write file " + path);
-  o << text;
-}
-
 }  // namespace
 
 ImuCalibration readImuSensorYaml(const std::string& path) {
   const YamlFile y(path);
   ImuCalibration c;
-  c.T_B_S = y.transform("T_BS");
-  c.rate_hz = y.positive("rate_hz");
-  c.gyroscope_noise_density = y.nonNegative("gyroscope_noise_density");
-  c.gyroscope_random_walk = y.nonNegative("gyroscope_random_walk");
-  c.accelerometer_noise_density = y.nonNegative("accelerometer_noise_density");
-  c.accelerometer_random_walk = y.nonNegative("accelerometer_random_walk");
+  ImuParams& p = c.params;
+  // The IMU usually is the body frame, and Kalibr's imu.yaml has neither key.
+  if (y.root["T_BS"]) p.T_B_S = y.transform("T_BS");
+  if (y.root["rate_hz"]) c.rate_hz = y.positive("rate_hz");
+  p.gyro_noise_density = y.nonNegative("gyroscope_noise_density");
+  p.gyro_random_walk = y.nonNegative("gyroscope_random_walk");
+  p.accel_noise_density = y.nonNegative("accelerometer_noise_density");
+  p.accel_random_walk = y.nonNegative("accelerometer_random_walk");
   return c;
 }
 
@@ -184,13 +177,13 @@ void writeImuSensorYaml(const std::string& path, const ImuCalibration& c) {
   std::ostringstream o;
   o.precision(12);
   o << "%YAML:1.0\nsensor_type: imu\ncomment: strata simulated IMU\n";
-  emitTransform(o, "T_BS", c.T_B_S);
+  emitTransform(o, "T_BS", c.params.T_B_S);
   o << "rate_hz: " << c.rate_hz << "\n"
-    << "gyroscope_noise_density: " << c.gyroscope_noise_density << "  # rad/s/sqrt(Hz)\n"
-    << "gyroscope_random_walk: " << c.gyroscope_random_walk << "  # rad/s^2/sqrt(Hz)\n"
-    << "accelerometer_noise_density: " << c.accelerometer_noise_density << "  # m/s^2/sqrt(Hz)\n"
-    << "accelerometer_random_walk: " << c.accelerometer_random_walk << "  # m/s^3/sqrt(Hz)\n";
-  writeText(path, o.str());
+    << "gyroscope_noise_density: " << c.params.gyro_noise_density << "  # rad/s/sqrt(Hz)\n"
+    << "gyroscope_random_walk: " << c.params.gyro_random_walk << "  # rad/s^2/sqrt(Hz)\n"
+    << "accelerometer_noise_density: " << c.params.accel_noise_density << "  # m/s^2/sqrt(Hz)\n"
+    << "accelerometer_random_walk: " << c.params.accel_random_walk << "  # m/s^3/sqrt(Hz)\n";
+  writeTextFile(path, o.str());
 }
 
 void writeCameraSensorYaml(const std::string& path, const CameraCalibration& c) {
@@ -203,7 +196,7 @@ void writeCameraSensorYaml(const std::string& path, const CameraCalibration& c) 
   emitList(o, "intrinsics", c.intrinsics);
   o << "distortion_model: " << c.distortion_model << "\n";
   emitList(o, "distortion_coefficients", c.distortion);
-  writeText(path, o.str());
+  writeTextFile(path, o.str());
 }
 
 void writeLidarSensorYaml(const std::string& path, const LidarCalibration& c) {
@@ -217,7 +210,7 @@ void writeLidarSensorYaml(const std::string& path, const LidarCalibration& c) {
   emitList(o, "beam_elevations_deg", c.beam_elevations_deg);
   o << "horizontal_resolution_deg: " << c.horizontal_resolution_deg << "\nmin_range_m: " << c.min_range_m
     << "\nmax_range_m: " << c.max_range_m << "\nrange_noise_sigma_m: " << c.range_noise_sigma_m << "\n";
-  writeText(path, o.str());
+  writeTextFile(path, o.str());
 }
 
 }  // namespace strata::datasets

@@ -47,10 +47,7 @@ class Section {
     if (d.size() != 16) throwInput("key '" + prefix_ + key + "' must have 16 numbers", at(v));
     Eigen::Matrix4d M;
     for (int i = 0; i < 16; ++i) M(i / 4, i % 4) = d[static_cast<std::size_t>(i)];
-    const Matrix3 R = M.topLeftCorner<3, 3>();
-    if ((R.transpose() * R - Matrix3::Identity()).norm() > 1e-6 || R.determinant() < 0.0)
-      throwInput("key '" + prefix_ + key + "' is not a rigid transform", at(v));
-    T = SE3(M);
+    T = checkedRigidTransform(M, "key '" + prefix_ + key + "'", at(v));
   }
   Section sub(const std::string& key) {
     seen_.insert(key);
@@ -144,8 +141,7 @@ SimConfig loadSimConfig(const std::string& path) {
 }
 
 void writeSimConfig(const std::string& path, const SimConfig& c) {
-  std::ofstream o(path);
-  if (!o) throw std::runtime_error("cannot write file " + path);
+  std::ostringstream o;
   o.precision(10);
   o << "# strata simulator parameters (examples/simulate --config). Every key is optional.\n"
     << "start_time_ns: " << c.start_time_ns << "\n"
@@ -172,6 +168,7 @@ void writeSimConfig(const std::string& path, const SimConfig& c) {
     << "  focal_px: " << c.camera.focal_px << "\n  fov_deg: " << c.camera.fov_deg << "\n"
     << "  exposure: " << c.camera.exposure << "\n  read_noise_dn: " << c.camera.read_noise_dn << "\n"
     << "  T_B_C: " << matrixList(c.camera.T_B_C) << "   # camera z = body x (forward)\n";
+  writeTextFile(path, o.str());
 }
 
 }  // namespace strata::datasets::sim

@@ -33,10 +33,10 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
   writeEurocImu((mav0 / "imu0" / "data.csv").string(), imu.samples);
   ImuCalibration ic;
   ic.rate_hz = c.imu.rate_hz;
-  ic.gyroscope_noise_density = c.imu.gyroscope_noise_density;
-  ic.gyroscope_random_walk = c.imu.gyroscope_random_walk;
-  ic.accelerometer_noise_density = c.imu.accelerometer_noise_density;
-  ic.accelerometer_random_walk = c.imu.accelerometer_random_walk;
+  ic.params.gyro_noise_density = c.imu.gyroscope_noise_density;
+  ic.params.gyro_random_walk = c.imu.gyroscope_random_walk;
+  ic.params.accel_noise_density = c.imu.accelerometer_noise_density;
+  ic.params.accel_random_walk = c.imu.accelerometer_random_walk;
   writeImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), ic);
   writeEurocGroundTruth((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), imu.ground_truth);
   writeSimConfig((fs::path(out_dir) / "sim_config.yaml").string(), c);
@@ -52,13 +52,13 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
     for (std::size_t k = 0; k < scans; ++k) {
       const double t = static_cast<double>(k) / c.lidar.rate_hz;
       t0 = std::chrono::steady_clock::now();
-      const auto pts = simulateLidarScan(scenario.scene, traj, c.lidar, t, rng_lidar);
+      stamps.push_back(stamp(t));
+      const LidarScan scan = simulateLidarScan(scenario.scene, traj, c.lidar, t, stamps.back(), rng_lidar);
       sum.lidar_s += seconds(t0);
       t0 = std::chrono::steady_clock::now();
-      stamps.push_back(stamp(t));
-      writePcd((mav0 / "lidar0" / "data" / (std::to_string(stamps.back()) + ".pcd")).string(), pts);
+      writePcd((mav0 / "lidar0" / "data" / (std::to_string(stamps.back()) + ".pcd")).string(), scan);
       sum.write_s += seconds(t0);
-      sum.lidar_points += pts.size();
+      sum.lidar_points += scan.points.size();
       if (progress && k % 20 == 0) progress(static_cast<double>(k) / total);
     }
     writeEurocFrameList((mav0 / "lidar0" / "data.csv").string(), stamps, "pcd");

@@ -40,11 +40,8 @@ ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std:
     }
     GroundTruthState g;
     g.t_ns = m.t_ns;
-    g.T_W_B = s.T_W_B;
-    g.v_W = s.v_W;
-    g.bias_gyro = bg;
-    g.bias_accel = ba;
-    g.has_velocity_and_bias = true;
+    g.state = NavState{s.T_W_B, s.v_W};
+    g.bias = makeImuBias(bg, ba);
     out.samples.push_back(m);
     out.ground_truth.push_back(g);
     if (noise) {
@@ -67,13 +64,18 @@ Vector3 lidarRay(const LidarConfig& c, int beam, int column) {
   return Vector3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
-std::vector<LidarPoint> simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
-                                          double t_start, std::mt19937_64& rng) {
-  std::vector<LidarPoint> pts;
+LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
+                            double t_start, std::int64_t t_start_ns, std::mt19937_64& rng) {
+  LidarScan scan;
+  scan.t_ns = t_start_ns;
   std::normal_distribution<double> noise(0.0, c.range_noise_sigma_m);
   const int cols = lidarColumns(c);
   const double sweep = 1.0 / c.rate_hz;
-  pts.reserve(static_cast<std::size_t>(cols * c.beams));
+  const auto n = static_cast<std::size_t>(cols * c.beams);
+  scan.points.reserve(n);
+  scan.intensity.reserve(n);
+  scan.ring.reserve(n);
+  scan.t_offset_ns.reserve(n);
   // All beams of a column fire at the column's time (a VLP-16 fires its 16 lasers within 55 µs,
   // 0.1 mm of motion at 2 m/s).
   for (int col = 0; col < cols; ++col) {
@@ -84,15 +86,14 @@ std::vector<LidarPoint> simulateLidarScan(const Scene& scene, const SplineTrajec
       const RayHit h = scene.cast(T_W_L.translation(), T_W_L.rotation() * ray, c.max_range_m);
       if (!h.hit || h.range < c.min_range_m) continue;
       const double r = h.range + (c.range_noise_sigma_m > 0.0 ? noise(rng) : 0.0);
-      LidarPoint p;
-      p.p = (ray * r).cast<float>();
-      p.intensity = static_cast<float>(100.0 * scene.albedo(h));
-      p.ring = static_cast<std::uint16_t>(b);
-      p.t_offset_ns = static_cast<std::uint32_t>(std::llround(dt * 1e9));
-      pts.push_back(p);
+      scan.points.push_back(ray * r);
+      scan.intensity.push_back(static_cast<float>(100.0 * scene.albedo(h)));
+      scan.ring.push_back(static_cast<std::uint16_t>(b));
+      scan.t_offset_ns.push_back(static_cast<std::uint32_t>(std::llround(dt * 1e9)));
     }
   }
-  return pts;
+  scan.end_offset_ns = std::llround(sweep * 1e9);
+  return scan;
 }
 
 bool fisheyeRay(const CameraConfig& c, double u, double v, Vector3& ray) {

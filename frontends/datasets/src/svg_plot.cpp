@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <strata/frontends/datasets/svg_plot.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
 
 namespace strata::datasets {
 namespace {
@@ -164,9 +165,7 @@ std::string trajectoryPlotSvg(const EvaluationResult& r, const std::string& titl
 }
 
 void writeTrajectoryPlot(const std::string& path, const EvaluationResult& r, const std::string& title) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write file " + path);
-  f << trajectoryPlotSvg(r, title);
+  writeTextFile(path, trajectoryPlotSvg(r, title));
 }
 
 }  // namespace strata::datasets

@@ -2,12 +2,37 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
 
 namespace strata::datasets {
 
 void throwInput(const std::string& what, const std::string& where) { throw InputError(what + ", " + where); }
+
+std::FILE* openForWrite(const std::string& path, const char* mode) {
+  std::FILE* f = std::fopen(path.c_str(), mode);
+  if (!f)
+    throw std::runtime_error("cannot open file for writing (" + std::string(std::strerror(errno)) + "), " +
+                             path);
+  return f;
+}
+
+void closeWritten(std::FILE* f, const std::string& path) {
+  // Buffered writes fail at the flush (ENOSPC shows up here, not at fprintf).
+  const bool failed = std::fflush(f) != 0 || std::ferror(f) != 0;
+  const int err = errno;
+  if (std::fclose(f) != 0 || failed)
+    throw std::runtime_error("write failed (" + std::string(std::strerror(failed ? err : errno)) + "), " +
+                             path);
+}
+
+void writeTextFile(const std::string& path, const std::string& text) {
+  std::FILE* f = openForWrite(path, "wb");
+  std::fwrite(text.data(), 1, text.size(), f);
+  closeWritten(f, path);
+}
 
 LineReader::LineReader(const std::string& path) : path_(path), in_(path) {
   if (!in_) throwInput("cannot open file", path);
@@ -113,6 +138,11 @@ std::int64_t parseSecondsToNs(const std::string& field, const std::string& where
   for (int k = std::min(frac_digits, 9); k < 9; ++k) frac *= 10;
   const std::int64_t ns = whole * 1000000000LL + frac + (round_up ? 1 : 0);
   return negative ? -ns : ns;
+}
+
+std::int64_t parseStampNs(const std::string& field, const std::string& where) {
+  if (field.find_first_of(".eE") != std::string::npos) return parseSecondsToNs(field, where);
+  return parseInt64(field, "timestamp", where);
 }
 
 std::string formatNsAsSeconds(std::int64_t t_ns) {

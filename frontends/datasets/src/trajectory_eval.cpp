@@ -56,7 +56,7 @@ Trajectory readTrajectory(const std::string& path, TrajectoryFormat format) {
   switch (format) {
     case TrajectoryFormat::Tum: return readTum(path);
     case TrajectoryFormat::Kitti: return readKitti(path);
-    case TrajectoryFormat::Euroc: return toTrajectory(readEurocGroundTruth(path));
+    case TrajectoryFormat::Euroc: return toTrajectory(readGroundTruthCsv(path).states);
     case TrajectoryFormat::Auto: break;
   }
   throw std::logic_error("unreachable");

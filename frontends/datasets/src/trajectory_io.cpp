@@ -15,6 +15,16 @@ Eigen::Quaterniond checkedQuaternion(double w, double x, double y, double z, con
   return q.normalized();
 }
 
+SE3 checkedRigidTransform(const Eigen::Matrix4d& T, const std::string& what, const std::string& where) {
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (!(orth <= kRotationFileTolerance) || R.determinant() < 0.0 ||
+      (T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+    throwInput(what + " is not a rigid transform (rotation block |RᵀR − I| = " + std::to_string(orth) + ")",
+               where);
+  return SE3(T);
+}
+
 void requireStrictlyIncreasing(const std::vector<std::int64_t>& stamps, const std::string& stream) {
   for (std::size_t i = 1; i < stamps.size(); ++i)
     if (stamps[i] <= stamps[i - 1])
@@ -45,8 +55,7 @@ Trajectory readTum(const std::string& path) {
 }
 
 void writeTum(const std::string& path, const Trajectory& trajectory) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write file " + path);
+  std::FILE* f = openForWrite(path);
   std::fprintf(f, "# timestamp tx ty tz qx qy qz qw\n");
   for (const auto& p : trajectory) {
     const auto q = p.T_W_B.quaternion();
@@ -54,7 +63,7 @@ void writeTum(const std::string& path, const Trajectory& trajectory) {
     std::fprintf(f, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", formatNsAsSeconds(p.t_ns).c_str(), t.x(), t.y(), t.z(),
                  q.x(), q.y(), q.z(), q.w());
   }
-  std::fclose(f);
+  closeWritten(f, path);
 }
 
 Trajectory readKitti(const std::string& path) {
@@ -67,23 +76,19 @@ Trajectory readKitti(const std::string& path) {
     if (f.size() != 12) throwInput("KITTI pose line needs 12 numbers, got " + std::to_string(f.size()), where);
     Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
     for (int i = 0; i < 12; ++i) T(i / 4, i % 4) = parseDouble(f[static_cast<std::size_t>(i)], "T" + std::to_string(i / 4) + std::to_string(i % 4), where);
-    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-    const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-    if (orth > 1e-3 || R.determinant() < 0.0) throwInput("rotation block is not a rotation (|RᵀR − I| = " + std::to_string(orth) + ")", where);
-    out.push_back({static_cast<std::int64_t>(out.size()), SE3(T)});
+    out.push_back({static_cast<std::int64_t>(out.size()), checkedRigidTransform(T, "pose", where)});
   }
   return out;
 }
 
 void writeKitti(const std::string& path, const Trajectory& trajectory) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write file " + path);
+  std::FILE* f = openForWrite(path);
   for (const auto& p : trajectory) {
     const Eigen::Matrix4d T = p.T_W_B.matrix();
     for (int i = 0; i < 12; ++i) std::fprintf(f, "%s%.9e", i ? " " : "", T(i / 4, i % 4));
     std::fprintf(f, "\n");
   }
-  std::fclose(f);
+  closeWritten(f, path);
 }
 
 }  // namespace strata::datasets

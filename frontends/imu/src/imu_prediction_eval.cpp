@@ -3,7 +3,7 @@
 #include <strata/core/errors.hpp>
 #include <strata/frontends/imu/imu_prediction_eval.hpp>
 
-namespace strata::frontends {
+namespace strata::imu {
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -14,8 +14,9 @@ double quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, const GroundTruth& gt,
-                                           const ImuParams& params, std::int64_t horizon_ns, ImuInterpolation mode) {
+PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, const datasets::GroundTruth& gt,
+                                           const ImuParams& params, std::int64_t horizon_ns,
+                                           ImuInterpolation mode) {
   if (!gt.has_velocity || !gt.has_bias)
     throw InputError("the IMU prediction needs ground truth with velocity and bias (17 columns)");
   if (imu.empty()) throw InputError("no IMU samples");
@@ -45,4 +46,4 @@ PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, co
   return out;
 }
 
-}  // namespace strata::frontends
+}  // namespace strata::imu

@@ -14,10 +14,10 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
   const auto t0 = std::chrono::steady_clock::now();
   LidarOdometryResult out;
   out.index = static_cast<int>(poses_.size());
-  out.stamp_ns = scan.stamp_ns + static_cast<int64_t>(scan.endOffset() * 1e9);
-  if (!stamps_.empty() && out.stamp_ns <= stamps_.back())
-    throw InputError("LidarOdometry: scan end time " + std::to_string(out.stamp_ns) + " ns is not after the previous " +
-                     std::to_string(stamps_.back()) + " ns");
+  out.t_ns = scan.t_ns + scan.endOffsetNs();
+  if (!stamps_.empty() && out.t_ns <= stamps_.back())
+    throw InputError("LidarOdometry: scan end time " + std::to_string(out.t_ns) +
+                     " ns is not after the previous " + std::to_string(stamps_.back()) + " ns");
   out.raw_points = static_cast<int>(scan.points.size());
 
   // Constant velocity from the last two poses predicts both the sweep's motion and the pose.
@@ -25,14 +25,15 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
   SE3 predicted;
   if (body_twist_per_s) {
     if (!body_twist_per_s->allFinite())
-      throw InputError("LidarOdometry: non-finite predicted twist, scan at " + std::to_string(scan.stamp_ns) + " ns");
+      throw InputError("LidarOdometry: non-finite predicted twist, scan at " + std::to_string(scan.t_ns) +
+                       " ns");
     twist = *body_twist_per_s;
   } else if (poses_.size() >= 2) {
     const double dt = 1e-9 * static_cast<double>(stamps_.back() - stamps_[stamps_.size() - 2]);
     twist = constantVelocityTwist(poses_[poses_.size() - 2], poses_.back(), dt);
   }
   if (!poses_.empty())
-    predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.stamp_ns - stamps_.back())));
+    predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.t_ns - stamps_.back())));
   const PointCloud deskewed = params_.deskew ? deskew(scan, twist) : scan.points;
   const PointCloud source =
       voxelDownsample(rangeFilter(deskewed, params_.min_range_m, params_.max_range_m), params_.scan_voxel_m);
@@ -62,7 +63,7 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
   map_.insert(world);
   map_.removeFar(out.T_map_sensor.translation());
   poses_.push_back(out.T_map_sensor);
-  stamps_.push_back(out.stamp_ns);
+  stamps_.push_back(out.t_ns);
   out.time_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

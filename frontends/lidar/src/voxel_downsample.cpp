@@ -7,11 +7,6 @@
 
 namespace strata::lidar {
 
-double LidarScan::endOffset() const {
-  if (end_offset_s > 0.0 || time_offsets_s.empty()) return std::max(0.0, end_offset_s);
-  return static_cast<double>(*std::max_element(time_offsets_s.begin(), time_offsets_s.end()));
-}
-
 PointCloud voxelDownsample(const PointCloud& points, double voxel_m) {
   if (!(voxel_m > 0.0)) throw std::invalid_argument("voxelDownsample: voxel size must be positive");
   const double inv = 1.0 / voxel_m;

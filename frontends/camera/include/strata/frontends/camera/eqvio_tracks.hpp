@@ -1,7 +1,6 @@
-// Readers for the EqVIO preprocessed EuRoC file (gtsam examples/Data/eqvio_processed_30s.csv:
+// Reader for the EqVIO preprocessed EuRoC file (gtsam examples/Data/eqvio_processed_30s.csv:
 // meta rows with intrinsics and the camera-IMU extrinsic, vision_feature rows with normalised image
-// coordinates per landmark and frame) and for OpenVINS ground-truth csv files
-// (`#time(ns),px,py,pz,qw,qx,qy,qz,...`).
+// coordinates per landmark and frame). Ground truth (OpenVINS csv) is datasets::readGroundTruthCsv.
 #pragma once
 
 #include <cstdint>
@@ -11,8 +10,9 @@
 
 #include <strata/core/se3.hpp>
 #include <strata/factors/camera/pinhole_camera.hpp>
+#include <strata/frontends/datasets/sensor_types.hpp>
 
-namespace strata::frontends {
+namespace strata::camera {
 
 struct FeatureObservation {
   int landmark;
@@ -21,7 +21,7 @@ struct FeatureObservation {
 
 struct TrackFrame {
   int index;
-  std::int64_t stamp_ns;
+  std::int64_t t_ns;
   std::vector<FeatureObservation> features;
 };
 
@@ -36,17 +36,9 @@ struct EqvioTracks {
 /// time order.
 EqvioTracks readEqvioTracks(const std::string& path);
 
-struct StampedPose {
-  std::int64_t stamp_ns;
-  SE3 T_W_B;
-};
-
-/// OpenVINS ground truth: poses T_W_B (IMU in world), strictly increasing stamps.
-std::vector<StampedPose> readOpenVinsGroundTruth(const std::string& path);
-
-/// The pose at `stamp_ns` by interpolation on SE(3) (slerp / lerp) between the two neighbours;
+/// The pose at `t_ns` by interpolation on SE(3) (slerp / lerp) between the two neighbours;
 /// false outside the trajectory or across a gap longer than `max_gap_ns`.
-bool interpolatePose(const std::vector<StampedPose>& trajectory, std::int64_t stamp_ns, SE3& out,
+bool interpolatePose(const datasets::Trajectory& trajectory, std::int64_t t_ns, SE3& out,
                      std::int64_t max_gap_ns = 100'000'000);
 
-}  // namespace strata::frontends
+}  // namespace strata::camera

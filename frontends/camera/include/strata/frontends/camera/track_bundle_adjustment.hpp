@@ -7,7 +7,7 @@
 
 #include <strata/frontends/camera/eqvio_tracks.hpp>
 
-namespace strata::frontends {
+namespace strata::camera {
 
 struct TrackBundleAdjustmentOptions {
   int first_frame = 0;
@@ -43,7 +43,8 @@ struct TrackBundleAdjustmentReport {
   std::string termination, solver;
 };
 
-TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const std::vector<StampedPose>& ground_truth,
+TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks,
+                                               const datasets::Trajectory& ground_truth,
                                                const TrackBundleAdjustmentOptions& options = {});
 
-}  // namespace strata::frontends
+}  // namespace strata::camera

@@ -1,8 +1,9 @@
 // EuRoC / ASL "mav0" layout: imu0/, cam0/, lidar0/ (our extension in the same spirit) and
 // state_groundtruth_estimate0/, each with data.csv (ns stamps) and sensor.yaml.
 // Ground truth csv: `t, p(3), q(w x y z), v(3), b_gyro(3), b_accel(3)` — the EuRoC file and the
-// OpenVINS copies (`#time(ns),px,py,pz,qw,...`) share the column order; 8-column files (t, p, q)
-// are accepted too (velocity and biases are then unknown).
+// OpenVINS copies (`#time(ns),px,py,pz,qw,...`) share the column order; 8-column (t, p, q) and
+// 11-column (+ v) files are accepted too. The readers take ns stamps, or decimal seconds.
+// Every reader throws InputError naming the file and line.
 #pragma once
 
 #include <cstdint>
@@ -11,43 +12,18 @@
 #include <vector>
 
 #include <strata/core/se3.hpp>
+#include <strata/factors/imu_params.hpp>
+#include <strata/frontends/datasets/sensor_types.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 
 namespace strata::datasets {
 
-struct ImuSample {
-  std::int64_t t_ns = 0;
-  Vector3 gyro = Vector3::Zero();   ///< rad/s, in the IMU frame
-  Vector3 accel = Vector3::Zero();  ///< m/s², specific force in the IMU frame
-};
-
-struct CameraFrame {
-  std::int64_t t_ns = 0;
-  std::string image_path;  ///< absolute path of the image file
-};
-
-struct LidarScanRef {
-  std::int64_t t_ns = 0;   ///< start of the sweep; point times are offsets from it
-  std::string scan_path;   ///< absolute path of the .pcd file
-};
-
-struct GroundTruthState {
-  std::int64_t t_ns = 0;
-  SE3 T_W_B;
-  Vector3 v_W = Vector3::Zero();
-  Vector3 bias_gyro = Vector3::Zero();
-  Vector3 bias_accel = Vector3::Zero();
-  bool has_velocity_and_bias = false;
-};
-
-/// imu0/sensor.yaml: Kalibr continuous-time densities (CONVENTIONS.md, "Costs and noise").
+/// imu0/sensor.yaml: Kalibr continuous-time densities (CONVENTIONS.md, "Costs and noise") and T_BS,
+/// straight into the IMU factors' parameters (gravity keeps the ImuParams default, Z up). T_BS
+/// (identity) and rate_hz (0, unknown) may be absent, as in Kalibr's imu.yaml.
 struct ImuCalibration {
-  SE3 T_B_S;
+  ImuParams params;  ///< gyro/accel noise densities and random walks, T_B_S
   double rate_hz = 0.0;
-  double gyroscope_noise_density = 0.0;
-  double gyroscope_random_walk = 0.0;
-  double accelerometer_noise_density = 0.0;
-  double accelerometer_random_walk = 0.0;
 };
 
 /// cam0/sensor.yaml. camera_model "pinhole" with distortion_model "radial-tangential" (k1 k2 p1 p2)
@@ -72,12 +48,18 @@ struct LidarCalibration {
   double range_noise_sigma_m = 0.0;
 };
 
+/// `#timestamp [ns], w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s²]`: finite values, strictly
+/// increasing stamps, at least one sample.
 std::vector<ImuSample> readEurocImu(const std::string& csv_path);
 std::vector<CameraFrame> readEurocCamera(const std::string& cam_dir);   ///< reads cam_dir/data.csv
 std::vector<LidarScanRef> readEurocLidar(const std::string& lidar_dir); ///< reads lidar_dir/data.csv
-std::vector<GroundTruthState> readEurocGroundTruth(const std::string& csv_path);
+/// EuRoC or OpenVINS ground truth (8, 11 or 17 columns, all rows alike); quaternions normalised.
+GroundTruth readGroundTruthCsv(const std::string& csv_path);
 Trajectory toTrajectory(const std::vector<GroundTruthState>& states);
 
+/// One reader for every sensor.yaml (OpenCV's %YAML:1.0 line accepted): missing keys, wrong types,
+/// out-of-range values and a T_BS that is not rigid (kRotationFileTolerance) are InputErrors naming
+/// the file, the line and the key.
 ImuCalibration readImuSensorYaml(const std::string& path);
 CameraCalibration readCameraSensorYaml(const std::string& path);
 LidarCalibration readLidarSensorYaml(const std::string& path);
@@ -98,7 +80,7 @@ struct EurocDataset {
   std::optional<CameraCalibration> cam0_calibration;
   std::vector<LidarScanRef> lidar0;
   std::optional<LidarCalibration> lidar0_calibration;
-  std::vector<GroundTruthState> ground_truth;
+  GroundTruth ground_truth;  ///< empty states when there is no state_groundtruth_estimate0/
 };
 /// `root` is the folder holding mav0/ (or mav0 itself).
 EurocDataset loadEuroc(const std::string& root);

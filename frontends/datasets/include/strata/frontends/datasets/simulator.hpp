@@ -10,7 +10,7 @@
 #include <vector>
 
 #include <strata/frontends/datasets/euroc.hpp>
-#include <strata/frontends/datasets/pcd.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/sim_scene.hpp>
 #include <strata/frontends/datasets/sim_trajectory.hpp>
 
@@ -77,9 +77,10 @@ Vector3 lidarRay(const LidarConfig& c, int beam, int column);
 int lidarColumns(const LidarConfig& c);
 double lidarElevationDeg(const LidarConfig& c, int beam);  ///< evenly spread, beam 0 lowest
 /// One sweep starting at t_start (seconds since the trajectory start): each column fires at its own
-/// time and pose, points are expressed in the LiDAR frame of their own firing time.
-std::vector<LidarPoint> simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
-                                          double t_start, std::mt19937_64& rng);
+/// time and pose, points are expressed in the LiDAR frame of their own firing time. The scan's
+/// t_ns is `t_start_ns` (the stamp of t_start), with intensity, ring and per-point offsets.
+LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
+                            double t_start, std::int64_t t_start_ns, std::mt19937_64& rng);
 
 /// Equidistant fisheye model with k1..k4 = 0: pixel ↦ unit ray in the camera frame (false beyond fov).
 bool fisheyeRay(const CameraConfig& c, double u, double v, Vector3& ray);

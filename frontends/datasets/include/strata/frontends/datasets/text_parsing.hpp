@@ -1,8 +1,10 @@
-// Line-oriented reading of text data files. Every parse failure is a strata::InputError whose
-// message names the file and the 1-based line ("file.csv:12").
+// Line-oriented reading of text data files, and checked writing. Every parse failure is a
+// strata::InputError whose message names the file and the 1-based line ("file.csv:12"); every
+// failed write a std::runtime_error naming the file.
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -36,8 +38,19 @@ std::int64_t parseInt64(const std::string& field, const std::string& what, const
 /// Decimal seconds ("1403715273.262142976") to integer nanoseconds without going through double,
 /// so that stamps survive a TUM round trip exactly (up to 9 decimals).
 std::int64_t parseSecondsToNs(const std::string& field, const std::string& where);
+/// A csv stamp: integer nanoseconds (EuRoC), or seconds when it has a decimal point (exact, as
+/// parseSecondsToNs) or an exponent.
+std::int64_t parseStampNs(const std::string& field, const std::string& where);
 /// Integer nanoseconds to "s.nnnnnnnnn".
 std::string formatNsAsSeconds(std::int64_t t_ns);
+
+/// fopen(path, mode) for writing; std::runtime_error naming the file when it cannot be opened.
+std::FILE* openForWrite(const std::string& path, const char* mode = "w");
+/// Closes a file from openForWrite; std::runtime_error naming the file when any write to it failed
+/// (disk full, I/O error), so that a truncated output is never taken for a result.
+void closeWritten(std::FILE* f, const std::string& path);
+/// `text` (or raw bytes) into `path`, with the same checks.
+void writeTextFile(const std::string& path, const std::string& text);
 
 /// Throws InputError("<what>, <where>").
 [[noreturn]] void throwInput(const std::string& what, const std::string& where);

@@ -7,18 +7,21 @@
 #include <vector>
 
 #include <strata/core/se3.hpp>
+#include <strata/frontends/datasets/sensor_types.hpp>
 
 namespace strata::datasets {
-
-struct StampedPose {
-  std::int64_t t_ns = 0;
-  SE3 T_W_B;
-};
-using Trajectory = std::vector<StampedPose>;
 
 /// A quaternion read from a file: normalised, or InputError when its norm is far from 1 (a file
 /// with the components in another order, or a zero quaternion).
 Eigen::Quaterniond checkedQuaternion(double w, double x, double y, double z, const std::string& where);
+
+/// Largest |RᵀR − I| (Frobenius) accepted for a rotation read from a file (sensor.yaml T_BS, KITTI
+/// poses, simulator configs): files print 4 to 17 digits; a wrong layout or a non-rotation is far off.
+inline constexpr double kRotationFileTolerance = 1e-3;
+/// A 4×4 transform read from a file as SE3 (re-orthonormalised), or InputError naming `where`
+/// (prefixed with `what`) unless its rotation block is a proper rotation within
+/// kRotationFileTolerance and its last row is [0 0 0 1].
+SE3 checkedRigidTransform(const Eigen::Matrix4d& T, const std::string& what, const std::string& where);
 
 /// TUM: stamps must be strictly increasing (InputError naming the line otherwise).
 Trajectory readTum(const std::string& path);

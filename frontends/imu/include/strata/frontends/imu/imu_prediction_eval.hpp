@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <vector>
 
-#include <strata/frontends/imu/imu_csv.hpp>
+#include <strata/factors/imu_params.hpp>
+#include <strata/factors/imu_preintegrator.hpp>
+#include <strata/frontends/datasets/sensor_types.hpp>
 
-namespace strata::frontends {
+namespace strata::imu {
 
 struct PredictionErrorStats {
   std::size_t count = 0;
@@ -20,11 +22,11 @@ struct PredictionErrorStats {
 /// The target time is the ground-truth stamp nearest t_i + horizon (within 10 ms); start states
 /// whose target falls outside the IMU or ground-truth span are skipped. Needs ground truth with
 /// velocity and bias; throws InputError otherwise.
-PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, const GroundTruth& gt,
+PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, const datasets::GroundTruth& gt,
                                            const ImuParams& params, std::int64_t horizon_ns = 1'000'000'000,
                                            ImuInterpolation mode = ImuInterpolation::kZeroOrderHold);
 
 /// q-quantile (0 ≤ q ≤ 1) with linear interpolation between order statistics.
 double quantile(std::vector<double> v, double q);
 
-}  // namespace strata::frontends
+}  // namespace strata::imu

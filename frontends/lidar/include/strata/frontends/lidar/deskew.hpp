@@ -12,9 +12,9 @@ namespace strata::lidar {
 /// The twist that moves T_W_start to T_W_end over `duration_s`: Log(T_W_start⁻¹ T_W_end)/duration.
 Vector6 constantVelocityTwist(const SE3& T_W_start, const SE3& T_W_end, double duration_s);
 
-/// All points expressed in the sensor frame at the scan end time (scan.endOffset()). A scan
+/// All points expressed in the sensor frame at the scan end time (scan.endOffsetNs()). A scan
 /// without time offsets is returned unchanged. Throws InputError when the number of offsets does
-/// not match the number of points or an offset is negative or not finite.
+/// not match the number of points.
 PointCloud deskew(const LidarScan& scan, const Vector6& body_twist_per_s);
 
 }  // namespace strata::lidar

@@ -37,7 +37,7 @@ struct LidarOdometryParams {
 
 struct LidarOdometryResult {
   int index = 0;
-  int64_t stamp_ns = 0;  // the scan end time, to which the pose and the deskewed points refer
+  int64_t t_ns = 0;  // the scan end time, to which the pose and the deskewed points refer
   SE3 T_map_sensor;
   RegistrationResult registration;  // empty (identity, no Hessian) for the first scan
   bool first = false;

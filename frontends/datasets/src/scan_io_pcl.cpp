@@ -1,0 +1,244 @@
+// The scan readers. The only translation unit that includes PCL (its headers are slow to compile):
+// .pcd and .ply into LidarScan with the per-point time conventions of scan_io.hpp, KITTI .bin.
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
+
+namespace strata::datasets {
+
+namespace {
+using Field = pcl::PCLPointField;
+
+const Field* findField(const pcl::PCLPointCloud2& cloud, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    for (const auto& f : cloud.fields)
+      if (f.name == n) return &f;
+  return nullptr;
+}
+
+template <typename T>
+T load(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+bool isFloat(std::uint8_t type) { return type == Field::FLOAT32 || type == Field::FLOAT64; }
+
+double loadDouble(const std::uint8_t* p, std::uint8_t type) {
+  switch (type) {
+    case Field::FLOAT32:
+      return load<float>(p);
+    case Field::FLOAT64:
+      return load<double>(p);
+    case Field::INT8:
+      return load<std::int8_t>(p);
+    case Field::UINT8:
+      return load<std::uint8_t>(p);
+    case Field::INT16:
+      return load<std::int16_t>(p);
+    case Field::UINT16:
+      return load<std::uint16_t>(p);
+    case Field::INT32:
+      return load<std::int32_t>(p);
+    case Field::UINT32:
+      return load<std::uint32_t>(p);
+    case Field::INT64:
+      return static_cast<double>(load<std::int64_t>(p));
+    case Field::UINT64:
+      return static_cast<double>(load<std::uint64_t>(p));
+    default:
+      return std::nan("");
+  }
+}
+
+std::int64_t loadInt64(const std::uint8_t* p, std::uint8_t type) {
+  switch (type) {
+    case Field::INT8:
+      return load<std::int8_t>(p);
+    case Field::UINT8:
+      return load<std::uint8_t>(p);
+    case Field::INT16:
+      return load<std::int16_t>(p);
+    case Field::UINT16:
+      return load<std::uint16_t>(p);
+    case Field::INT32:
+      return load<std::int32_t>(p);
+    case Field::UINT32:
+      return load<std::uint32_t>(p);
+    case Field::INT64:
+      return load<std::int64_t>(p);
+    case Field::UINT64:
+      return static_cast<std::int64_t>(load<std::uint64_t>(p));
+    default:
+      return 0;
+  }
+}
+
+// How a time field's values map to absolute ns: t_abs = base + value · scale (in its own type).
+struct TimeField {
+  const Field* field = nullptr;
+  bool absolute = false;  ///< `timestamp`: no scan stamp added
+  bool seconds = false;   ///< float values in seconds, else integer ns
+};
+
+TimeField timeField(const pcl::PCLPointCloud2& cloud, const std::string& path) {
+  TimeField tf;
+  if ((tf.field = findField(cloud, {"time", "t"}))) {
+    tf.seconds = isFloat(tf.field->datatype);
+  } else if ((tf.field = findField(cloud, {"timestamp"}))) {
+    tf.absolute = true;
+    tf.seconds = isFloat(tf.field->datatype);
+    if (tf.field->datatype == Field::FLOAT32)
+      throwInput(
+          "per-point 'timestamp' is float32: absolute stamps need float64 (float32 resolves 128 s at 1.6e9 "
+          "s)",
+          path);
+    if (!tf.seconds && tf.field->datatype != Field::INT64 && tf.field->datatype != Field::UINT64)
+      throwInput("per-point 'timestamp' must be float64 seconds or 64-bit integer ns", path);
+  }
+  return tf;
+}
+
+// Point times into t_ns + t_offset_ns: the earliest point becomes the scan stamp. Seconds are
+// differenced in double before rounding to ns, so an absolute stamp loses nothing beyond the
+// file's own resolution (238 ns for a double at 1.6e9 s).
+void setTimes(LidarScan& scan, const TimeField& tf, const std::vector<double>& sec,
+              const std::vector<std::int64_t>& ns, std::int64_t stamp_ns, const std::string& path) {
+  const std::size_t n = tf.seconds ? sec.size() : ns.size();
+  if (n == 0) return;
+  std::int64_t base = tf.absolute ? 0 : stamp_ns;
+  std::vector<std::int64_t> offsets(n);
+  if (tf.seconds) {
+    const double t0 = *std::min_element(sec.begin(), sec.end());
+    base += std::llround(t0 * 1e9);
+    for (std::size_t i = 0; i < n; ++i) offsets[i] = std::llround((sec[i] - t0) * 1e9);
+  } else {
+    const std::int64_t t0 = *std::min_element(ns.begin(), ns.end());
+    base += t0;
+    for (std::size_t i = 0; i < n; ++i) offsets[i] = ns[i] - t0;
+  }
+  const std::int64_t span = *std::max_element(offsets.begin(), offsets.end());
+  if (span > std::numeric_limits<std::uint32_t>::max())
+    throwInput("point times span " + std::to_string(1e-9 * static_cast<double>(span)) +
+                   " s, more than a sweep (at most 4.29 s)",
+               path);
+  scan.t_ns = base;
+  scan.t_offset_ns.assign(offsets.begin(), offsets.end());
+}
+
+LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, const std::string& path) {
+  const Field* fx = findField(cloud, {"x"});
+  const Field* fy = findField(cloud, {"y"});
+  const Field* fz = findField(cloud, {"z"});
+  if (!fx || !fy || !fz) throwInput("scan has no x, y, z fields", path);
+  const TimeField tf = timeField(cloud, path);
+  const Field* fi = findField(cloud, {"intensity"});
+  const Field* fr = findField(cloud, {"ring"});
+  LidarScan scan;
+  scan.t_ns = stamp_ns;
+  std::vector<double> sec;
+  std::vector<std::int64_t> ns;
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  scan.points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* base = cloud.data.data() + i * cloud.point_step;
+    const Eigen::Vector3d p(loadDouble(base + fx->offset, fx->datatype),
+                            loadDouble(base + fy->offset, fy->datatype),
+                            loadDouble(base + fz->offset, fz->datatype));
+    if (!p.allFinite()) continue;  // organised clouds mark missing returns with NaN
+    scan.points.push_back(p);
+    if (fi) scan.intensity.push_back(static_cast<float>(loadDouble(base + fi->offset, fi->datatype)));
+    if (fr) scan.ring.push_back(static_cast<std::uint16_t>(loadInt64(base + fr->offset, fr->datatype)));
+    if (!tf.field) continue;
+    const std::uint8_t* t = base + tf.field->offset;
+    if (tf.seconds) {
+      sec.push_back(loadDouble(t, tf.field->datatype));
+      if (!std::isfinite(sec.back()))
+        throwInput("point " + std::to_string(i) + " has a non-finite '" + tf.field->name + "'", path);
+    } else {
+      ns.push_back(loadInt64(t, tf.field->datatype));
+    }
+  }
+  setTimes(scan, tf, sec, ns, stamp_ns, path);
+  return scan;
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+}  // namespace
+
+LidarScan readKittiBin(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throwInput("cannot open scan", path);
+  const std::streamsize bytes = in.tellg();
+  if (bytes % 16 != 0)
+    throwInput("KITTI .bin size " + std::to_string(bytes) + " is not a multiple of 16 bytes", path);
+  in.seekg(0);
+  std::vector<float> buf(static_cast<std::size_t>(bytes / 4));
+  in.read(reinterpret_cast<char*>(buf.data()), bytes);
+  LidarScan scan;
+  scan.points.reserve(buf.size() / 4);
+  scan.intensity.reserve(buf.size() / 4);
+  for (std::size_t i = 0; i + 3 < buf.size(); i += 4) {
+    const Eigen::Vector3d p(buf[i], buf[i + 1], buf[i + 2]);
+    if (!p.allFinite()) continue;
+    scan.points.push_back(p);
+    scan.intensity.push_back(buf[i + 3]);
+  }
+  return scan;
+}
+
+LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
+  if (!std::filesystem::is_regular_file(path)) throwInput("scan file not found", path);
+  const std::string ext = lowerExtension(path);
+  if (ext == ".bin") {
+    LidarScan scan = readKittiBin(path);
+    scan.t_ns = stamp_ns;
+    return scan;
+  }
+  pcl::PCLPointCloud2 cloud;
+  int rc;
+  if (ext == ".pcd") {
+    pcl::PCDReader reader;
+    rc = reader.read(path, cloud);
+  } else if (ext == ".ply") {
+    pcl::PLYReader reader;
+    rc = reader.read(path, cloud);
+  } else {
+    throwInput("unknown scan extension '" + ext + "' (want .pcd, .ply or .bin)", path);
+  }
+  if (rc < 0) throwInput("PCL could not parse the scan", path);
+  return fromCloud2(cloud, stamp_ns, path);
+}
+
+std::vector<std::string> listScans(const std::string& folder) {
+  if (!std::filesystem::is_directory(folder)) throwInput("scan folder not found", folder);
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(folder)) {
+    if (!e.is_regular_file()) continue;
+    const std::string ext = lowerExtension(e.path().string());
+    if (ext == ".pcd" || ext == ".ply" || ext == ".bin") out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throwInput("no .pcd, .ply or .bin scans in folder", folder);
+  return out;
+}
+
+}  // namespace strata::datasets
