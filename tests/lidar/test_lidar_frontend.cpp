@@ -1,5 +1,6 @@
 // The pieces of the LiDAR frontend: downsampling, the voxel map (cap, nearest neighbour, plane
-// fits, trimming), deskew, scan readers, and odometry on a synthetic moving sensor.
+// fits, trimming), deskew, odometry on a synthetic moving sensor, and odometry on a simulated
+// dataset read back by loadEuroc (the path real data takes).
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -7,9 +8,12 @@
 #include <iostream>
 #include <random>
 #include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
 #include <strata/frontends/lidar/voxel_downsample.hpp>
+
+#include <temp_files.hpp>
 
 #include "synthetic_scenes.hpp"
 
@@ -173,4 +177,45 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   late.points = {{1, 0, 0}};
   late.t_ns = 0;
   CHECK_THROWS_AS(odo.process(late), InputError);
+}
+
+TEST_CASE("Odometry runs on loadEuroc output: the simulator's room, scans and stamps from lidar0/", "[lidar][sim]") {
+  namespace sim = datasets::sim;
+  sim::SimConfig c;
+  c.camera.enabled = false;
+  c.lidar.horizontal_resolution_deg = 2.0;  // 180 columns: a light sweep, files stay small
+  const std::string dir = testing::tempPath("room");
+  // The first leg of the room's loop at walking pace (yawing along the path); 4 s of it are used.
+  sim::Scenario room = sim::makeScenario("room");
+  room.waypoints.resize(4);
+  REQUIRE(sim::runSimulation(room, c, 11, 16.0, dir).max_speed_mps < 2.0);
+  const datasets::EurocDataset ds = datasets::loadEuroc(dir);
+  REQUIRE(ds.lidar0.size() == 160);
+  REQUIRE(ds.lidar0_calibration);
+  const SE3 T_B_L = ds.lidar0_calibration->T_B_L;
+  // Ground truth (200 Hz) nearest a stamp: ≤ 2.5 ms away.
+  auto T_W_L = [&](std::int64_t t) {
+    const auto& g = ds.ground_truth.states;
+    const auto it = std::min_element(g.begin(), g.end(), [t](const auto& a, const auto& b) {
+      return std::llabs(a.t_ns - t) < std::llabs(b.t_ns - t);
+    });
+    return it->T_W_B() * T_B_L;
+  };
+  LidarOdometryParams p;
+  p.scan_voxel_m = 0.2;
+  p.map.voxel_m = 0.5;
+  LidarOdometry odo(p);
+  SE3 first;
+  double worst_m = 0.0, worst_deg = 0.0;
+  for (std::size_t k = 0; k < 40; ++k) {
+    const LidarOdometryResult r = odo.process(datasets::readScan(ds.lidar0[k]));
+    CHECK(r.t_ns > ds.lidar0[k].t_ns);  // the scan end
+    if (k == 0) first = T_W_L(r.t_ns);
+    const SE3 err = (first.inverse() * T_W_L(r.t_ns)).inverse() * r.T_map_sensor;
+    worst_m = std::max(worst_m, err.translation().norm());
+    worst_deg = std::max(worst_deg, err.rotation().log().norm() * 180.0 / M_PI);
+  }
+  INFO("worst " << worst_m << " m, " << worst_deg << " deg over 4 s");
+  CHECK(worst_m < 0.1);
+  CHECK(worst_deg < 1.0);
 }

@@ -37,55 +37,25 @@ T load(const std::uint8_t* p) {
 
 bool isFloat(std::uint8_t type) { return type == Field::FLOAT32 || type == Field::FLOAT64; }
 
-double loadDouble(const std::uint8_t* p, std::uint8_t type) {
+// A field value of any PCL type as T (double for coordinates and seconds, int64 for ns and rings).
+template <typename T>
+T loadAs(const std::uint8_t* p, std::uint8_t type) {
   switch (type) {
-    case Field::FLOAT32:
-      return load<float>(p);
-    case Field::FLOAT64:
-      return load<double>(p);
-    case Field::INT8:
-      return load<std::int8_t>(p);
-    case Field::UINT8:
-      return load<std::uint8_t>(p);
-    case Field::INT16:
-      return load<std::int16_t>(p);
-    case Field::UINT16:
-      return load<std::uint16_t>(p);
-    case Field::INT32:
-      return load<std::int32_t>(p);
-    case Field::UINT32:
-      return load<std::uint32_t>(p);
-    case Field::INT64:
-      return static_cast<double>(load<std::int64_t>(p));
-    case Field::UINT64:
-      return static_cast<double>(load<std::uint64_t>(p));
-    default:
-      return std::nan("");
+    case Field::FLOAT32: return static_cast<T>(load<float>(p));
+    case Field::FLOAT64: return static_cast<T>(load<double>(p));
+    case Field::INT8: return static_cast<T>(load<std::int8_t>(p));
+    case Field::UINT8: return static_cast<T>(load<std::uint8_t>(p));
+    case Field::INT16: return static_cast<T>(load<std::int16_t>(p));
+    case Field::UINT16: return static_cast<T>(load<std::uint16_t>(p));
+    case Field::INT32: return static_cast<T>(load<std::int32_t>(p));
+    case Field::UINT32: return static_cast<T>(load<std::uint32_t>(p));
+    case Field::INT64: return static_cast<T>(load<std::int64_t>(p));
+    case Field::UINT64: return static_cast<T>(load<std::uint64_t>(p));
+    default: return std::numeric_limits<T>::has_quiet_NaN ? std::numeric_limits<T>::quiet_NaN() : T(0);
   }
 }
-
-std::int64_t loadInt64(const std::uint8_t* p, std::uint8_t type) {
-  switch (type) {
-    case Field::INT8:
-      return load<std::int8_t>(p);
-    case Field::UINT8:
-      return load<std::uint8_t>(p);
-    case Field::INT16:
-      return load<std::int16_t>(p);
-    case Field::UINT16:
-      return load<std::uint16_t>(p);
-    case Field::INT32:
-      return load<std::int32_t>(p);
-    case Field::UINT32:
-      return load<std::uint32_t>(p);
-    case Field::INT64:
-      return load<std::int64_t>(p);
-    case Field::UINT64:
-      return static_cast<std::int64_t>(load<std::uint64_t>(p));
-    default:
-      return 0;
-  }
-}
+double loadDouble(const std::uint8_t* p, std::uint8_t type) { return loadAs<double>(p, type); }
+std::int64_t loadInt64(const std::uint8_t* p, std::uint8_t type) { return loadAs<std::int64_t>(p, type); }
 
 // How a time field's values map to absolute ns: t_abs = base + value · scale (in its own type).
 struct TimeField {
