@@ -23,7 +23,7 @@
 #include <strata/frontends/lidar/lidar_odometry.hpp>
 #include <strata/frontends/lidar/pair_registration.hpp>
 
-#include "synthetic_scenes.hpp"
+#include "lidar_scenes.hpp"
 
 using namespace strata;
 using namespace strata::lidar;
@@ -154,34 +154,32 @@ void BM_PairPclIcpNormals(benchmark::State& state) {
 }
 
 // A 40 × 24 × 8 m hall with pillars and shelves: every ray of the sweep hits something.
-synthetic::Scene hall() {
-  synthetic::Scene s = synthetic::box({-20, -12, -1.8}, {20, 12, 6.2});
+datasets::sim::Scene hall() {
+  datasets::sim::Scene s = datasets::sim::boxScene({-20, -12, -1.8}, {20, 12, 6.2});
   for (int i = -3; i <= 3; ++i)
-    for (int j = -1; j <= 1; j += 2) {
-      const synthetic::Scene pillar = synthetic::box({i * 5.0 - 0.3, j * 6.0 - 0.3, -1.8}, {i * 5.0 + 0.3, j * 6.0 + 0.3, 6.2});
-      s.insert(s.end(), pillar.begin(), pillar.end());
-    }
-  const synthetic::Scene shelf = synthetic::box({-14, 8, -1.8}, {6, 9, 1.0});
-  s.insert(s.end(), shelf.begin(), shelf.end());
+    for (int j = -1; j <= 1; j += 2)
+      s.obstacles.push_back(
+          {{i * 5.0 - 0.3, j * 6.0 - 0.3, -1.8}, {i * 5.0 + 0.3, j * 6.0 + 0.3, 6.2}, {}, "pillar"});
+  s.obstacles.push_back({{-14, 8, -1.8}, {6, 9, 1.0}, {}, "shelf"});
   return s;
 }
 
 void BM_OdometryUpdate16Beam(benchmark::State& state) {
   // 1.0 m/s forward and 10°/s yaw, 10 Hz sweeps of 16 × 1875 rays; the first sweep seeds the map.
-  const synthetic::Scene scene = hall();
-  synthetic::ScannerModel m;
-  m.azimuth_steps = 1875;
-  m.range_noise_m = 0.01;
+  const datasets::sim::Scene scene = hall();
+  datasets::sim::LidarConfig m = scenes::scanner();
+  m.horizontal_resolution_deg = 360.0 / 1875.0;
+  m.range_noise_sigma_m = 0.01;
   Vector6 twist;
   twist << 0, 0, 10.0 * M_PI / 180.0, 1.0, 0, 0;
   const int n = static_cast<int>(state.max_iterations) + 1;
   std::vector<LidarScan> scans;
   std::vector<SE3> truth;
-  std::mt19937 rng(1);
+  std::mt19937_64 rng(1);
   SE3 T = SE3::exp((Vector6() << 0, 0, 0, -8, -3, 0).finished());
   for (int k = 0; k < n; ++k) {
     T = T * SE3::exp(0.1 * twist);
-    LidarScan s = synthetic::scanMoving(scene, T, twist, m, &rng);
+    LidarScan s = scenes::scanMoving(scene, T, twist, m, rng);
     s.t_ns = 100'000'000LL * k;
     scans.push_back(std::move(s));
     truth.push_back(T);

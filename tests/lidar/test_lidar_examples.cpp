@@ -10,7 +10,7 @@
 #include <temp_files.hpp>
 #include <test_data.hpp>
 
-#include "synthetic_scenes.hpp"
+#include "lidar_scenes.hpp"
 
 using namespace strata;
 using namespace strata::lidar;
@@ -100,18 +100,18 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   const fs::path dir = seq / "velodyne";
   fs::remove_all(seq);
   fs::create_directories(dir);
-  const synthetic::Scene scene = synthetic::corridor();
+  const scenes::Scene scene = scenes::corridor();
   // The map is built from the sparse 16-beam sweeps themselves: planes fitted to single ring
   // arcs leak information into the corridor axis (voxel_map.hpp, min_spread), so this sequence
   // runs with the ring-rejecting --min-plane-spread 0.2 and 2 mm range noise. The synthetic scene
   // tests cover detection with a dense map; this one the program's plumbing.
-  synthetic::ScannerModel m;
-  m.range_noise_m = 0.002;
-  std::mt19937 rng(6);
+  datasets::sim::LidarConfig m = scenes::scanner();
+  m.range_noise_sigma_m = 0.002;
+  std::mt19937_64 rng(6);
   const int n = 6;
   for (int k = 0; k < n; ++k) {
     const SE3 T(SO3::exp(Eigen::Vector3d(0, 0, 0.02 * k)), Eigen::Vector3d(0.3 * k, 0.05, 0.0));
-    const LidarScan s = synthetic::scan(scene, T, m, &rng);
+    const LidarScan s = scenes::scan(scene, T, m, rng);
     char name[16];
     std::snprintf(name, sizeof name, "%06d.bin", k);
     std::ofstream f(dir / name, std::ios::binary);

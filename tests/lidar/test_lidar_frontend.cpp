@@ -15,21 +15,16 @@
 
 #include <temp_files.hpp>
 
-#include "synthetic_scenes.hpp"
+#include "lidar_scenes.hpp"
 
 using namespace strata;
 using namespace strata::lidar;
 
 namespace {
-// Distance from x to the nearest rectangle of the scene (within its bounds).
-double distanceToScene(const synthetic::Scene& scene, const Eigen::Vector3d& x) {
-  double best = 1e9;
-  for (const auto& r : scene) {
-    const Eigen::Vector3d h = x - r.center;
-    if (std::abs(h.dot(r.u)) <= r.half_u + 1e-6 && std::abs(h.dot(r.v)) <= r.half_v + 1e-6)
-      best = std::min(best, std::abs(h.dot(r.normal())));
-  }
-  return best;
+// Distance from x (inside) to the nearest wall of a one-box scene.
+double distanceToWalls(const scenes::Scene& scene, const Eigen::Vector3d& x) {
+  const auto& b = scene.spaces.at(0);
+  return std::min((x - b.lo).cwiseAbs().minCoeff(), (b.hi - x).cwiseAbs().minCoeff());
 }
 }  // namespace
 
@@ -111,20 +106,21 @@ TEST_CASE("VoxelMap plane fits: planes accepted with the right normal, lines and
 }
 
 TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan end", "[lidar]") {
-  const synthetic::Scene scene = synthetic::boxRoom();
-  synthetic::ScannerModel m;
+  const scenes::Scene scene = scenes::boxRoom();
+  datasets::sim::LidarConfig m = scenes::scanner();
   m.beams = 32;
   m.min_elevation_deg = -30;
   m.max_elevation_deg = 30;
   const SE3 T_end = SE3::exp((Vector6() << 0.01, 0.02, 0.3, 0.5, 0.2, 0.1).finished());
   Vector6 twist;
   twist << 0.05, -0.02, 0.8, 2.0, 0.5, 0.1;  // 46°/s yaw and 2 m/s: up to 8 cm of skew at 0.1 s
-  const LidarScan s = synthetic::scanMoving(scene, T_end, twist, m);
+  std::mt19937_64 rng(1);                    // no range noise: the draws are unused
+  const LidarScan s = scenes::scanMoving(scene, T_end, twist, m, rng);
   const PointCloud fixed = deskew(s, twist);
   double worst_fixed = 0.0, worst_raw = 0.0;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
-    worst_fixed = std::max(worst_fixed, distanceToScene(scene, T_end * fixed[i]));
-    worst_raw = std::max(worst_raw, distanceToScene(scene, T_end * s.points[i]));
+    worst_fixed = std::max(worst_fixed, distanceToWalls(scene, T_end * fixed[i]));
+    worst_raw = std::max(worst_raw, distanceToWalls(scene, T_end * s.points[i]));
   }
   CHECK(worst_fixed < 1e-5);
   CHECK(worst_raw > 0.05);
@@ -134,12 +130,12 @@ TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan
 }
 
 TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "[lidar]") {
-  const synthetic::Scene scene = synthetic::boxRoom();
-  synthetic::ScannerModel m;
+  const scenes::Scene scene = scenes::boxRoom();
+  datasets::sim::LidarConfig m = scenes::scanner();
   m.beams = 32;
   m.min_elevation_deg = -30;
   m.max_elevation_deg = 30;
-  m.range_noise_m = 0.005;
+  m.range_noise_sigma_m = 0.005;
   Vector6 twist;
   twist << 0.0, 0.0, 0.3, 0.8, 0.1, 0.0;
   LidarOdometryParams p;
@@ -148,12 +144,12 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   p.map.voxel_m = 0.5;
   p.point_factors = true;
   LidarOdometry odo(p);
-  std::mt19937 rng(3);
+  std::mt19937_64 rng(3);
   SE3 truth = SE3::exp((Vector6() << 0, 0, 0, -2.0, -0.5, 0).finished());
   const SE3 first = truth;
   double worst = 0.0;
   for (int k = 0; k < 15; ++k) {
-    LidarScan s = synthetic::scanMoving(scene, truth, twist, m, &rng);
+    LidarScan s = scenes::scanMoving(scene, truth, twist, m, rng);
     s.t_ns = 100'000'000LL * k;
     // An IMU-like motion prior for the first two sweeps only; constant velocity afterwards.
     const LidarOdometryResult r = k < 2 ? odo.process(s, twist) : odo.process(s);

@@ -9,7 +9,7 @@
 #include <strata/frontends/lidar/scan_registration.hpp>
 #include <strata/frontends/lidar/voxel_downsample.hpp>
 
-#include "synthetic_scenes.hpp"
+#include "lidar_scenes.hpp"
 
 using namespace strata;
 using namespace strata::lidar;
@@ -18,8 +18,8 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 struct SceneCase {
-  synthetic::Scene scene;
-  synthetic::ScannerModel scanner;
+  scenes::Scene scene;
+  datasets::sim::LidarConfig scanner = scenes::scanner();
   SE3 truth, initial;
   double map_spacing = 0.1, map_radius = 40.0;
   double scan_voxel = 0.25;
@@ -30,9 +30,9 @@ RegistrationResult run(const SceneCase& c) {
   mp.voxel_m = 0.5;
   mp.max_points_per_voxel = 30;
   VoxelMap map(mp);
-  map.insert(synthetic::sampleSurfaces(c.scene, c.map_spacing, c.truth.translation(), c.map_radius));
-  std::mt19937 rng(42);
-  const LidarScan s = synthetic::scan(c.scene, c.truth, c.scanner, &rng);
+  map.insert(datasets::sim::sampleSurfaces(c.scene, c.map_spacing, c.truth.translation(), c.map_radius));
+  std::mt19937_64 rng(42);
+  const LidarScan s = scenes::scan(c.scene, c.truth, c.scanner, rng);
   const PointCloud source = voxelDownsample(s.points, c.scan_voxel);
   return registerToMap(source, map, c.initial, RegistrationParams{});
 }
@@ -67,11 +67,11 @@ Vector6 translationDir(const SE3& T, const Eigen::Vector3d& world_axis) {
 
 TEST_CASE("Box room: nothing degenerate, the full pose is recovered", "[lidar][degeneracy]") {
   SceneCase c;
-  c.scene = synthetic::boxRoom();
+  c.scene = scenes::boxRoom();
   c.scanner.beams = 32;
   c.scanner.min_elevation_deg = -30;
   c.scanner.max_elevation_deg = 30;
-  c.scanner.range_noise_m = 0.01;
+  c.scanner.range_noise_sigma_m = 0.01;
   c.truth = pose(0.02, -0.03, 0.4, {0.5, -0.3, 0.1});
   c.initial = offsetFrom(c.truth);
   const RegistrationResult r = run(c);
@@ -86,8 +86,8 @@ TEST_CASE("Box room: nothing degenerate, the full pose is recovered", "[lidar][d
 TEST_CASE("Corridor: translation along the axis is the one degenerate direction and is not moved",
           "[lidar][degeneracy]") {
   SceneCase c;
-  c.scene = synthetic::corridor();
-  c.scanner.range_noise_m = 0.01;
+  c.scene = scenes::corridor();
+  c.scanner.range_noise_sigma_m = 0.01;
   c.truth = pose(0.03, 0.01, 0.2, {2.0, 0.1, 0.05});
   c.initial = offsetFrom(c.truth);
   const RegistrationResult r = run(c);
@@ -107,8 +107,8 @@ TEST_CASE("Corridor: translation along the axis is the one degenerate direction 
 TEST_CASE("Elevator shaft with a horizontal 16-beam LiDAR: vertical translation is degenerate",
           "[lidar][degeneracy]") {
   SceneCase c;
-  c.scene = synthetic::elevatorShaft();
-  c.scanner.range_noise_m = 0.005;
+  c.scene = scenes::elevatorShaft();
+  c.scanner.range_noise_sigma_m = 0.005;
   c.truth = pose(0.01, -0.02, 0.3, {0.05, 0.1, 3.0});
   c.initial = offsetFrom(c.truth);
   c.map_spacing = 0.05;
@@ -129,9 +129,9 @@ TEST_CASE("Elevator shaft with a horizontal 16-beam LiDAR: vertical translation 
 TEST_CASE("Single plane: in-plane translations and the rotation about the normal are degenerate",
           "[lidar][degeneracy]") {
   SceneCase c;
-  c.scene = synthetic::groundPlane();
+  c.scene = scenes::groundPlane();
   c.scanner.max_range_m = 30.0;
-  c.scanner.range_noise_m = 0.01;
+  c.scanner.range_noise_sigma_m = 0.01;
   c.truth = pose(0.02, 0.03, 0.5, {1.0, -2.0, 0.0});
   c.initial = offsetFrom(c.truth);
   c.map_spacing = 0.2;

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/sim_scene.hpp>
 
@@ -12,6 +13,63 @@ bool Scene::inFreeSpace(const Vector3& p) const {
   for (const auto& s : spaces)
     if (s.contains(p, 0.0)) return true;
   return false;
+}
+
+Scene boxScene(const Vector3& lo, const Vector3& hi, const Material& material) {
+  Scene s;
+  s.spaces.push_back(Box{lo, hi, material, "box"});
+  return s;
+}
+
+namespace {
+// Grid points of the faces of box b within the sphere (center, radius), kept when `keep` says
+// they lie on a real surface.
+template <typename Keep>
+void sampleBoxFaces(const Box& b, double spacing, const Vector3& center, double radius, const Keep& keep,
+                    std::vector<Vector3>& out) {
+  const Vector3 lo = b.lo.cwiseMax((center.array() - radius).matrix());
+  const Vector3 hi = b.hi.cwiseMin((center.array() + radius).matrix());
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (const double at : {b.lo(axis), b.hi(axis)}) {
+      if (std::abs(at - center(axis)) > radius) continue;
+      for (double a = std::ceil(lo(u) / spacing) * spacing; a <= hi(u); a += spacing)
+        for (double c = std::ceil(lo(v) / spacing) * spacing; c <= hi(v); c += spacing) {
+          Vector3 p;
+          p(axis) = at;
+          p(u) = a;
+          p(v) = c;
+          if ((p - center).norm() <= radius && keep(p, axis, at == b.lo(axis) ? -1.0 : 1.0)) out.push_back(p);
+        }
+    }
+  }
+}
+}  // namespace
+
+std::vector<Vector3> sampleSurfaces(const Scene& scene, double spacing, const Vector3& center,
+                                    double radius) {
+  if (!(spacing > 0.0) || !(radius > 0.0))
+    throw std::invalid_argument("sampleSurfaces: spacing and radius must be > 0");
+  std::vector<Vector3> out;
+  // A wall point is real when free space lies on one side of it only (not an opening into a
+  // neighbouring space) and no obstacle covers it; an obstacle face point when it faces free space.
+  auto freeBeside = [&](const Vector3& p, int axis, double side) {
+    Vector3 q = p;
+    q(axis) += side * 1e-6;
+    return scene.inFreeSpace(q);
+  };
+  for (const Box& b : scene.spaces)
+    sampleBoxFaces(
+        b, spacing, center, radius,
+        [&](const Vector3& p, int axis, double side) {
+          return freeBeside(p, axis, -side) && !freeBeside(p, axis, side);
+        },
+        out);
+  for (const Box& b : scene.obstacles)
+    sampleBoxFaces(
+        b, spacing, center, radius,
+        [&](const Vector3& p, int axis, double side) { return freeBeside(p, axis, side); }, out);
+  return out;
 }
 
 const Material& Scene::material(int box) const {

@@ -66,8 +66,14 @@ Vector3 lidarRay(const LidarConfig& c, int beam, int column) {
 
 LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
                             double t_start, std::int64_t t_start_ns, std::mt19937_64& rng) {
+  return simulateLidarSweep(
+      scene, [&](double dt) { return traj.pose(t_start + dt) * c.T_B_L; }, c, t_start_ns, rng);
+}
+
+LidarScan simulateLidarSweep(const Scene& scene, const std::function<SE3(double)>& pose, const LidarConfig& c,
+                             std::int64_t t_ns, std::mt19937_64& rng) {
   LidarScan scan;
-  scan.t_ns = t_start_ns;
+  scan.t_ns = t_ns;
   std::normal_distribution<double> noise(0.0, c.range_noise_sigma_m);
   const int cols = lidarColumns(c);
   const double sweep = 1.0 / c.rate_hz;
@@ -80,7 +86,7 @@ LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, co
   // 0.1 mm of motion at 2 m/s).
   for (int col = 0; col < cols; ++col) {
     const double dt = sweep * col / cols;
-    const SE3 T_W_L = traj.pose(t_start + dt) * c.T_B_L;
+    const SE3 T_W_L = pose(dt);
     for (int b = 0; b < c.beams; ++b) {
       const Vector3 ray = lidarRay(c, b, col);
       const RayHit h = scene.cast(T_W_L.translation(), T_W_L.rotation() * ray, c.max_range_m);

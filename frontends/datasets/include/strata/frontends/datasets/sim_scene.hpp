@@ -49,6 +49,14 @@ struct Scene {
   double albedo(const RayHit& h) const;
 };
 
+/// One free-space box (a room; a corridor or shaft when it reaches far beyond the sensor range).
+Scene boxScene(const Vector3& lo, const Vector3& hi, const Material& material = {});
+
+/// Points on the scene's surfaces — the walls of the free space and the obstacles' faces — on a
+/// world-aligned grid of `spacing` metres, within `radius` of `center`: a dense, noise-free map.
+/// Only the part of each face inside the sphere's bounding box is visited, so spaces may be huge.
+std::vector<Vector3> sampleSurfaces(const Scene& scene, double spacing, const Vector3& center, double radius);
+
 /// A scenario: its scene and the polyline the drone follows (smoothed by a B-spline).
 struct Scenario {
   std::string name;

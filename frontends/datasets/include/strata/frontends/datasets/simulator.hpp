@@ -76,9 +76,13 @@ ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std:
 Vector3 lidarRay(const LidarConfig& c, int beam, int column);
 int lidarColumns(const LidarConfig& c);
 double lidarElevationDeg(const LidarConfig& c, int beam);  ///< evenly spread, beam 0 lowest
-/// One sweep starting at t_start (seconds since the trajectory start): each column fires at its own
-/// time and pose, points are expressed in the LiDAR frame of their own firing time. The scan's
-/// t_ns is `t_start_ns` (the stamp of t_start), with intensity, ring and per-point offsets.
+/// One sweep of 1 / rate_hz seconds stamped `t_ns`, the LiDAR at pose T_W_L(dt) dt seconds into
+/// the sweep: each column fires at its own time and pose (offset dt), points are expressed in the
+/// LiDAR frame of their own firing time, with intensity and ring. c.T_B_L is not used.
+LidarScan simulateLidarSweep(const Scene& scene, const std::function<SE3(double)>& T_W_L,
+                             const LidarConfig& c, std::int64_t t_ns, std::mt19937_64& rng);
+/// The sweep of a LiDAR on the body of `traj` starting at t_start (seconds since the trajectory
+/// start), stamped t_start_ns.
 LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, const LidarConfig& c,
                             double t_start, std::int64_t t_start_ns, std::mt19937_64& rng);
 
