@@ -11,6 +11,7 @@
 #include <fstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/imu/imu_prediction_eval.hpp>
 #include <temp_files.hpp>
 #include <test_data.hpp>
@@ -119,4 +120,31 @@ TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
                                     "accelerometer_noise_density: 2e-3\naccelerometer_random_walk: 3e-3\n");
   CHECK_THROWS_WITH(readImuSensorYaml(neg),
                     Catch::Contains("gyroscope_noise_density") && Catch::Contains(neg));
+}
+
+TEST_CASE("The simulator's dataset feeds the IMU prediction through the loaders of real data", "[imu][sim]") {
+  // File to factor without conversion: loadEuroc's ImuSample stream, ImuParams from sensor.yaml and
+  // GroundTruth (NavState + ImuBias) go straight into ImuPreintegrator / predictNavState.
+  datasets::sim::SimConfig c;
+  c.camera.enabled = false;
+  c.lidar.enabled = false;
+  const std::string dir = testing::tempPath("room");
+  datasets::sim::runSimulation(datasets::sim::makeScenario("room"), c, 5, 20.0, dir);
+  const EurocDataset ds = loadEuroc(dir);
+  REQUIRE(ds.imu_calibration);
+  REQUIRE(ds.ground_truth.has_bias);
+  CHECK(ds.imu_calibration->params.gyro_noise_density == Approx(c.imu.gyroscope_noise_density));
+  // Linear interpolation: the flight is smooth, so the scheme's error is second order (the
+  // zero-order hold's first-order error, ~0.14° a second here, would hide the noise).
+  const auto st = evaluateImuPrediction(ds.imu, ds.ground_truth, ds.imu_calibration->params, 1'000'000'000,
+                                        ImuInterpolation::kLinear);
+  std::printf(
+      "simulated room, 1 s prediction (%zu starts): rotation median %.4f deg, p95 %.4f deg; position median "
+      "%.4f m, p95 %.4f m\n",
+      st.count, st.rot_median_deg, st.rot_p95_deg, st.pos_median_m, st.pos_p95_m);
+  CHECK(st.count >= ds.ground_truth.states.size() - 200);  // every start with a state 1 s later
+  // True biases and the simulator's own noise (1.2e-4 rad/s/√Hz, 1.2e-3 m/s²/√Hz): 1 s of it is
+  // about 0.01° and 1 mm (3σ: 0.03°, 3 mm); the rest is the discretisation at 200 Hz.
+  CHECK(st.rot_p95_deg < 0.05);
+  CHECK(st.pos_p95_m < 0.02);
 }
