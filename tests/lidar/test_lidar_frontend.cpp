@@ -1,35 +1,30 @@
 // The pieces of the LiDAR frontend: downsampling, the voxel map (cap, nearest neighbour, plane
-// fits, trimming), deskew, scan readers, and odometry on a synthetic moving sensor.
+// fits, trimming), deskew, odometry on a synthetic moving sensor, and odometry on a simulated
+// dataset read back by loadEuroc (the path real data takes).
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <iostream>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
-#include <strata/frontends/lidar/scan_io.hpp>
 #include <strata/frontends/lidar/voxel_downsample.hpp>
 
-#include "synthetic_scenes.hpp"
+#include <temp_files.hpp>
+
+#include "lidar_scenes.hpp"
 
 using namespace strata;
 using namespace strata::lidar;
 
 namespace {
-// Distance from x to the nearest rectangle of the scene (within its bounds).
-double distanceToScene(const synthetic::Scene& scene, const Eigen::Vector3d& x) {
-  double best = 1e9;
-  for (const auto& r : scene) {
-    const Eigen::Vector3d h = x - r.center;
-    if (std::abs(h.dot(r.u)) <= r.half_u + 1e-6 && std::abs(h.dot(r.v)) <= r.half_v + 1e-6)
-      best = std::min(best, std::abs(h.dot(r.normal())));
-  }
-  return best;
-}
-std::string tempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("strata_lidar_" + name)).string();
+// Distance from x (inside) to the nearest wall of a one-box scene.
+double distanceToWalls(const scenes::Scene& scene, const Eigen::Vector3d& x) {
+  const auto& b = scene.spaces.at(0);
+  return std::min((x - b.lo).cwiseAbs().minCoeff(), (b.hi - x).cwiseAbs().minCoeff());
 }
 }  // namespace
 
@@ -111,83 +106,36 @@ TEST_CASE("VoxelMap plane fits: planes accepted with the right normal, lines and
 }
 
 TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan end", "[lidar]") {
-  const synthetic::Scene scene = synthetic::boxRoom();
-  synthetic::ScannerModel m;
+  const scenes::Scene scene = scenes::boxRoom();
+  datasets::sim::LidarConfig m = scenes::scanner();
   m.beams = 32;
   m.min_elevation_deg = -30;
   m.max_elevation_deg = 30;
   const SE3 T_end = SE3::exp((Vector6() << 0.01, 0.02, 0.3, 0.5, 0.2, 0.1).finished());
   Vector6 twist;
   twist << 0.05, -0.02, 0.8, 2.0, 0.5, 0.1;  // 46°/s yaw and 2 m/s: up to 8 cm of skew at 0.1 s
-  const LidarScan s = synthetic::scanMoving(scene, T_end, twist, m);
+  std::mt19937_64 rng(1);                    // no range noise: the draws are unused
+  const LidarScan s = scenes::scanMoving(scene, T_end, twist, m, rng);
   const PointCloud fixed = deskew(s, twist);
   double worst_fixed = 0.0, worst_raw = 0.0;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
-    worst_fixed = std::max(worst_fixed, distanceToScene(scene, T_end * fixed[i]));
-    worst_raw = std::max(worst_raw, distanceToScene(scene, T_end * s.points[i]));
+    worst_fixed = std::max(worst_fixed, distanceToWalls(scene, T_end * fixed[i]));
+    worst_raw = std::max(worst_raw, distanceToWalls(scene, T_end * s.points[i]));
   }
   CHECK(worst_fixed < 1e-5);
   CHECK(worst_raw > 0.05);
   LidarScan bad = s;
-  bad.time_offsets_s.pop_back();
+  bad.t_offset_ns.pop_back();
   CHECK_THROWS_AS(deskew(bad, twist), InputError);
-  bad = s;
-  bad.time_offsets_s[3] = -1.0f;
-  CHECK_THROWS_AS(deskew(bad, twist), InputError);
-}
-
-TEST_CASE("Scan readers: ASCII PCD with times, ASCII PLY, KITTI bin, and errors naming the file", "[lidar]") {
-  const std::string pcd = tempPath("scan.pcd"), ply = tempPath("scan.ply"), bin = tempPath("scan.bin");
-  {
-    std::ofstream f(pcd);
-    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\n"
-         "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3 0.5\n4 5 6 0.55\nnan nan nan 0.6\n";
-  }
-  {
-    std::ofstream f(ply);
-    f << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-         "end_header\n1 0 0\n0 2 0\n";
-  }
-  {
-    std::ofstream f(bin, std::ios::binary);
-    const float data[8] = {1, 2, 3, 0.5f, -1, -2, -3, 0.1f};
-    f.write(reinterpret_cast<const char*>(data), sizeof(data));
-  }
-  const LidarScan a = readScan(pcd);
-  REQUIRE(a.points.size() == 2);
-  CHECK((a.points[1] - Eigen::Vector3d(4, 5, 6)).norm() < 1e-6);
-  REQUIRE(a.time_offsets_s.size() == 2);
-  CHECK(a.time_offsets_s[1] == Approx(0.05).margin(1e-6));  // relative to the first point
-  const LidarScan b = readScan(ply);
-  REQUIRE(b.points.size() == 2);
-  CHECK((b.points[1] - Eigen::Vector3d(0, 2, 0)).norm() < 1e-6);
-  const LidarScan c = readScan(bin);
-  REQUIRE(c.points.size() == 2);
-  CHECK((c.points[1] - Eigen::Vector3d(-1, -2, -3)).norm() < 1e-6);
-  {
-    std::ofstream f(bin, std::ios::binary | std::ios::app);
-    f.write("abc", 3);
-  }
-  try {
-    readScan(bin);
-    FAIL("a truncated .bin must throw");
-  } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find(bin) != std::string::npos);
-  }
-  CHECK_THROWS_AS(readScan(tempPath("missing.pcd")), InputError);
-  CHECK_THROWS_AS(readScan(tempPath("scan.xyz")), InputError);
-  std::remove(pcd.c_str());
-  std::remove(ply.c_str());
-  std::remove(bin.c_str());
 }
 
 TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "[lidar]") {
-  const synthetic::Scene scene = synthetic::boxRoom();
-  synthetic::ScannerModel m;
+  const scenes::Scene scene = scenes::boxRoom();
+  datasets::sim::LidarConfig m = scenes::scanner();
   m.beams = 32;
   m.min_elevation_deg = -30;
   m.max_elevation_deg = 30;
-  m.range_noise_m = 0.005;
+  m.range_noise_sigma_m = 0.005;
   Vector6 twist;
   twist << 0.0, 0.0, 0.3, 0.8, 0.1, 0.0;
   LidarOdometryParams p;
@@ -196,16 +144,16 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   p.map.voxel_m = 0.5;
   p.point_factors = true;
   LidarOdometry odo(p);
-  std::mt19937 rng(3);
+  std::mt19937_64 rng(3);
   SE3 truth = SE3::exp((Vector6() << 0, 0, 0, -2.0, -0.5, 0).finished());
   const SE3 first = truth;
   double worst = 0.0;
   for (int k = 0; k < 15; ++k) {
-    LidarScan s = synthetic::scanMoving(scene, truth, twist, m, &rng);
-    s.stamp_ns = 100'000'000LL * k;
+    LidarScan s = scenes::scanMoving(scene, truth, twist, m, rng);
+    s.t_ns = 100'000'000LL * k;
     // An IMU-like motion prior for the first two sweeps only; constant velocity afterwards.
     const LidarOdometryResult r = k < 2 ? odo.process(s, twist) : odo.process(s);
-    CHECK(r.stamp_ns == s.stamp_ns + 100'000'000LL);
+    CHECK(r.t_ns == s.t_ns + 100'000'000LL);
     // Poses are in the frame of the first scan.
     const SE3 expected = first.inverse() * truth;
     worst = std::max(worst, (r.T_map_sensor.translation() - expected.translation()).norm());
@@ -223,6 +171,47 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   CHECK(worst < 0.01);
   LidarScan late;
   late.points = {{1, 0, 0}};
-  late.stamp_ns = 0;
+  late.t_ns = 0;
   CHECK_THROWS_AS(odo.process(late), InputError);
+}
+
+TEST_CASE("Odometry runs on loadEuroc output: the simulator's room, scans and stamps from lidar0/", "[lidar][sim]") {
+  namespace sim = datasets::sim;
+  sim::SimConfig c;
+  c.camera.enabled = false;
+  c.lidar.horizontal_resolution_deg = 2.0;  // 180 columns: a light sweep, files stay small
+  const std::string dir = testing::tempPath("room");
+  // The first leg of the room's loop at walking pace (yawing along the path); 4 s of it are used.
+  sim::Scenario room = sim::makeScenario("room");
+  room.waypoints.resize(4);
+  REQUIRE(sim::runSimulation(room, c, 11, 16.0, dir).max_speed_mps < 2.0);
+  const datasets::EurocDataset ds = datasets::loadEuroc(dir);
+  REQUIRE(ds.lidar0.size() == 160);
+  REQUIRE(ds.lidar0_calibration);
+  const SE3 T_B_L = ds.lidar0_calibration->T_B_L;
+  // Ground truth (200 Hz) nearest a stamp: ≤ 2.5 ms away.
+  auto T_W_L = [&](std::int64_t t) {
+    const auto& g = ds.ground_truth.states;
+    const auto it = std::min_element(g.begin(), g.end(), [t](const auto& a, const auto& b) {
+      return std::llabs(a.t_ns - t) < std::llabs(b.t_ns - t);
+    });
+    return it->T_W_B() * T_B_L;
+  };
+  LidarOdometryParams p;
+  p.scan_voxel_m = 0.2;
+  p.map.voxel_m = 0.5;
+  LidarOdometry odo(p);
+  SE3 first;
+  double worst_m = 0.0, worst_deg = 0.0;
+  for (std::size_t k = 0; k < 40; ++k) {
+    const LidarOdometryResult r = odo.process(datasets::readScan(ds.lidar0[k]));
+    CHECK(r.t_ns > ds.lidar0[k].t_ns);  // the scan end
+    if (k == 0) first = T_W_L(r.t_ns);
+    const SE3 err = (first.inverse() * T_W_L(r.t_ns)).inverse() * r.T_map_sensor;
+    worst_m = std::max(worst_m, err.translation().norm());
+    worst_deg = std::max(worst_deg, err.rotation().log().norm() * 180.0 / M_PI);
+  }
+  INFO("worst " << worst_m << " m, " << worst_deg << " deg over 4 s");
+  CHECK(worst_m < 0.1);
+  CHECK(worst_deg < 1.0);
 }
