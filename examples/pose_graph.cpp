@@ -83,9 +83,9 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
       if (opt.verbose)
         std::cerr << "step " << i << ": relinearised " << r.variables_relinearized << ", re-eliminated "
                   << r.variables_reeliminated << " (" << r.cliques_reeliminated << " cliques, "
-                  << r.elimination_mflop << " Mflop; replaced " << r.work_estimate_mflop
-                  << " Mflop-equivalents), solved " << r.variables_solved << ", moved " << r.variables_moved
-                  << ", tries " << r.trust_region_tries
+                  << r.elimination_mflop << " Mflop; replaced " << r.work_estimate_mflop << " Mflop), solved "
+                  << r.variables_solved << ", moved " << r.variables_moved << ", tries "
+                  << r.trust_region_tries
                   << (r.step_accepted ? (r.full_step ? "" : " (cut)") : " (carried over)") << ", radius "
                   << r.trust_region_radius << ", " << r.time_s * 1e3 << " ms (linearise "
                   << r.time_linearize_s * 1e3 << ", eliminate " << r.time_eliminate_s * 1e3 << ", solve "
@@ -166,14 +166,10 @@ int main(int argc, char** argv) {
                  "of the threshold (default 10; 0: wait for the skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option(
-         "--relinearize-budget", replay_opt.params.relinearize_max_reeliminated,
-         "with --incremental: relinearise per update only as many poses as keep the re-eliminated part "
-         "of the tree within N poses; the sweep goes on in the next updates (default 0: no bound)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--relinearize-budget-mflop", replay_opt.params.relinearize_max_mflop,
-                 "with --incremental: relinearise per update only as many poses as keep the estimated work "
-                 "of the re-elimination within this many Mflop-equivalents; the sweep goes on in the next "
-                 "updates (default 300; 0: no bound)")
+         "--relinearize-budget-mflop", replay_opt.params.relinearize_max_mflop,
+         "with --incremental: relinearise per update only as many poses as keep the dense Cholesky "
+         "flops of the re-eliminated cliques within this many millions; the sweep goes on in the next "
+         "updates (default 300; 0: no bound)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")

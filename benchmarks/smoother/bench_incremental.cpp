@@ -67,8 +67,28 @@ void BM_IncrementalVsBatchPerPose(benchmark::State& state) {
 }
 BENCHMARK(BM_IncrementalVsBatchPerPose)->Arg(1000)->Arg(5000)->Iterations(1)->Unit(benchmark::kMillisecond);
 
-// The whole replay of a pose-graph file, one pose at a time (each step's time covers the update
-// and reading the newest pose), and one batch solve of the file (chordal guess, LM) for reference.
+// The whole replay of a pose-graph file, one pose at a time, as the pose_graph example's
+// --incremental mode runs it: each step's time covers reading the earlier poses' estimates the
+// guess starts from (one at a time, as the smoother retracts them on demand), composing the
+// step, the update and reading the newest pose; then one batch solve of the file (chordal guess,
+// LM) for reference.
+template <class T>
+void replaySteps(const PoseGraphFile& file, IncrementalSmoother& smoother, double& total, double& slowest) {
+  PoseGraphReplay replay(file);
+  for (std::size_t i = 0; i < replay.numSteps(); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Values earlier;
+    for (Key k : replay.earlierPoses(i))
+      if (smoother.contains(k)) earlier.insert(k, smoother.estimate<T>(k));
+    PoseGraphReplay::Step step = replay.step(i, earlier);
+    smoother.update(step.factors, step.values);
+    benchmark::DoNotOptimize(smoother.estimate<T>(step.pose));
+    const double s = seconds(t0);
+    total += s;
+    slowest = std::max(slowest, s);
+  }
+}
+
 void replayFile(benchmark::State& state, const std::string& name, int relinearize_skip) {
   const std::string path = std::string(STRATA_DATA_DIR) + "/pose_graphs/" + name;
   struct stat st {};
@@ -78,20 +98,15 @@ void replayFile(benchmark::State& state, const std::string& name, int relineariz
   }
   const PoseGraphFile file = readPoseGraph(path);
   for (auto _ : state) {
-    PoseGraphReplay replay(file);
     IncrementalSmootherParams params;
     params.relinearize_skip = relinearize_skip;
     IncrementalSmoother smoother(params);
     double total = 0.0, slowest = 0.0;
-    for (std::size_t i = 0; i < replay.numSteps(); ++i) {
-      PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
-      const auto t0 = std::chrono::steady_clock::now();
-      smoother.update(step.factors, step.values);
-      benchmark::DoNotOptimize(smoother.estimate().dim(step.pose));
-      const double s = seconds(t0);
-      total += s;
-      slowest = std::max(slowest, s);
-    }
+    if (file.is3d)
+      replaySteps<SE3>(file, smoother, total, slowest);
+    else
+      replaySteps<SE2>(file, smoother, total, slowest);
+    const std::size_t steps = file.poseKeys().size();
     const Key anchor = file.poseKeys().front();
     auto t0 = std::chrono::steady_clock::now();
     const Values initial = chordalInitialization(file, anchor, file.initialGuess());
@@ -101,9 +116,9 @@ void replayFile(benchmark::State& state, const std::string& name, int relineariz
     const OptimizerResult batch = optimize(file.factors(), initial, p);
     const double batch_s = seconds(t0);
     state.counters["total_s"] = total;
-    state.counters["mean_step_ms"] = 1e3 * total / static_cast<double>(replay.numSteps());
+    state.counters["mean_step_ms"] = 1e3 * total / static_cast<double>(steps);
     state.counters["max_step_ms"] = 1e3 * slowest;
-    state.counters["final_error"] = replay.fileFactors().error(smoother.estimate());
+    state.counters["final_error"] = file.factors().error(smoother.estimate());
     state.counters["batch_error"] = batch.final_error;
     state.counters["batch_s"] = batch_s;
     state.counters["replay_over_batch_time"] = total / batch_s;

@@ -48,7 +48,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
     c.solved_separator = Eigen::Map<const Eigen::VectorXd>(xs, ns);
     // R x = d − T xs with R = Lᵀ; Tᵀ is stored, so T xs is a dot product per frontal row.
     const int n = c.dim();
-    const double* m = c.storage.data;
+    const double* m = c.storage.get();
     Eigen::Map<Eigen::VectorXd> xf(x, nf);
     xf = c.d();
     if (nf == 6) {  // one pose: fixed-size products and solve
@@ -83,7 +83,7 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
       // reaching each clique's data.
       const Clique& child = s.cliques[ch];
       __builtin_prefetch(child.solved_separator.data());
-      const double* m = child.storage.data;
+      const double* m = child.storage.get();
       const int n = child.dim();
       for (int k = 0; k < std::min(child.frontal_dim, 6); ++k)
         __builtin_prefetch(m + child.frontal_dim + static_cast<std::size_t>(k) * n);
@@ -102,101 +102,128 @@ void dropCaughtUp(State& s) {
   lag.erase(std::remove_if(lag.begin(), lag.end(), [&](int v) { return !s.lagging[v]; }), lag.end());
 }
 
-}  // namespace
+/// Flags v for relinearisation once its delta passed its threshold.
+void flagIfPastThreshold(State& s, int v) {
+  if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > s.vars[v].relinearize_threshold) {
+    s.relinearize[v] = 1;
+    s.relinearize_list.push_back(v);
+  }
+}
 
-void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
-  const IncrementalSmootherParams& P = s.params;
-  result.trust_region_radius = s.radius;
-  // A variable within the wildfire threshold of its Gauss-Newton solution stays where it is (the
-  // same approximation as the partial back-substitution; with threshold 0 every change moves).
+/// The variables that move in this step: the candidates further than the wildfire threshold from
+/// their Gauss-Newton solution (the same approximation as the partial back-substitution; with
+/// threshold 0 every change moves); the others stop lagging. In index order, the order of the
+/// variables' data in memory.
+std::vector<int> selectMoving(State& s, const std::vector<int>& candidates) {
   std::vector<int> moving;
   for (int v : candidates) {
-    if ((s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold)
+    if ((s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > s.params.wildfire_threshold)
       moving.push_back(v);
     else
       s.lagging[v] = 0;
   }
-  // In index order, the order of the variables' data in memory (see `touched` below).
   std::sort(moving.begin(), moving.end());
-  if (moving.empty()) {
-    dropCaughtUp(s);
-    return;
+  return moving;
+}
+
+/// The step's unknowns: the moving variables, stamped `st` with their offsets in s.local, their
+/// delta δ0 before the step and the Gauss-Newton step p = δ_GN − δ0.
+struct StepProblem {
+  std::vector<int> moving;
+  int st = 0, n = 0;
+  Eigen::VectorXd delta0, p;
+};
+
+StepProblem stepProblem(State& s, std::vector<int> moving) {
+  StepProblem sp;
+  sp.moving = std::move(moving);
+  sp.st = s.nextStamp();
+  for (int v : sp.moving) {
+    s.stamp[v] = sp.st;
+    s.local[v] = sp.n;
+    sp.n += s.vars[v].dim;
   }
-  // Local layout of the moving variables.
-  const int st = s.nextStamp();
-  int n = 0;
-  for (int v : moving) {
-    s.stamp[v] = st;
-    s.local[v] = n;
-    n += s.vars[v].dim;
+  sp.delta0.resize(sp.n);
+  sp.p.resize(sp.n);
+  for (int v : sp.moving) {
+    sp.delta0.segment(s.local[v], s.vars[v].dim) = s.deltaOf(v);
+    sp.p.segment(s.local[v], s.vars[v].dim) = s.deltaGnOf(v) - s.deltaOf(v);
   }
-  Eigen::VectorXd p(n), delta0(n);
-  for (int v : moving) {
-    delta0.segment(s.local[v], s.vars[v].dim) = s.deltaOf(v);
-    p.segment(s.local[v], s.vars[v].dim) = s.deltaGnOf(v) - s.deltaOf(v);
+  return sp;
+}
+
+/// The linear model ½‖A δ + b‖² of each factor the step touches, at δ0 along p and (when the step
+/// is cut) the model gradient g = Σ Aᵀ r: per factor the terms of its model's change along
+/// s = β₁ p + β₂ g, and their sums. Only what the Gauss-Newton step needs is computed up front:
+/// gᵀp = Σ rᵀ Jp; g itself, and Jg, only when the trust region cuts the step.
+struct StepModel {
+  std::vector<int> touched;  // factor indices, in order (roughly that of their data in memory)
+  std::vector<int> row_offset;
+  Eigen::VectorXd r_all, jp_all;  // per factor: r = A δ0 + b, Jp = A p
+  std::vector<double> rjp, jpjp, rjg, jgjg, jpjg;
+  double error_before = 0.0;  // Σ of the factors' cached errors
+  double gp = 0.0, pJJp = 0.0;
+  Eigen::VectorXd grad;  // empty until gradient()
+  double gg = 0.0, gJJg = 0.0, pJJg = 0.0;
+
+  /// The model's reduction −gᵀs − ½‖Js‖² of the step s = β₁ p + β₂ g.
+  double predicted(double b1, double b2) const {
+    return -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
   }
-  auto flagIfPastThreshold = [&](int v) {
-    if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > s.vars[v].relinearize_threshold) {
-      s.relinearize[v] = 1;
-      s.relinearize_list.push_back(v);
-    }
-  };
-  if (!P.use_trust_region) {
-    // Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
-    for (int v : moving) {
-      s.deltaOf(v) = s.deltaGnOf(v);
-      s.markEstimateStale(v);
-      s.lagging[v] = 0;
-      flagIfPastThreshold(v);
-    }
-    result.variables_moved = static_cast<int>(moving.size());
-    dropCaughtUp(s);
-    return;
+  /// The same for factor t alone: −(β₁ rᵀJp + β₂ rᵀJg) − ½‖β₁ Jp + β₂ Jg‖².
+  double predicted(std::size_t t, double b1, double b2) const {
+    return -(b1 * rjp[t] + b2 * rjg[t]) -
+           0.5 * (b1 * b1 * jpjp[t] + 2.0 * b1 * b2 * jpjg[t] + b2 * b2 * jgjg[t]);
   }
-  // The factors the step touches; the linear model of each, ½‖A δ + b‖², at the current delta.
+};
+
+// The loops over the moving variables and the touched factors are bound by the latency of
+// reaching each one's heap data (factor lists, A, b): it is prefetched this many iterations ahead.
+constexpr std::size_t kAhead = 4;
+
+/// The active factors on the moving variables, each once, in factor order.
+std::vector<int> touchedFactors(State& s, const StepProblem& sp) {
   std::vector<int> touched;
   const int fst = s.nextFactorStamp();
-  // The loops over the moving variables and the touched factors are bound by the latency of
-  // reaching each one's heap data (factor lists, A, b): it is prefetched a few iterations ahead.
-  constexpr std::size_t kAhead = 4;
-  for (std::size_t i = 0; i < moving.size(); ++i) {
-    if (i + kAhead < moving.size()) __builtin_prefetch(s.vars[moving[i + kAhead]].factors.data());
-    const int v = moving[i];
-    for (int fi : s.vars[v].factors)
+  for (std::size_t i = 0; i < sp.moving.size(); ++i) {
+    if (i + kAhead < sp.moving.size()) __builtin_prefetch(s.vars[sp.moving[i + kAhead]].factors.data());
+    for (int fi : s.vars[sp.moving[i]].factors)
       if (s.factor_stamp[fi] != fst && s.factors[fi].active) {
         s.factor_stamp[fi] = fst;
         touched.push_back(fi);
       }
   }
-  // In factor order, which is roughly the order of their data in memory: the loops below are
-  // bound by the latency of loading it, and scattered loads cost ~5 % more.
   std::sort(touched.begin(), touched.end());
-  // Per factor: the linear residual r = A δ + b at the current delta and Jp = A p (p is zero
-  // outside the moving variables). The Gauss-Newton step's model reduction needs only these:
-  // gᵀp = Σ rᵀ Jp with g = Σ Aᵀ r the model gradient. g itself, and Jg, are needed only when the
-  // step is cut by the trust region. (The products are tiny: coefficient-wise, not GEMV.)
-  std::vector<int> row_offset(touched.size() + 1, 0);
-  for (std::size_t t = 0; t < touched.size(); ++t)
-    row_offset[t + 1] = row_offset[t] + static_cast<int>(s.factors[touched[t]].lin.b.size());
-  Eigen::VectorXd r_all(row_offset.back()), jp_all(row_offset.back());
-  // Per factor, the terms of its model's change along s = β₁ p + β₂ g (used where the step is
-  // too small to evaluate: see exact_error_step).
-  const std::size_t nt = touched.size();
-  std::vector<double> f_rjp(nt), f_jpjp(nt), f_rjg(nt, 0.0), f_jgjg(nt, 0.0), f_jpjg(nt, 0.0);
-  double error_before = 0.0, gp = 0.0, pJJp = 0.0;
+  return touched;
+}
+
+StepModel linearModel(State& s, const StepProblem& sp) {
+  StepModel m;
+  m.touched = touchedFactors(s, sp);
+  const std::size_t nt = m.touched.size();
+  m.row_offset.assign(nt + 1, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    m.row_offset[t + 1] = m.row_offset[t] + static_cast<int>(s.factors[m.touched[t]].lin.b.size());
+  m.r_all.resize(m.row_offset.back());
+  m.jp_all.resize(m.row_offset.back());
+  m.rjp.resize(nt);
+  m.jpjp.resize(nt);
+  m.rjg.assign(nt, 0.0);
+  m.jgjg.assign(nt, 0.0);
+  m.jpjg.assign(nt, 0.0);
   for (std::size_t t = 0; t < nt; ++t) {
     if (t + kAhead < nt) {
-      const FactorSlot& g = s.factors[touched[t + kAhead]];
+      const FactorSlot& g = s.factors[m.touched[t + kAhead]];
       __builtin_prefetch(g.vars.data());
       __builtin_prefetch(g.lin.b.data());
       const double* a = g.lin.A.data();
       const std::size_t size = static_cast<std::size_t>(g.lin.A.size());
       for (std::size_t k = 0; k < size; k += 8) __builtin_prefetch(a + k);  // 64-byte lines
     }
-    const FactorSlot& f = s.factors[touched[t]];
+    const FactorSlot& f = s.factors[m.touched[t]];
     const int rows = static_cast<int>(f.lin.b.size());
-    auto r = r_all.segment(row_offset[t], rows);
-    auto jp = jp_all.segment(row_offset[t], rows);
+    auto r = m.r_all.segment(m.row_offset[t], rows);
+    auto jp = m.jp_all.segment(m.row_offset[t], rows);
     r = f.lin.b;
     jp.setZero();
     int col = 0;
@@ -209,253 +236,306 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         Eigen::Map<Eigen::Matrix<double, 6, 1>> r6(r.data()), jp6(jp.data());
         const double* dv = s.deltaOf(v).data();
         for (int k = 0; k < 6; ++k) r6 += a.col(k) * dv[k];
-        if (s.stamp[v] == st) {
-          const double* pv = p.data() + s.local[v];
+        if (s.stamp[v] == sp.st) {
+          const double* pv = sp.p.data() + s.local[v];
           for (int k = 0; k < 6; ++k) jp6 += a.col(k) * pv[k];
         }
       } else {
         r.noalias() += f.lin.A.middleCols(col, d).lazyProduct(s.deltaOf(v));
-        if (s.stamp[v] == st)
-          jp.noalias() += f.lin.A.middleCols(col, d).lazyProduct(p.segment(s.local[v], d));
+        if (s.stamp[v] == sp.st)
+          jp.noalias() += f.lin.A.middleCols(col, d).lazyProduct(sp.p.segment(s.local[v], d));
       }
       col += d;
     }
-    f_rjp[t] = r.dot(jp);
-    f_jpjp[t] = jp.squaredNorm();
-    gp += f_rjp[t];
-    pJJp += f_jpjp[t];
-    error_before += f.error;
+    m.rjp[t] = r.dot(jp);
+    m.jpjp[t] = jp.squaredNorm();
+    m.gp += m.rjp[t];
+    m.pJJp += m.jpjp[t];
+    m.error_before += f.error;
   }
-  Eigen::VectorXd grad;
-  double gg = 0.0, gJJg = 0.0, pJJg = 0.0;
-  auto computeGradient = [&] {
-    if (grad.size() == n) return;
-    grad.setZero(n);
-    for (std::size_t t = 0; t < touched.size(); ++t) {
-      const FactorSlot& f = s.factors[touched[t]];
-      const auto r = r_all.segment(row_offset[t], f.lin.b.size());
-      int col = 0;
-      for (int v : f.vars) {
-        const int d = s.vars[v].dim;
-        if (s.stamp[v] == st)
-          grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose().lazyProduct(r);
-        col += d;
-      }
-    }
-    Eigen::VectorXd jg;
-    for (std::size_t t = 0; t < nt; ++t) {
-      const FactorSlot& f = s.factors[touched[t]];
-      jg.setZero(f.lin.b.size());
-      int col = 0;
-      for (int v : f.vars) {
-        const int d = s.vars[v].dim;
-        if (s.stamp[v] == st)
-          jg.noalias() += f.lin.A.middleCols(col, d).lazyProduct(grad.segment(s.local[v], d));
-        col += d;
-      }
-      f_rjg[t] = r_all.segment(row_offset[t], jg.size()).dot(jg);
-      f_jgjg[t] = jg.squaredNorm();
-      f_jpjg[t] = jp_all.segment(row_offset[t], jg.size()).dot(jg);
-      gJJg += f_jgjg[t];
-      pJJg += f_jpjg[t];
-    }
-    gg = grad.squaredNorm();
-  };
-  result.touched_error_before = error_before;
+  return m;
+}
 
-  // Powell's dogleg (Nocedal & Wright §4.1) on s = β₁ p + β₂ g, with the trust region in the
-  // max norm (the largest tangent component of any variable's step: what decides whether a
-  // linearisation is still valid, and unlike the Euclidean norm it does not grow with the number
-  // of variables that move): the Gauss-Newton step when it lies in the region, else the Cauchy
-  // point −(gᵀg / gᵀJᵀJg) g cut to the region, else the point where the segment Cauchy →
-  // Gauss-Newton leaves it. Model reduction of a step s: −gᵀs − ½‖Js‖².
-  // Each update is a new problem (new factors, new linearisation points): the region restarts no
-  // smaller than its initial size, so one bad update does not cut the steps of all later ones.
+/// The model gradient g = Σ Aᵀ r on the moving variables and its terms (gᵀg, ‖Jg‖², pᵀJᵀJg, per
+/// factor rᵀJg, ‖Jg‖², Jpᵀ Jg); once.
+void gradientTerms(const State& s, const StepProblem& sp, StepModel& m) {
+  if (m.grad.size() == sp.n) return;
+  m.grad.setZero(sp.n);
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    const FactorSlot& f = s.factors[m.touched[t]];
+    const auto r = m.r_all.segment(m.row_offset[t], f.lin.b.size());
+    int col = 0;
+    for (int v : f.vars) {
+      const int d = s.vars[v].dim;
+      if (s.stamp[v] == sp.st)
+        m.grad.segment(s.local[v], d).noalias() += f.lin.A.middleCols(col, d).transpose().lazyProduct(r);
+      col += d;
+    }
+  }
+  Eigen::VectorXd jg;
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    const FactorSlot& f = s.factors[m.touched[t]];
+    jg.setZero(f.lin.b.size());
+    int col = 0;
+    for (int v : f.vars) {
+      const int d = s.vars[v].dim;
+      if (s.stamp[v] == sp.st)
+        jg.noalias() += f.lin.A.middleCols(col, d).lazyProduct(m.grad.segment(s.local[v], d));
+      col += d;
+    }
+    m.rjg[t] = m.r_all.segment(m.row_offset[t], jg.size()).dot(jg);
+    m.jgjg[t] = jg.squaredNorm();
+    m.jpjg[t] = m.jp_all.segment(m.row_offset[t], jg.size()).dot(jg);
+    m.gJJg += m.jgjg[t];
+    m.pJJg += m.jpjg[t];
+  }
+  m.gg = m.grad.squaredNorm();
+}
+
+/// Powell's dogleg (Nocedal & Wright §4.1) on s = β₁ p + β₂ g, with the trust region in the max
+/// norm (the largest tangent component of any variable's step: what decides whether a
+/// linearisation is still valid, and unlike the Euclidean norm it does not grow with the number
+/// of variables that move): the Gauss-Newton step when it lies in the region, else the Cauchy
+/// point −(gᵀg / gᵀJᵀJg) g cut to the region, else the point where the segment Cauchy →
+/// Gauss-Newton leaves it. With a partial back-substitution p only approximates the model's
+/// minimiser; when it is not even a descent direction of the model (`p_descends` false), the step
+/// is along the gradient alone. Returns (β₁, β₂).
+std::pair<double, double> doglegCoefficients(const State& s, const StepProblem& sp, StepModel& m,
+                                             double p_max, bool p_descends) {
+  if (p_max <= s.radius && p_descends) return {1.0, 0.0};
+  gradientTerms(s, sp, m);
+  const double alpha = m.gJJg > 0.0 ? m.gg / m.gJJg : 0.0;
+  const double g_max = m.grad.size() > 0 ? m.grad.cwiseAbs().maxCoeff() : 0.0;
+  if (!(g_max > 0.0)) return {1.0, 0.0};
+  if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
+    // The Cauchy point cut to the region; none when the model has no curvature along g (a
+    // gradient of round-off at the solution).
+    return {0.0, -std::min(s.radius / g_max, std::max(alpha, 0.0))};
+  }
+  // Largest τ ∈ [0, 1] with |c_i + τ u_i| ≤ radius for every component, c = −α g the Cauchy
+  // point (inside the region) and u = p − c.
+  double tau = 1.0;
+  for (int i = 0; i < sp.n; ++i) {
+    const double c = -alpha * m.grad(i), u = sp.p(i) - c;
+    if (u > 0.0)
+      tau = std::min(tau, (s.radius - c) / u);
+    else if (u < 0.0)
+      tau = std::min(tau, (-s.radius - c) / u);
+  }
+  tau = std::clamp(tau, 0.0, 1.0);
+  return {tau, -(1.0 - tau) * alpha};
+}
+
+/// The trial points of one update's dogleg and what the estimate holds. Per moving variable (by
+/// local offset): the try whose trial point its estimate holds, or −1 (then it is θ ⊕ δ0, or
+/// marked stale). Only the variables of evaluated factors are retracted to a trial point; the
+/// others are marked stale when the step is taken.
+struct Trials {
+  std::vector<int> at_trial;
+  std::vector<char> exact;          // per touched factor: evaluated in this try
+  std::vector<double> trial_error;  // per touched factor: its error at the trial point, or its
+                                    // model's reduction when not evaluated
+  std::vector<double> var_step;     // per moving scalar: |step| of its variable (max norm)
+};
+
+/// Which factors a try evaluates: those on a variable whose step exceeds exact_error_step (all
+/// of them at 0), and all of them once a step of this update has been refused: the shorter steps
+/// that follow may all fall below exact_error_step, and would otherwise be taken at the word of
+/// the model the cost has just refuted.
+void chooseEvaluated(const State& s, const StepProblem& sp, const StepModel& m, const Eigen::VectorXd& step,
+                     int attempt, Trials& tr) {
+  for (int v : sp.moving)
+    tr.var_step[s.local[v]] = step.segment(s.local[v], s.vars[v].dim).cwiseAbs().maxCoeff();
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    const FactorSlot& f = s.factors[m.touched[t]];
+    bool e = s.params.exact_error_step <= 0.0 || attempt > 0;
+    for (std::size_t k = 0; k < f.vars.size() && !e; ++k)
+      e = s.stamp[f.vars[k]] == sp.st && tr.var_step[s.local[f.vars[k]]] > s.params.exact_error_step;
+    tr.exact[t] = e;
+  }
+}
+
+/// A factor to be evaluated whose cached error was moved by its model (error_stale) is evaluated
+/// afresh at δ0 first, its variables brought back there; `m.error_before` follows.
+void refreshStaleErrors(State& s, const StepProblem& sp, StepModel& m, Trials& tr) {
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    FactorSlot& f = s.factors[m.touched[t]];
+    if (!tr.exact[t] || !f.error_stale) continue;
+    for (int v : f.vars) {
+      if (s.stamp[v] == sp.st && tr.at_trial[s.local[v]] >= 0) {  // back from an earlier trial
+        s.refreshEstimate(v, sp.delta0.data() + s.local[v]);
+        tr.at_trial[s.local[v]] = -1;
+        s.markEstimateFresh(v);
+      } else {
+        s.freshenEstimate(v);
+      }
+    }
+    const double fresh = f.factor->error(s.estimate);
+    m.error_before += fresh - f.error;
+    f.error = fresh;
+    f.error_stale = false;
+  }
+}
+
+/// The actual reduction of the error at δ0 + step: the evaluated factors' change (their
+/// variables retracted to the trial point), the others' model change.
+double actualReduction(State& s, const StepProblem& sp, const StepModel& m, const Eigen::VectorXd& trial,
+                       double b1, double b2, int attempt, Trials& tr) {
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    if (!tr.exact[t]) continue;
+    for (int v : s.factors[m.touched[t]].vars) {
+      if (s.stamp[v] != sp.st) {
+        s.freshenEstimate(v);
+      } else if (tr.at_trial[s.local[v]] != attempt) {
+        s.refreshEstimate(v, trial.data() + s.local[v]);
+        tr.at_trial[s.local[v]] = attempt;
+      }
+    }
+  }
+  double actual = 0.0;
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    if (tr.exact[t]) {
+      tr.trial_error[t] = s.factors[m.touched[t]].factor->error(s.estimate);
+      actual += s.factors[m.touched[t]].error - tr.trial_error[t];
+    } else {
+      tr.trial_error[t] = m.predicted(t, b1, b2);
+      actual += tr.trial_error[t];
+    }
+  }
+  return actual;
+}
+
+/// The accepted step: δ ← δ0 + step, the estimates it holds marked fresh (the others stale), the
+/// rest of a cut Gauss-Newton step carried over (lagging), and the cached errors moved.
+void acceptStep(State& s, const StepProblem& sp, const StepModel& m, const Eigen::VectorXd& step, bool full,
+                bool p_descends, int attempt, const Trials& tr) {
+  for (int v : sp.moving) {
+    s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
+    if (tr.at_trial[s.local[v]] == attempt)
+      s.markEstimateFresh(v);  // it holds θ ⊕ (δ0 + step), the new θ ⊕ δ
+    else
+      s.markEstimateStale(v);
+    // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the rest
+    // of the step is carried over to the next update. (When p did not descend, the current delta
+    // is the better solution of the model.)
+    const bool lag = !full && p_descends &&
+                     (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > s.params.wildfire_threshold;
+    if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
+    s.lagging[v] = lag;
+    flagIfPastThreshold(s, v);
+  }
+  for (std::size_t t = 0; t < m.touched.size(); ++t) {
+    FactorSlot& f = s.factors[m.touched[t]];
+    if (tr.exact[t]) {
+      f.error = tr.trial_error[t];
+      f.error_stale = false;
+    } else {
+      f.error -= tr.trial_error[t];
+      f.error_stale = true;
+    }
+  }
+}
+
+/// The estimate goes back to θ ⊕ δ0 (marked stale where a trial point was retracted) and the
+/// whole step is carried over (lagging).
+void carryOver(State& s, const StepProblem& sp, const Trials& tr) {
+  for (int v : sp.moving) {
+    if (tr.at_trial[s.local[v]] >= 0) s.markEstimateStale(v);
+    if (!s.lagging[v]) s.lagging_list.push_back(v);
+    s.lagging[v] = 1;
+  }
+}
+
+}  // namespace
+
+void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
+  const IncrementalSmootherParams& P = s.params;
+  result.trust_region_radius = s.radius;
+  // 1. The unknowns.
+  std::vector<int> moving = selectMoving(s, candidates);
+  if (moving.empty()) {
+    dropCaughtUp(s);
+    return;
+  }
+  if (!P.use_trust_region) {
+    // Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
+    for (int v : moving) {
+      s.deltaOf(v) = s.deltaGnOf(v);
+      s.markEstimateStale(v);
+      s.lagging[v] = 0;
+      flagIfPastThreshold(s, v);
+    }
+    result.variables_moved = static_cast<int>(moving.size());
+    dropCaughtUp(s);
+    return;
+  }
+  const StepProblem sp = stepProblem(s, std::move(moving));
+  // 2. The linear model of the factors the step touches.
+  StepModel m = linearModel(s, sp);
+  result.touched_error_before = m.error_before;
+  // 3. Dogleg tries (RISE, Rosen et al. T-RO 2014): each update is a new problem (new factors, new
+  // linearisation points), so the region restarts no smaller than its initial size, and one bad
+  // update does not cut the steps of all later ones.
   s.radius = std::max(s.radius, P.trust_region_initial);
-  const double p_max = p.cwiseAbs().maxCoeff();
-  double alpha = 0.0, g_max = 0.0;
-  // With a partial back-substitution p only approximates the model's minimiser; when it is not
-  // even a descent direction of the model, the step is along the gradient alone.
-  const bool p_descends = -gp - 0.5 * pJJp > 0.0;
-  // Per factor: its error at the trial point when evaluated, else its model's reduction.
-  std::vector<double> trial_error(nt), var_step(n);
-  std::vector<char> exact(nt);
-  Eigen::VectorXd step(n), trial(n);
-  // Per moving variable (by local offset): the try whose trial point its estimate holds, or −1
-  // (then it is θ ⊕ δ0, or marked stale). Only the variables of evaluated factors are retracted
-  // to a trial point; the others are marked stale when the step is taken.
-  std::vector<int> at_trial(n, -1);
-  auto leaveTrial = [&] {
-    for (int v : moving)
-      if (at_trial[s.local[v]] >= 0) s.markEstimateStale(v);
-  };
+  const double p_max = sp.p.cwiseAbs().maxCoeff();
+  const bool p_descends = -m.gp - 0.5 * m.pJJp > 0.0;
+  const std::size_t nt = m.touched.size();
+  Trials tr{std::vector<int>(sp.n, -1), std::vector<char>(nt), std::vector<double>(nt),
+            std::vector<double>(sp.n)};
+  Eigen::VectorXd step(sp.n), trial(sp.n);
   // A factor that throws while a trial point is evaluated must not leave the estimate there: it
-  // goes back to θ ⊕ δ, and the step is carried over.
+  // goes back to θ ⊕ δ0, and the step is carried over.
   try {
     for (int attempt = 0;; ++attempt) {
-      double b1 = 1.0, b2 = 0.0;
-      if (p_max > s.radius || !p_descends) {
-        computeGradient();
-        alpha = gJJg > 0.0 ? gg / gJJg : 0.0;
-        g_max = grad.size() > 0 ? grad.cwiseAbs().maxCoeff() : 0.0;
-      }
-      if ((p_max > s.radius || !p_descends) && g_max > 0.0) {
-        if (!(alpha > 0.0) || alpha * g_max >= s.radius || !p_descends) {
-          // The Cauchy point cut to the region; none when the model has no curvature along g
-          // (a gradient of round-off at the solution).
-          b1 = 0.0;
-          b2 = -std::min(s.radius / g_max, std::max(alpha, 0.0));
-        } else {
-          // Largest τ ∈ [0, 1] with |c_i + τ u_i| ≤ radius for every component, c = −α g the
-          // Cauchy point (inside the region) and u = p − c.
-          double tau = 1.0;
-          for (int i = 0; i < n; ++i) {
-            const double c = -alpha * grad(i), u = p(i) - c;
-            if (u > 0.0)
-              tau = std::min(tau, (s.radius - c) / u);
-            else if (u < 0.0)
-              tau = std::min(tau, (-s.radius - c) / u);
-          }
-          tau = std::clamp(tau, 0.0, 1.0);
-          b1 = tau;
-          b2 = -(1.0 - tau) * alpha;
-        }
-      }
-      const double predicted =
-          -(b1 * gp + b2 * gg) - 0.5 * (b1 * b1 * pJJp + 2.0 * b1 * b2 * pJJg + b2 * b2 * gJJg);
-      step = b1 * p;
-      if (b2 != 0.0) step += b2 * grad;
+      const auto [b1, b2] = doglegCoefficients(s, sp, m, p_max, p_descends);
+      const double predicted = m.predicted(b1, b2);
+      step = b1 * sp.p;
+      if (b2 != 0.0) step += b2 * m.grad;
       const double step_norm = step.cwiseAbs().maxCoeff();
-      trial = delta0 + step;
-      // Which factors are evaluated: those on a variable whose step exceeds exact_error_step
-      // (all of them at 0), and all of them once a step of this update has been refused: the
-      // shorter steps that follow may all fall below exact_error_step, and would otherwise be
-      // taken at the word of the model the cost has just refuted. A stale one among them is first
-      // brought up to date at δ0.
-      for (int v : moving)
-        var_step[s.local[v]] = step.segment(s.local[v], s.vars[v].dim).cwiseAbs().maxCoeff();
-      for (std::size_t t = 0; t < nt; ++t) {
-        const FactorSlot& f = s.factors[touched[t]];
-        bool e = P.exact_error_step <= 0.0 || attempt > 0;
-        for (std::size_t k = 0; k < f.vars.size() && !e; ++k)
-          e = s.stamp[f.vars[k]] == st && var_step[s.local[f.vars[k]]] > P.exact_error_step;
-        exact[t] = e;
-      }
-      for (std::size_t t = 0; t < nt; ++t) {
-        FactorSlot& f = s.factors[touched[t]];
-        if (!exact[t] || !f.error_stale) continue;
-        for (int v : f.vars) {
-          if (s.stamp[v] == st && at_trial[s.local[v]] >= 0) {  // back from an earlier trial
-            s.refreshEstimate(v, delta0.data() + s.local[v]);
-            at_trial[s.local[v]] = -1;
-            s.markEstimateFresh(v);
-          } else {
-            s.freshenEstimate(v);
-          }
-        }
-        const double fresh = f.factor->error(s.estimate);
-        error_before += fresh - f.error;
-        f.error = fresh;
-        f.error_stale = false;
-      }
-      for (std::size_t t = 0; t < nt; ++t) {
-        if (!exact[t]) continue;
-        for (int v : s.factors[touched[t]].vars) {
-          if (s.stamp[v] != st) {
-            s.freshenEstimate(v);
-          } else if (at_trial[s.local[v]] != attempt) {
-            s.refreshEstimate(v, trial.data() + s.local[v]);
-            at_trial[s.local[v]] = attempt;
-          }
-        }
-      }
-      double actual = 0.0;
-      for (std::size_t t = 0; t < nt; ++t) {
-        if (exact[t]) {
-          trial_error[t] = s.factors[touched[t]].factor->error(s.estimate);
-          actual += s.factors[touched[t]].error - trial_error[t];
-        } else {
-          // The model's change −(β₁ rᵀJp + β₂ rᵀJg) − ½‖β₁ Jp + β₂ Jg‖², r = A δ0 + b.
-          trial_error[t] = -(b1 * f_rjp[t] + b2 * f_rjg[t]) -
-                           0.5 * (b1 * b1 * f_jpjp[t] + 2.0 * b1 * b2 * f_jpjg[t] + b2 * b2 * f_jgjg[t]);
-          actual += trial_error[t];
-        }
-      }
-      const double error_after = error_before - actual;
+      trial = sp.delta0 + step;
+      chooseEvaluated(s, sp, m, step, attempt, tr);
+      refreshStaleErrors(s, sp, m, tr);
+      const double actual = actualReduction(s, sp, m, trial, b1, b2, attempt, tr);
+      const double error_after = m.error_before - actual;
       ++result.trust_region_tries;
-      const bool finite = std::isfinite(error_after);
       // Gain ratio ρ = actual / predicted reduction. Below `noise` both reductions are round-off
       // (the step starts at the solution already): it is kept when it does not make things
       // measurably worse, and says nothing about the model.
-      const double noise = 1e-12 * (1.0 + error_before);
+      const double noise = 1e-12 * (1.0 + m.error_before);
       const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
-      const bool accept = finite && rho > P.min_gain_ratio;
+      const bool accept = std::isfinite(error_after) && rho > P.min_gain_ratio;
       if (!accept || (predicted > noise && rho < 0.25))
         s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
       else if (predicted > noise && rho > 0.75)
         s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
+      result.touched_error_before = m.error_before;  // with the stale errors brought up to date
       if (accept) {
         const bool full = b1 == 1.0 && b2 == 0.0;
-        for (int v : moving) {
-          s.deltaOf(v) += step.segment(s.local[v], s.vars[v].dim);
-          if (at_trial[s.local[v]] == attempt)
-            s.markEstimateFresh(v);  // it holds θ ⊕ (δ0 + step), the new θ ⊕ δ
-          else
-            s.markEstimateStale(v);
-          // Behind the Gauss-Newton solution by more than back-substitution's own tolerance: the
-          // rest of the step is carried over to the next update.
-          // (When p did not descend, the current delta is the better solution of the model.)
-          const bool lag = !full && p_descends &&
-                           (s.deltaGnOf(v) - s.deltaOf(v)).cwiseAbs().maxCoeff() > P.wildfire_threshold;
-          if (lag && !s.lagging[v]) s.lagging_list.push_back(v);
-          s.lagging[v] = lag;
-          flagIfPastThreshold(v);
-        }
-        for (std::size_t t = 0; t < nt; ++t) {
-          FactorSlot& f = s.factors[touched[t]];
-          if (exact[t]) {
-            f.error = trial_error[t];
-            f.error_stale = false;
-          } else {
-            f.error -= trial_error[t];
-            f.error_stale = true;
-          }
-        }
-        result.touched_error_before = error_before;  // with the stale errors brought up to date
+        acceptStep(s, sp, m, step, full, p_descends, attempt, tr);
         result.touched_error_after = error_after;
-        result.variables_moved = static_cast<int>(moving.size());
-        result.step_accepted = true;
+        result.variables_moved = static_cast<int>(sp.moving.size());
         result.full_step = full;
         break;
       }
       if (attempt + 1 >= P.max_trust_region_tries) {
-        // Keep the estimate; the whole step is carried over to the next update. The linear model
-        // kept disagreeing with the cost: the linearisation points are stale, so the next update
-        // relinearises these variables whatever their delta and relinearize_skip (it begins a
-        // sweep; under relinearize_max_reeliminated, behind what is left of the last one).
-        leaveTrial();
-        for (int v : moving) {
-          if (!s.lagging[v]) s.lagging_list.push_back(v);
-          s.lagging[v] = 1;
+        // 4. Refused: the linear model kept disagreeing with the cost, so the linearisation
+        // points are stale: the next update relinearises these variables whatever their delta
+        // and relinearize_skip (it begins a sweep, behind what is left of the last one).
+        carryOver(s, sp, tr);
+        for (int v : sp.moving)
           if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
             s.relinearize[v] = 1;
             s.relinearize_list.push_back(v);
           }
-        }
         s.force_relinearize = true;
-        result.touched_error_before = error_before;
-        result.touched_error_after = error_before;
+        result.touched_error_after = m.error_before;
         result.step_accepted = false;
         result.full_step = false;
         break;
       }
     }
   } catch (...) {
-    leaveTrial();
-    for (int v : moving) {
-      if (!s.lagging[v]) s.lagging_list.push_back(v);
-      s.lagging[v] = 1;
-    }
+    carryOver(s, sp, tr);
     throw;
   }
   result.trust_region_radius = s.radius;

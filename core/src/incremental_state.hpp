@@ -12,8 +12,6 @@
 
 #include <strata/core/incremental_smoother.hpp>
 
-#include "huge_page_arena.hpp"
-
 namespace strata {
 
 namespace incremental {
@@ -40,24 +38,6 @@ struct FactorSlot {
   bool active = true;
 };
 
-/// Uninitialised doubles from the State's arena (a clique's storage is assembled from zero where
-/// it is used; zeroing it all on allocation would double the cost of the large ones). A handle,
-/// not an owner: State::freeClique gives it back. Move-only, so that no two cliques hold it.
-struct Buffer {
-  double* data = nullptr;
-  std::size_t capacity = 0;
-  Buffer() = default;
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-  Buffer(Buffer&& o) noexcept
-      : data(std::exchange(o.data, nullptr)), capacity(std::exchange(o.capacity, 0)) {}
-  Buffer& operator=(Buffer&& o) noexcept {
-    data = std::exchange(o.data, nullptr);
-    capacity = std::exchange(o.capacity, 0);
-    return *this;
-  }
-};
-
 /// A clique: the conditional R δ_F + T δ_S = d of its frontal variables F given its separator S
 /// (R upper triangular), and the marginal (H_msg, y_msg) on S it sent to its parent:
 /// the information form ½ δ_Sᵀ H_msg δ_S − y_msgᵀ δ_S.
@@ -65,24 +45,26 @@ struct Buffer {
 /// followed by an n-vector, with no copy out:
 ///     [ L        ·     ]   [ d     ]      L = Rᵀ (lower), L Lᵀ = H_FF;
 ///     [ Tᵀ   H_msg     ]   [ y_msg ]      H_msg in its lower triangle;
-/// above the diagonal the storage is uninitialised or holds leftovers, and is never read.
+/// above the diagonal the storage is uninitialised, and is never read. (Allocated without
+/// zeroing: elimination zeroes the lower triangle it assembles into, and the upper half of a wide
+/// clique would otherwise be written for nothing.)
 struct Clique {
   std::vector<int> frontals, separator;  // variable indices, in elimination order
   int frontal_dim = 0, separator_dim = 0;
   int parent = -1;
   std::vector<int> children;
-  Buffer storage;
+  std::unique_ptr<double[]> storage;
   Eigen::VectorXd solved_separator;  // δ_S (Gauss-Newton) when the clique was last solved
   bool alive = false;
 
   int dim() const { return frontal_dim + separator_dim; }
-  Eigen::Map<Eigen::MatrixXd> matrix() { return {storage.data, dim(), dim()}; }
-  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {storage.data, dim(), dim()}; }
+  Eigen::Map<Eigen::MatrixXd> matrix() { return {storage.get(), dim(), dim()}; }
+  Eigen::Map<const Eigen::MatrixXd> matrix() const { return {storage.get(), dim(), dim()}; }
   Eigen::Map<Eigen::VectorXd> vector() {
-    return {storage.data + static_cast<std::size_t>(dim()) * dim(), dim()};
+    return {storage.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
   }
   Eigen::Map<const Eigen::VectorXd> vector() const {
-    return {storage.data + static_cast<std::size_t>(dim()) * dim(), dim()};
+    return {storage.get() + static_cast<std::size_t>(dim()) * dim(), dim()};
   }
   /// L = Rᵀ (use its lower triangle), Tᵀ (|S| × |F|), d, H_msg (lower triangle), y_msg.
   auto L() const { return matrix().topLeftCorner(frontal_dim, frontal_dim); }
@@ -120,7 +102,7 @@ struct State {
   std::vector<int> lagging_list;
   std::vector<char> relinearize;  // delta exceeded its threshold: relinearise in the next update
   std::vector<int> relinearize_list;
-  // The rest of a relinearisation sweep that relinearize_max_reeliminated cut short: relinearised
+  // The rest of a relinearisation sweep that relinearize_max_mflop cut short: relinearised
   // in the next updates, before the variables that passed their threshold since the sweep began
   // (those wait in relinearize_list for the next sweep). relinearize[v] is set for both lists.
   std::vector<int> sweep_list;
@@ -128,13 +110,6 @@ struct State {
   long updates = 0;                // update() calls that got past validation
   bool force_relinearize = false;  // a step was refused: relinearise in the next update
 
-  // The cliques' storage (see HugePageArena for why not malloc).
-  HugePageArena arena;
-  Buffer takeBuffer(std::size_t size) {
-    Buffer b;
-    b.data = arena.allocate(size, &b.capacity);
-    return b;
-  }
   // Scratch, sized to the variables (stamps avoid clearing between uses).
   std::vector<int> stamp, local;
   int stamp_value = 0;
@@ -166,7 +141,6 @@ struct State {
     return c;
   }
   void freeClique(int c) {
-    arena.release(cliques[c].storage.data, cliques[c].storage.capacity);
     cliques[c] = Clique{};
     free_cliques.push_back(c);
   }
@@ -181,10 +155,10 @@ struct State {
 
   // The estimate θ ⊕ δ is brought up to date lazily. A variable that the dogleg moved without
   // evaluating a factor on it is marked stale and is retracted when it is next read (estimate(),
-  // a factor's error, a relinearisation): after a loop closure most of the ~2000 moving poses of
-  // sphere2500 step too little for an evaluation, and none of them is read before the next update
-  // moves it again. Invariant: a variable is marked, or its estimate is θ ⊕ δ. (A whole read
-  // scans the marks: a byte per variable, nothing beside the retractions it does.)
+  // a factor's error, a relinearisation): after a loop closure most of the graph may move by too
+  // little for an evaluation, and little of it is read before the next update moves it again. Invariant: a
+  // variable is marked, or its estimate is θ ⊕ δ. (A whole read scans the marks: a byte per variable, nothing
+  // beside the retractions it does.)
   std::vector<char> estimate_stale;
   void markEstimateStale(int v) {
     if (estimate_stale.size() < vars.size()) estimate_stale.resize(vars.size(), 0);
@@ -209,8 +183,8 @@ struct State {
 /// Steps of an update, in the order IncrementalSmoother::update runs them.
 
 /// Re-eliminates `affected` (variable indices) from the factors lying entirely among them and the
-/// marginals of the `orphans`, in a CCOLAMD order with the `observed` variables (those of the
-/// new factors) last and their neighbours just before them.
+/// marginals of the `orphans`, in a constrained CAMD (or CCOLAMD: params.ordering) order with the
+/// `observed` variables (those of the new factors) last and their neighbours just before them.
 /// The new cliques are allocated in the state (their ids in journal.new_cliques) and hold the
 /// orphans as children, but nothing else of the tree changes: commitElimination links them in.
 /// Throws UnderconstrainedError (after which the caller rolls back).
@@ -229,6 +203,14 @@ std::vector<int> backSubstitute(State& s, const std::vector<char>& is_new_clique
 
 /// Moves delta (and the estimate) towards delta_gn on `moving`, with the dogleg trust region.
 void takeStep(State& s, const std::vector<int>& moving, IncrementalUpdateResult& result);
+
+/// Throws std::logic_error naming the first broken invariant of the state between updates: the
+/// tree (parents and children agree, the roots are the parentless live cliques, each separator
+/// lies in the parent's variables), every variable a frontal of exactly one live clique, the
+/// dimensions and offsets, the factor lists, the relinearisation and lagging marks against their
+/// lists, and every estimate not marked stale equal to θ ⊕ δ. IncrementalSmoother::update runs it
+/// after each update in builds without NDEBUG.
+void checkInvariants(const State& s);
 
 /// Σ_v from the Bayes tree (see IncrementalSmoother::marginalCovariance).
 Eigen::MatrixXd marginalCovariance(const State& s, int v);

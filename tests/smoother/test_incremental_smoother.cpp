@@ -388,61 +388,54 @@ TEST_CASE("a variable far past its threshold is relinearised at once, whatever r
 TEST_CASE("a relinearisation budget bounds each update's re-elimination, and the sweeps still converge") {
   // Threshold 0: every variable that moved waits for the next sweep (every 5th update), so a
   // sweep has up to 150 variables to relinearise, and a path from an old pose to the root is
-  // 20-100 variables long; a budget of 40 variables, or of 2 Mflop-equivalents of estimated
-  // work, spreads the sweep over the following updates. Whenever more than the one variable
-  // always allowed is relinearised, the part of the tree re-eliminated (apart from the new
-  // variables) stays within the budget. Without new factors, the updates converge to the batch
-  // optimum as without a budget, only in more updates (each relinearises a part of what moved).
-  const bool by_work = GENERATE(false, true);
-  const int max_variables = 40;
-  const double max_mflop = 2.0;
+  // 20-100 variables long; a budget of 0.05 Mflop of re-elimination (the dense Cholesky flops of
+  // the cliques it replaces) spreads the sweep over the following updates. Whenever more than the
+  // one variable always allowed is relinearised, the cliques replaced stay within the budget.
+  // Without new factors, the updates converge to the batch optimum as without a budget, only in
+  // more updates (each relinearises a part of what moved).
+  const double max_mflop = 0.05;
   testing::Se3Stream stream;
   IncrementalSmootherParams params;
   params.relinearize_threshold = 0.0;
   params.relinearize_skip = 5;
-  params.relinearize_max_reeliminated = by_work ? 0 : max_variables;
-  params.relinearize_max_mflop = by_work ? max_mflop : 0.0;
+  params.relinearize_max_mflop = max_mflop;
   params.wildfire_threshold = 0.0;
-  INFO((by_work ? "work budget " : "variable budget "));
   IncrementalSmoother smoother(params);
   FactorGraph all;
   Values initial;
   int updates = 0, continued = 0;
-  double largest = 0.0;  // of the budget's measure, as a fraction of the budget
-  auto check = [&](const IncrementalUpdateResult& r, int new_variables) {
+  double largest = 0.0;  // of the work replaced, as a fraction of the budget
+  auto check = [&](const IncrementalUpdateResult& r) {
     ++updates;
     if (r.variables_relinearized > 0 && updates % params.relinearize_skip != 0) ++continued;
     if (r.variables_relinearized > 1) {
       INFO("update " << updates << ": relinearised " << r.variables_relinearized);
-      const double used = by_work
-                              ? r.work_estimate_mflop / max_mflop
-                              : static_cast<double>(r.variables_reeliminated - new_variables) / max_variables;
-      CHECK(used <= 1.0);
-      largest = std::max(largest, used);
+      CHECK(r.work_estimate_mflop <= max_mflop);
+      largest = std::max(largest, r.work_estimate_mflop / max_mflop);
     }
   };
   for (int i = 0; i < 150; ++i) {
     FactorGraph f;
     Values v;
     stream.step(i, f, v, smoother.estimate());
-    check(smoother.update(f, v), static_cast<int>(v.size()));
+    check(smoother.update(f, v));
     all.add(f);
     initial.insert(v);
   }
   // The budget did cut sweeps short (they went on between the scheduled updates) and was used.
   CHECK(continued > 50);
   CHECK(largest > 0.5);
-  for (int k = 0; k < 400; ++k) check(smoother.update(), 0);
+  for (int k = 0; k < 400; ++k) check(smoother.update());
   const OptimizerResult batch = batchSolve(all, initial);
   INFO("after 400 updates without factors: " << smoother.error() << ", batch " << batch.final_error);
   CHECK(smoother.error() <= batch.final_error * (1.0 + 1e-9));
   CHECK(maxDifference(batch.values, smoother.estimate()) < 1e-6);
 }
 
-TEST_CASE("the work estimate the budget bounds is that of the cliques an update replaces") {
+TEST_CASE("the work the budget bounds is the dense Cholesky flops of the cliques an update replaces") {
   // One pose x0 with a prior: one clique of 6 frontal dimensions and no separator. A second prior
-  // on x0 replaces that clique, whose estimated work is its Cholesky flops 6³/3 plus 0.075 for the
-  // clique and 0.0028·6² for the pose. The first update replaces nothing.
+  // on x0 replaces that clique, whose work is its Cholesky flops 6³/3 (nothing else is counted).
+  // The first update replaces nothing.
   IncrementalSmoother smoother;
   FactorGraph f;
   f.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.1));
@@ -452,7 +445,7 @@ TEST_CASE("the work estimate the budget bounds is that of the cliques an update 
   REQUIRE(smoother.numCliques() == 1);
   FactorGraph g;
   g.emplace<PriorFactor<SE3>>(X(0), SE3(), NoiseModel::isotropic(6, 0.2));
-  CHECK(smoother.update(g).work_estimate_mflop == Approx(72e-6 + 0.075 + 0.0028 * 36).epsilon(1e-12));
+  CHECK(smoother.update(g).work_estimate_mflop == Approx(72e-6).epsilon(1e-12));
 }
 
 TEST_CASE("the Bayes tree's stored entries and widest clique are reported") {
@@ -534,7 +527,7 @@ TEST_CASE("a failed update with relinearisation and removal due restores the smo
   IncrementalSmootherParams params;
   params.relinearize_skip = 1;
   params.relinearize_threshold = 0.0;  // every moved variable is due for relinearisation
-  params.relinearize_max_reeliminated = GENERATE(0, 8);
+  params.relinearize_max_mflop = GENERATE(0.0, 0.01);
   IncrementalSmoother a(params), b(params);
   testing::Se3Stream stream_a, stream_b;
   std::vector<std::size_t> odometry_indices;
@@ -610,9 +603,8 @@ TEST_CASE("bad updates are refused with the offending key, index or factor named
   bad.relinearize_skip = 0;
   CHECK_THROWS_AS(IncrementalSmoother(bad), std::invalid_argument);
   IncrementalSmootherParams negative_budget;
-  negative_budget.relinearize_max_reeliminated = -1;
-  CHECK_THROWS_WITH(IncrementalSmoother(negative_budget),
-                    Catch::Contains("relinearize_max_reeliminated ≥ 0"));
+  negative_budget.relinearize_max_mflop = -1.0;
+  CHECK_THROWS_WITH(IncrementalSmoother(negative_budget), Catch::Contains("relinearize_max_mflop ≥ 0"));
   IncrementalSmootherParams nan_work;
   nan_work.relinearize_max_mflop = std::nan("");
   CHECK_THROWS_WITH(IncrementalSmoother(nan_work), Catch::Contains("relinearize_max_mflop ≥ 0"));

@@ -13,7 +13,7 @@
 //   2. removes the cliques that hold a variable of a new, removed or relinearised factor, with
 //      their ancestors up to the root, and re-eliminates just those variables: the factors that
 //      lie entirely among them plus the cached marginals of the orphaned subtrees, in a
-//      constrained minimum-degree ordering (SuiteSparse CAMD, or CCOLAMD) that puts the
+//      constrained minimum-degree ordering (SuiteSparse CAMD by default, or CCOLAMD) that puts the
 //      variables of the new factors last and their neighbours just before them, so that the
 //      next update touches little of the tree;
 //   3. back-substitutes top-down and stops descending where the solution changed less than a
@@ -50,78 +50,57 @@ struct State;
 
 struct IncrementalSmootherParams {
   /// A variable is relinearised when some component of its applied delta (tangent, CONVENTIONS
-  /// order) exceeds this in absolute value (GTSAM's relinearizeThreshold, same default).
+  /// order) exceeds this in absolute value (GTSAM's relinearizeThreshold, same default). Lower:
+  /// a linearisation closer to the estimate, for more relinearisations (each re-eliminates the
+  /// variable's cliques up to the root).
   double relinearize_threshold = 0.1;
   /// Per-type thresholds by key symbol ('x' poses, 'v' velocities, 'b' biases, ...), overriding
   /// `relinearize_threshold` for the variables of that symbol.
   std::map<char, double> relinearize_threshold_by_symbol;
-  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, whose default is
-  /// 10); in between, the variables past their threshold wait (unless far past it: see
-  /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. With the work bound of
-  /// relinearize_max_mflop spreading each sweep over a few updates, 20 does better than 10 on
-  /// both files (interleaved runs): sphere2500 in 0.84–0.88× the time, final error 1134.12
-  /// instead of 1135.47, largest step the same (~20 ms); w20000 in 0.93× (first 6000 poses) and
-  /// 0.94× (all) the time, the same error. 1 costs more on large graphs with loops (sphere2500: twice the
-  /// time, for the same final error). An update whose step the trust region refused relinearises in the next
-  /// update whatever this says (within relinearize_max_mflop and relinearize_max_reeliminated).
+  /// Relinearise only in every this many updates (GTSAM's relinearizeSkip, whose default is 10);
+  /// in between, the variables past their threshold wait (unless far past it: see
+  /// relinearize_now_multiple), and their estimate is still θ ⊕ δ. Larger: fewer, larger sweeps,
+  /// which share their paths to the root, for a linearisation that lags longer; 1 relinearises in
+  /// every update, which on large graphs with loops re-eliminates much of the tree again and
+  /// again. An update whose step the trust region refused relinearises in the next update
+  /// whatever this says (within relinearize_max_mflop).
   int relinearize_skip = 20;
   /// In the updates that relinearize_skip passes over, a variable whose delta exceeds this
   /// multiple of its threshold is relinearised all the same: so far from its linearisation point
   /// the linear model no longer holds, and waiting lets Gauss-Newton overshoot, flip sign at each
-  /// relinearisation and grow (sphere2500 at relinearize_skip 10 without the work bound: error
-  /// 1135.4 instead of 1145.7, with largest steps of 27 instead of 51 ms; measured with CCOLAMD: 7
-  /// gives 1134.2 for 8 % more). On w20000 it changes nothing but the cost (1.3× the
-  /// re-eliminations over its first 6000 poses). 0 waits (GTSAM's behaviour).
+  /// relinearisation and grow. Lower: fewer such oscillations, for relinearisations outside the
+  /// sweeps. 0 waits for the sweep (GTSAM's behaviour).
   double relinearize_now_multiple = 10.0;
-  /// Bounds the cost of relinearising, so that no single update stalls: an update relinearises
-  /// the waiting variables (in tree order, subtree by subtree) only while the part of the Bayes
-  /// tree to re-eliminate, including what the new factors re-eliminate anyway, stays within
-  /// these bounds, taken on the cliques as they stand. The rest of the sweep follows in the next
-  /// updates, whatever relinearize_skip says, before any variable that passed its threshold
-  /// since; at least one variable is relinearised per update. A bound should be well above what
-  /// a sweep costs per update on average, or the sweeps fall behind and the linearisation goes
-  /// stale.
-  ///
-  /// relinearize_max_mflop bounds the estimated work of the re-elimination, in
-  /// Mflop-equivalents: the dense Cholesky flops of the cliques (nf³/3 + nf²·ns + nf·ns²), plus
-  /// 0.075 per clique and 0.0028 per squared dimension of each frontal variable, for what they
-  /// cost beyond their flops (allocation, zeroing, assembly of d × d factor blocks, small BLAS
-  /// calls). Those two constants fit the measured elimination time of every update of sphere2500
-  /// (least squares; 0.042 ms per Mflop on the reference machine, so 300 is about 13 ms by the
-  /// fit; the updates at the bound measure 12–16 ms of elimination there in its fast spells, and
-  /// they are sphere2500's largest steps). It is
-  /// the work that counts: at relinearize_skip 10, sphere2500's largest sweeps (6-dof poses, 1000–1400
-  /// variables, cliques up to 552 wide) are ~450 Mflop-equivalents (19 ms); w20000's (3-dof, up to 126 wide)
-  /// pass 300 from pose ~4200 on and are ~700 (22 ms) at 7000 variables. At 300 (the default)
-  /// against 0 (no bound, GTSAM's behaviour), both at relinearize_skip 20: sphere2500 ends at
-  /// 1134.12 instead of 1135.86, its largest step 29–33 ms instead of 39 ms while this machine
-  /// ran slow (20 ms when it did not), in about the same total time. w20000 takes 1.26× the time
-  /// (112 s against 89 s): there a sweep relinearises ~90 % of the graph, and every update that
-  /// carries a part of it moves the whole estimate; its largest steps are the dogleg's refused
-  /// tries, which the bound does not touch (216 against 260 ms), and its error is 18.7606 either
-  /// way. 0 is the better choice for such graphs.
+  /// Bounds the work of relinearising, so that no single update stalls: an update relinearises the
+  /// waiting variables (in tree order, subtree by subtree) only while the dense Cholesky flops of
+  /// the cliques to re-eliminate, taken on the cliques as they stand (nf³/3 + nf²·ns + nf·ns² for
+  /// a clique of nf frontal and ns separator dimensions: factor, solve for the conditional, form
+  /// the marginal), including those the new factors re-eliminate anyway, stay within this many
+  /// millions. The rest of the sweep follows in the next updates, whatever relinearize_skip says,
+  /// before any variable that passed its threshold since; at least one variable is relinearised
+  /// per update. Lower: a smaller largest update, for sweeps spread over more updates (the
+  /// linearisation lags, and an update that carries a part of a sweep still moves the estimate
+  /// where the whole sweep would); it should stay well above what a sweep costs per update on
+  /// average, or the sweeps fall behind. 0: no bound (GTSAM's behaviour), the better choice where
+  /// a sweep relinearises most of the graph anyway (e.g. long 2D loops).
   double relinearize_max_mflop = 300.0;
-  /// The same bound counted in frontal variables (0: none). Variables are a poor measure of the
-  /// work across graphs: at 500, sphere2500 with relinearize_skip 20 has its largest step at
-  /// 17 ms, 12 % more in all, but w20000 (3-dof poses, small cliques) takes 2.4× the time over
-  /// its first 6000 poses (both without the work bound, against relinearize_skip 10 unbounded).
-  int relinearize_max_reeliminated = 0;
   /// Fill-reducing order of the re-eliminated variables; either way the variables of the new
   /// factors are constrained last and their neighbours just before them.
-  /// kConstrainedAmd: SuiteSparse CAMD, minimum degree on the pattern of the information matrix.
-  /// kConstrainedColamd: SuiteSparse CCOLAMD on the factor/variable incidence (GTSAM's choice).
-  /// sphere2500 (relinearize_skip 10, no work bound): CAMD builds a tree of 1.47 M entries instead of 1.68 M
-  /// (CHOLMOD's batch AMD on the whole graph: 1.52 M), and re-eliminates with 28 % fewer flops (59.9 instead
-  /// of 83.1 Gflop over the replay); final error 1135.44 instead of 1135.57. w20000 (3-dof poses, small
-  /// cliques): the same cost over its first 6000 poses.
+  /// kConstrainedAmd (default): SuiteSparse CAMD, minimum degree on the pattern of the information
+  /// matrix, which sees the cliques the orphaned subtrees' marginals form: usually less fill and
+  /// fewer flops. kConstrainedColamd: SuiteSparse CCOLAMD on the factor/variable incidence
+  /// (GTSAM's choice), which bounds the fill of AᵀA from A's rows.
   enum class Ordering { kConstrainedAmd, kConstrainedColamd };
   Ordering ordering = Ordering::kConstrainedAmd;
   /// Back-substitution skips a clique (and its subtree) whose separator's solution moved by less
   /// than this (max abs tangent component) since the clique was last solved, and a variable within
-  /// this of its new solution keeps its estimate; 0 solves and applies every change (exact).
+  /// this of its new solution keeps its estimate. Larger: less of the tree solved per update, for
+  /// an estimate further from the Gauss-Newton solution; 0 solves and applies every change (exact).
   double wildfire_threshold = 1e-3;
   /// Dogleg trust region, in the max norm: the largest tangent component (rad, m) of the step of
   /// any variable in one update. It grows after steps the model predicts well, shrinks otherwise.
+  /// false: plain Gauss-Newton steps, nothing evaluated (iSAM2's default), which can diverge from
+  /// a poor guess.
   bool use_trust_region = true;
   double trust_region_initial = 1.0;
   double trust_region_max = 1e6;
@@ -131,11 +110,10 @@ struct IncrementalSmootherParams {
   /// linearisation, which the trust region is there to catch, are still evaluated; where a loop
   /// closure moves the whole graph a little, most evaluations are skipped. Once a step of an
   /// update has been refused, its later tries evaluate every factor. For a factor whose
-  /// variables step by ε at most, the model's change is off by a fraction of itself that is of the
-  /// order of the distance from the linearisation point (up to relinearize_threshold + ε), so the
-  /// gain ratio changes little. sphere2500 (relinearize_skip 10, no work bound): 17 % of the touched factors
-  /// evaluated, the dogleg step 25–35 % faster, and a final error bit-identical to the one at 0 (1135.44);
-  /// w20000: 18.7606, as at 0. 0 evaluates every factor the step touches (RISE's rule).
+  /// variables step by ε at most, the model's change is off by a fraction of itself of the order
+  /// of the distance from the linearisation point (up to relinearize_threshold + ε), so the gain
+  /// ratio changes little. Larger: fewer evaluations, for a gain ratio that trusts the model on
+  /// more of the step. 0 evaluates every factor the step touches (RISE's rule).
   double exact_error_step = 0.05;
   /// A step is accepted when actual / predicted reduction of the error exceeds this.
   double min_gain_ratio = 1e-3;
@@ -155,8 +133,8 @@ struct IncrementalUpdateResult {
   /// Floating-point work of the re-elimination, in millions (dense clique Cholesky: nf³/3 +
   /// nf²·ns + nf·ns² per clique of nf frontal and ns separator dimensions).
   double elimination_mflop = 0.0;
-  /// The estimated work of re-eliminating the cliques this update replaced, as they stood (the
-  /// measure relinearize_max_mflop bounds; the new variables are not in it).
+  /// The same count on the cliques this update replaced, as they stood (the measure
+  /// relinearize_max_mflop bounds; the new variables are not in it).
   double work_estimate_mflop = 0.0;
   int factors_recomputed = 0;        ///< linearised in this update (new or relinearised)
   int variables_solved = 0;          ///< back-substituted (the rest kept their solution)
