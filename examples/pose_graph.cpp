@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
          "--relinearize-budget-mflop", replay_opt.params.relinearize_max_mflop,
          "with --incremental: relinearise per update only as many poses as keep the dense Cholesky "
          "flops of the re-eliminated cliques within this many millions; the sweep goes on in the next "
-         "updates (default 300; 0: no bound)")
+         "updates (default 200; 0: no bound)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--wildfire-threshold", replay_opt.params.wildfire_threshold,
                  "with --incremental: stop back-substitution where the solution moved less than this")

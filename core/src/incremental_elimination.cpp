@@ -1,6 +1,7 @@
 // Partial re-elimination of the Bayes tree (iSAM2, Kaess et al. IJRR 2012, Alg. 4-5): ordering of
-// the affected variables by constrained AMD (or COLAMD), symbolic elimination into cliques (fundamental
-// supernodes of the elimination tree), then dense Cholesky per clique in information form.
+// the affected variables by constrained AMD (CAMD, the default; or CCOLAMD), symbolic elimination into
+// cliques (fundamental supernodes of the elimination tree), then dense Cholesky per clique in information
+// form.
 #include <camd.h>
 #include <ccolamd.h>
 #include <Eigen/Cholesky>
@@ -345,7 +346,7 @@ void addFactor(const State& s, const FactorSlot& f, const std::vector<int>& scal
       if (ob > oa) {
       } else if (ob == oa) {  // a diagonal block: its lower triangle only (the storage above
                               // the diagonal is never initialised, so it is never read)
-        if (pose_block) {     // a fixed-size product (rankUpdate's blocked kernel costs µs here)
+        if (pose_block) {     // a fixed-size product (rankUpdate's blocked kernel is slow at 6×6)
           const Block6 a6(A.data() + static_cast<std::size_t>(ca) * 6);
           const Eigen::Matrix<double, 6, 6> aa = a6.transpose().lazyProduct(a6);
           H.block<6, 6>(oa, oa).triangularView<Eigen::Lower>() += aa;

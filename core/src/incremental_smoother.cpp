@@ -1,5 +1,8 @@
-// IncrementalSmoother::update: validation, new variables and factors, fluid relinearisation, the
-// part of the Bayes tree to re-eliminate, commit (or roll back), back-substitution and step.
+// IncrementalSmoother::update, in the phases of iSAM2 (Kaess et al. IJRR 2012, Alg. 1), each a
+// function below: validate the request; open the journal; add the variables; choose and apply the
+// fluid relinearisation (within relinearize_max_mflop); add and remove factors; find the top of
+// the Bayes tree they touch and re-eliminate it (incremental_elimination.cpp); commit, or roll
+// back from the journal; back-substitute and step (incremental_solve.cpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -459,9 +462,6 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   const auto t3 = Clock::now();
   // 6. The step of the estimate towards it.
   incremental::takeStep(s, candidates, result);
-#ifndef NDEBUG
-  incremental::checkInvariants(s);
-#endif
   const auto t4 = Clock::now();
   using Seconds = std::chrono::duration<double>;
   result.time_s = Seconds(t4 - t0).count();
@@ -469,6 +469,9 @@ IncrementalUpdateResult IncrementalSmoother::update(const FactorGraph& new_facto
   result.time_eliminate_s = Seconds(t2 - t1).count();
   result.time_solve_s = Seconds(t3 - t2).count();
   result.time_step_s = Seconds(t4 - t3).count();
+#ifndef NDEBUG
+  incremental::checkInvariants(s);  // (outside the timings)
+#endif
   return result;
 }
 

@@ -446,6 +446,40 @@ void carryOver(State& s, const StepProblem& sp, const Trials& tr) {
   }
 }
 
+/// Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
+void gaussNewtonStep(State& s, const std::vector<int>& moving) {
+  for (int v : moving) {
+    s.deltaOf(v) = s.deltaGnOf(v);
+    s.markEstimateStale(v);
+    s.lagging[v] = 0;
+    flagIfPastThreshold(s, v);
+  }
+}
+
+/// The trust region after a try (Nocedal & Wright Alg. 4.1, in the max norm): halved, to no more
+/// than half the step, when the step was refused or the model predicted it poorly (ρ < ¼); grown
+/// to at least three times the step when it predicted it well (ρ > ¾). A gain ratio of round-off
+/// (`informative` false) says nothing about the model and leaves an accepted step's region.
+void updateRadius(State& s, bool accept, bool informative, double rho, double step_norm) {
+  if (!accept || (informative && rho < 0.25))
+    s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
+  else if (informative && rho > 0.75)
+    s.radius = std::min(std::max(s.radius, 3.0 * step_norm), s.params.trust_region_max);
+}
+
+/// The tries ran out: the linear model kept disagreeing with the cost, so the linearisation
+/// points are stale. The step is carried over, and the next update relinearises these variables
+/// whatever their delta and relinearize_skip (it begins a sweep, behind what is left of the last).
+void refuseStep(State& s, const StepProblem& sp, const Trials& tr) {
+  carryOver(s, sp, tr);
+  for (int v : sp.moving)
+    if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
+      s.relinearize[v] = 1;
+      s.relinearize_list.push_back(v);
+    }
+  s.force_relinearize = true;
+}
+
 }  // namespace
 
 void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateResult& result) {
@@ -458,13 +492,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
     return;
   }
   if (!P.use_trust_region) {
-    // Plain Gauss-Newton (iSAM2's default): take the step, evaluate nothing.
-    for (int v : moving) {
-      s.deltaOf(v) = s.deltaGnOf(v);
-      s.markEstimateStale(v);
-      s.lagging[v] = 0;
-      flagIfPastThreshold(s, v);
-    }
+    gaussNewtonStep(s, moving);
     result.variables_moved = static_cast<int>(moving.size());
     dropCaughtUp(s);
     return;
@@ -504,10 +532,7 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
       const double noise = 1e-12 * (1.0 + m.error_before);
       const double rho = predicted > noise ? actual / predicted : (actual >= -noise ? 1.0 : -1.0);
       const bool accept = std::isfinite(error_after) && rho > P.min_gain_ratio;
-      if (!accept || (predicted > noise && rho < 0.25))
-        s.radius = 0.5 * std::min(s.radius, step_norm > 0.0 ? step_norm : s.radius);
-      else if (predicted > noise && rho > 0.75)
-        s.radius = std::min(std::max(s.radius, 3.0 * step_norm), P.trust_region_max);
+      updateRadius(s, accept, predicted > noise, rho, step_norm);
       result.touched_error_before = m.error_before;  // with the stale errors brought up to date
       if (accept) {
         const bool full = b1 == 1.0 && b2 == 0.0;
@@ -518,16 +543,8 @@ void takeStep(State& s, const std::vector<int>& candidates, IncrementalUpdateRes
         break;
       }
       if (attempt + 1 >= P.max_trust_region_tries) {
-        // 4. Refused: the linear model kept disagreeing with the cost, so the linearisation
-        // points are stale: the next update relinearises these variables whatever their delta
-        // and relinearize_skip (it begins a sweep, behind what is left of the last one).
-        carryOver(s, sp, tr);
-        for (int v : sp.moving)
-          if (!s.relinearize[v] && s.deltaOf(v).cwiseAbs().maxCoeff() > 0.0) {
-            s.relinearize[v] = 1;
-            s.relinearize_list.push_back(v);
-          }
-        s.force_relinearize = true;
+        // 4. Refused: carried over, and relinearised in the next update.
+        refuseStep(s, sp, tr);
         result.touched_error_after = m.error_before;
         result.step_accepted = false;
         result.full_step = false;

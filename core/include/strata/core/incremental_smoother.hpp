@@ -83,7 +83,7 @@ struct IncrementalSmootherParams {
   /// where the whole sweep would); it should stay well above what a sweep costs per update on
   /// average, or the sweeps fall behind. 0: no bound (GTSAM's behaviour), the better choice where
   /// a sweep relinearises most of the graph anyway (e.g. long 2D loops).
-  double relinearize_max_mflop = 300.0;
+  double relinearize_max_mflop = 200.0;
   /// Fill-reducing order of the re-eliminated variables; either way the variables of the new
   /// factors are constrained last and their neighbours just before them.
   /// kConstrainedAmd (default): SuiteSparse CAMD, minimum degree on the pattern of the information
