@@ -642,7 +642,7 @@ std::pair<double, double> replayAndBatch(const std::string& path) {
 TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch optimum") {
   // The issue asks for 1 %. At relinearize_skip 10 without relinearize_now_multiple it ended
   // 0.8 % above (a pose oscillated between relinearisations); the defaults end at the batch
-  // optimum (1134.12 against 1136.23).
+  // optimum or below it (1134.3 against 1136.2 from the chordal guess).
   const std::string path = testing::requireData("pose_graphs/sphere2500.g2o");
   const auto [incremental, batch] = replayAndBatch(path);
   INFO("incremental " << incremental << ", batch " << batch);
