@@ -19,6 +19,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(StrataCHOLMOD REQUIRED)
+# JSON output of the programs (examples, benchmarks) and its parsing in tests; not needed by the libraries.
+find_package(nlohmann_json 3.10 REQUIRED)
 
 # The shared real data sit beside the repository; tests and examples get the absolute path.
 get_filename_component(STRATA_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)

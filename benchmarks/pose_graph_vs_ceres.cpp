@@ -1,48 +1,40 @@
-// Pose-graph optimisation, Strata vs Ceres 2.1, on identical residuals in one run.
+// Pose-graph optimisation, Strata vs Ceres 2.1, on identical residuals in one run, like for like.
 //
-//   bench_pose_graph [FILE ...] [--max-iterations N] [--ceres-max-iterations N] [--json]
+//   bench_pose_graph [FILE ...] [--max-iterations N] [--json]
 //
 // Our BetweenFactor<SE3>/<SE2> are wrapped as ceres::CostFunctions (whitened residual and analytic
 // tangent Jacobians, padded to the parameter block's ambient size) on a ceres::Manifold with our
 // retraction T·Exp(δ) whose PlusJacobian is [I; 0], so both solvers see the same problem and the
-// same Jacobians. Ceres: Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY over SuiteSparse, one thread,
-// function_tolerance equal to our relative_error_tol. The first pose is constant in both.
-// Times are thread CPU seconds (everything runs on one thread), so a busy second core does not
-// distort the ratio.
-// Default files: ../shared/data/pose_graphs/sphere2500.g2o and w20000.g2o.
+// same Jacobians. Ceres: SPARSE_NORMAL_CHOLESKY over SuiteSparse, one thread,
+// function_tolerance equal to our relative_error_tol, the same iteration limit. The first pose is
+// constant in both. Rows, each a ratio of times measured in this run:
+//   - same start, the file's guess: Strata LM vs Ceres LM;
+//   - same start, the chordal guess: Strata LM vs Ceres LM, Strata Dogleg vs Ceres Dogleg (Powell's
+//     dogleg both; the chordal guess itself is given to both and timed in neither);
+//   - end to end: Strata chordal + LM (the chordal initialisation timed) vs Ceres LM from the
+//     file's guess, the only start Ceres has on its own.
+// All of each solver's work is timed: Ceres' problem construction (parameter blocks, residual
+// blocks, manifolds) and Solve; Strata's optimize() from the same factor graph and guess. Times are
+// thread CPU seconds (everything runs on one thread), so a busy second core does not distort the
+// ratio. Default files: ../shared/data/pose_graphs/sphere2500.g2o and gtsam_graphs/w20000.txt.
 #include <ceres/ceres.h>
 
-#include <time.h>
-
-#include <chrono>
+#include <bench_timing.hpp>
+#include <cli.hpp>
 #include <cstdio>
 #include <iostream>
 #include <map>
-#include <string>
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/between_factor.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
+#include <string>
 #include <vector>
 
-// Ceres' CHOLMOD runs OpenMP threads on large supernodes; ours does not (LinearSolverParams::
-// cholmod_threads). For a one-core comparison, Ceres' solve runs with OpenMP regions inactive too.
-extern "C" {
-int omp_get_max_active_levels(void) __attribute__((weak));
-void omp_set_max_active_levels(int) __attribute__((weak));
-}
-
 using namespace strata;
+using strata::benchmarks::threadCpuSeconds;
 
 namespace {
-
-/// CPU time of this thread: with every solver single-threaded it equals wall time on an idle
-/// core, and it does not count time taken by other processes on a loaded machine.
-double threadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 // Parameter layouts: SE3 = [qx qy qz qw tx ty tz], SE2 = [x y θ].
 template <class T>
@@ -127,7 +119,10 @@ struct RunResult {
 };
 
 template <class T>
-RunResult solveCeres(const FactorGraph& graph, const Values& init, Key anchor, int max_iterations, double rel_tol) {
+RunResult solveCeres(const FactorGraph& graph, const Values& init, Key anchor, int max_iterations,
+                     double rel_tol, OptimizerMethod method) {
+  const benchmarks::SingleThreadedOpenMP one_thread;
+  const double t0 = threadCpuSeconds();
   std::map<Key, std::vector<double>> params;
   for (const auto& kv : init) {
     auto& p = params[kv.first];
@@ -146,7 +141,11 @@ RunResult solveCeres(const FactorGraph& graph, const Values& init, Key anchor, i
   problem.SetParameterBlockConstant(params[anchor].data());
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
-  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  // Ceres' default radius 1e4 is the LM damping 1/λ₀ = 1/1e-4 of ours; its DOGLEG is Powell's
+  // (TRADITIONAL_DOGLEG), started, as ours, from a trust region of 1.
+  o.trust_region_strategy_type =
+      method == OptimizerMethod::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  if (method == OptimizerMethod::kDogleg) o.initial_trust_region_radius = 1.0;
   o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   o.num_threads = 1;
@@ -156,12 +155,8 @@ RunResult solveCeres(const FactorGraph& graph, const Values& init, Key anchor, i
   o.parameter_tolerance = 1e-9;
   o.logging_type = ceres::SILENT;
   ceres::Solver::Summary s;
-  const int levels = omp_get_max_active_levels ? omp_get_max_active_levels() : 1;
-  if (omp_set_max_active_levels) omp_set_max_active_levels(0);
-  const double t0 = threadCpuSeconds();
   ceres::Solve(o, &problem, &s);
   const double t = threadCpuSeconds() - t0;
-  if (omp_set_max_active_levels) omp_set_max_active_levels(levels);
   return {s.initial_cost, s.final_cost, t, static_cast<int>(s.iterations.size()) - 1};
 }
 
@@ -177,89 +172,102 @@ RunResult solveStrata(const FactorGraph& graph, const Values& init, Key anchor, 
   return {r.initial_error, r.final_error, threadCpuSeconds() - t0, r.iterations};
 }
 
-void print(const std::string& file, const std::string& solver, const std::string& init, const RunResult& r,
-           double ceres_time, double init_s) {
-  std::printf("%-16s %-22s %-9s %14.6g %14.6f %6d %9.3f %9.3f %8.3f\n", file.c_str(), solver.c_str(), init.c_str(),
-              r.initial_error, r.final_error, r.iterations, r.time_s + init_s, ceres_time,
-              (r.time_s + init_s) / ceres_time);
+struct Row {
+  std::string name, start;  // what is compared, and from which start
+  RunResult strata, ceres;
+  double strata_extra_s;  // the chordal initialisation, when the row times it
+  double ratio() const { return (strata.time_s + strata_extra_s) / ceres.time_s; }
+};
+
+void printRow(const std::string& file, const Row& r) {
+  std::printf("%-16s %-24s %-9s %13.6g %8.3f %4d | %13.6g %8.3f %4d | %6.3f\n", file.c_str(), r.name.c_str(),
+              r.start.c_str(), r.strata.final_error, r.strata.time_s + r.strata_extra_s, r.strata.iterations,
+              r.ceres.final_error, r.ceres.time_s, r.ceres.iterations, r.ratio());
+}
+
+nlohmann::ordered_json rowJson(const Row& r) {
+  nlohmann::ordered_json j;
+  j["row"] = r.name;
+  j["start"] = r.start;
+  j["strata_error"] = r.strata.final_error;
+  j["strata_s"] = r.strata.time_s + r.strata_extra_s;
+  j["strata_iterations"] = r.strata.iterations;
+  j["ceres_error"] = r.ceres.final_error;
+  j["ceres_s"] = r.ceres.time_s;
+  j["ceres_iterations"] = r.ceres.iterations;
+  j["time_ratio"] = r.ratio();
+  return j;
+}
+
+nlohmann::ordered_json benchFile(const std::string& path, int max_it, double rel_tol) {
+  const PoseGraphFile file = readPoseGraph(path);
+  const std::string name = path.substr(path.find_last_of('/') + 1);
+  const FactorGraph graph = file.factors();
+  const Values guess = file.initialGuess();
+  const Key anchor = file.poseKeys().front();
+  const double t0 = threadCpuSeconds();
+  const Values chordal = chordalInitialization(file, anchor, guess);
+  const double chordal_s = threadCpuSeconds() - t0;
+
+  auto ceres = [&](const Values& init, OptimizerMethod m) {
+    return file.is3d ? solveCeres<SE3>(graph, init, anchor, max_it, rel_tol, m)
+                     : solveCeres<SE2>(graph, init, anchor, max_it, rel_tol, m);
+  };
+  auto strata = [&](const Values& init, OptimizerMethod m) {
+    return solveStrata(graph, init, anchor, max_it, rel_tol, m);
+  };
+  const auto LM = OptimizerMethod::kLevenbergMarquardt, DL = OptimizerMethod::kDogleg;
+  const RunResult ceres_lm_file = ceres(guess, LM);
+  const RunResult strata_lm_chordal = strata(chordal, LM);
+  const std::vector<Row> rows = {
+      {"lm_same_start", "file", strata(guess, LM), ceres_lm_file, 0.0},
+      {"lm_same_start", "chordal", strata_lm_chordal, ceres(chordal, LM), 0.0},
+      {"dogleg_same_start", "chordal", strata(chordal, DL), ceres(chordal, DL), 0.0},
+      {"end_to_end_chordal_lm", "chordal/file", strata_lm_chordal, ceres_lm_file, chordal_s},
+  };
+  nlohmann::ordered_json j;
+  j["file"] = name;
+  j["poses"] = file.poseKeys().size();
+  j["factors"] = graph.size();
+  j["chordal_init_s"] = chordal_s;
+  j["rows"] = nlohmann::ordered_json::array();
+  for (const Row& r : rows) {
+    printRow(name, r);
+    j["rows"].push_back(rowJson(r));
+  }
+  return j;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> files;
-  int max_it = 100, ceres_max_it = 100;
+  int max_it = 100;
   double rel_tol = 1e-5;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::cout << "bench_pose_graph [FILE ...] [--max-iterations N] [--ceres-max-iterations N] [--json]\n"
-                   "Solves each pose graph with Strata and Ceres 2.1 on identical residuals; prints times,\n"
-                   "final errors and our time / Ceres time.\n";
-      return 0;
-    } else if (a == "--max-iterations" && i + 1 < argc) {
-      max_it = std::atoi(argv[++i]);
-    } else if (a == "--ceres-max-iterations" && i + 1 < argc) {
-      ceres_max_it = std::atoi(argv[++i]);
-    } else if (a == "--json") {
-      json = true;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "error: unknown option " << a << ", command line\n";
-      return 2;
-    } else {
-      files.push_back(a);
-    }
-  }
-  if (files.empty())
-    for (const char* f : {"pose_graphs/sphere2500.g2o", "pose_graphs/w20000.g2o"})
-      files.push_back(std::string(STRATA_DATA_DIR) + "/" + f);
-
-  std::printf("%-16s %-22s %-9s %14s %14s %6s %9s %9s %8s\n", "file", "solver", "init", "initial_error", "final_error",
-              "iters", "time_s", "ceres_s", "ratio");
-  std::string json_runs;
-  for (const std::string& path : files) {
-    PoseGraphFile file;
-    try {
-      file = readPoseGraph(path);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 2;
-    }
-    const std::string name = path.substr(path.find_last_of('/') + 1);
-    const FactorGraph graph = file.factors();
-    const Values odometry = file.initialGuess();
-    const Key anchor = file.poseKeys().front();
-    const double t0 = threadCpuSeconds();
-    const Values chordal = chordalInitialization(file, anchor, odometry);
-    const double chordal_s = threadCpuSeconds() - t0;
-
-    auto ceres = [&](const Values& init) {
-      return file.is3d ? solveCeres<SE3>(graph, init, anchor, ceres_max_it, rel_tol)
-                       : solveCeres<SE2>(graph, init, anchor, ceres_max_it, rel_tol);
-    };
-    const RunResult c_odo = ceres(odometry), c_chordal = ceres(chordal);
-    const RunResult lm_odo = solveStrata(graph, odometry, anchor, max_it, rel_tol, OptimizerMethod::kLevenbergMarquardt);
-    const RunResult lm_ch = solveStrata(graph, chordal, anchor, max_it, rel_tol, OptimizerMethod::kLevenbergMarquardt);
-    const RunResult dl_ch = solveStrata(graph, chordal, anchor, max_it, rel_tol, OptimizerMethod::kDogleg);
-    print(name, "ceres_lm", "odometry", c_odo, c_odo.time_s, 0.0);
-    print(name, "ceres_lm", "chordal", c_chordal, c_odo.time_s, chordal_s);
-    print(name, "strata_lm", "odometry", lm_odo, c_odo.time_s, 0.0);
-    print(name, "strata_lm", "chordal", lm_ch, c_odo.time_s, chordal_s);
-    print(name, "strata_dogleg", "chordal", dl_ch, c_odo.time_s, chordal_s);
-    std::printf("%-16s same start (odometry): strata/ceres time %.3f; same start (chordal): %.3f\n", name.c_str(),
-                lm_odo.time_s / c_odo.time_s, lm_ch.time_s / c_chordal.time_s);
-    char buf[1024];
-    std::snprintf(buf, sizeof(buf),
-                  "%s{\"file\": \"%s\", \"ceres_odometry_error\": %.10g, \"ceres_odometry_s\": %.6g, "
-                  "\"ceres_chordal_error\": %.10g, \"ceres_chordal_s\": %.6g, \"strata_lm_odometry_error\": %.10g, "
-                  "\"strata_lm_odometry_s\": %.6g, \"strata_lm_chordal_error\": %.10g, \"strata_lm_chordal_s\": %.6g, "
-                  "\"strata_dogleg_chordal_error\": %.10g, \"strata_dogleg_chordal_s\": %.6g, \"chordal_init_s\": %.6g}",
-                  json_runs.empty() ? "" : ", ", name.c_str(), c_odo.final_error, c_odo.time_s, c_chordal.final_error,
-                  c_chordal.time_s + chordal_s, lm_odo.final_error, lm_odo.time_s, lm_ch.final_error,
-                  lm_ch.time_s + chordal_s, dl_ch.final_error, dl_ch.time_s + chordal_s, chordal_s);
-    json_runs += buf;
-  }
-  if (json) std::cout << "{\"runs\": [" << json_runs << "]}\n";
-  return 0;
+  CLI::App app{
+      "Solves each pose graph with Strata and Ceres 2.1 on identical residuals and analytic\n"
+      "Jacobians, from the same starts (the file's guess, the chordal guess) and end to end;\n"
+      "prints errors, thread CPU times and Strata time / Ceres time per row."};
+  app.add_option("files", files,
+                 "g2o / TORO files (default: sphere2500.g2o and w20000.txt of ../shared/data)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--max-iterations", max_it, "iteration limit of both solvers (default 100)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--relative-tol", rel_tol, "relative error decrease that stops both (default 1e-5)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", json, "print one JSON object as the last line");
+  return examples::runProgram(app, argc, argv, [&] {
+    if (files.empty())
+      for (const char* f : {"pose_graphs/sphere2500.g2o", "gtsam_graphs/w20000.txt"})
+        files.push_back(examples::sharedDataDir() + "/" + f);
+    std::printf("%-16s %-24s %-9s %13s %8s %4s | %13s %8s %4s | %6s\n", "file", "row", "start",
+                "strata_error", "strata_s", "it", "ceres_error", "ceres_s", "it", "ratio");
+    nlohmann::ordered_json out;
+    out["max_iterations"] = max_it;
+    out["runs"] = nlohmann::ordered_json::array();
+    for (const std::string& path : files) out["runs"].push_back(benchFile(path, max_it, rel_tol));
+    if (json) std::cout << out.dump() << "\n";
+    return 0;
+  });
 }

@@ -3,7 +3,7 @@
 # examples/<area>.cmake.
 add_library(strata_example_support STATIC support/cli.cpp)
 target_include_directories(strata_example_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(strata_example_support PUBLIC strata::core strata::factors)
+target_link_libraries(strata_example_support PUBLIC strata::core strata::factors nlohmann_json::nlohmann_json)
 target_compile_definitions(strata_example_support PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}")
 strata_set_warnings(strata_example_support)
 

@@ -26,7 +26,7 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 
 using namespace strata;
 using namespace strata::examples;
@@ -51,7 +51,7 @@ struct ReplayStats {
 
 template <class T>
 ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
-  PoseGraphReplay replay(file);
+  datasets::PoseGraphReplay replay(file);
   ReplayStats st;
   Values full;
   std::unique_ptr<IncrementalSmoother> isam;
@@ -73,7 +73,7 @@ ReplayStats replay(const PoseGraphFile& file, const ReplayOptions& opt) {
     if (isam)
       for (Key k : replay.earlierPoses(i))
         if (isam->contains(k)) earlier.insert(k, isam->estimate<T>(k));
-    PoseGraphReplay::Step step = replay.step(i, isam ? earlier : window->estimate());
+    datasets::PoseGraphReplay::Step step = replay.step(i, isam ? earlier : window->estimate());
     st.dropped_edges += step.dropped_edges;
     if (isam) {
       const IncrementalUpdateResult r = isam->update(step.factors, step.values);

@@ -4,7 +4,7 @@ find_package(Catch2 REQUIRED)
 include(Catch)
 
 add_library(strata_test_main STATIC support/catch_main.cpp)
-target_link_libraries(strata_test_main PUBLIC Catch2::Catch2 strata::core strata::factors)
+target_link_libraries(strata_test_main PUBLIC Catch2::Catch2 strata::core strata::factors nlohmann_json::nlohmann_json)
 target_include_directories(strata_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}"
   STRATA_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

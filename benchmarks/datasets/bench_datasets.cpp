@@ -1,12 +1,10 @@
-// Simulator cost per sensor sample, trajectory alignment against Eigen's own Umeyama, and parsing
-// of a real EuRoC ground-truth file.
+// Simulator cost per sensor sample and parsing of a real EuRoC ground-truth file. (Trajectory
+// alignment is Eigen::umeyama itself now, so it is not benchmarked against it.)
 #include <benchmark/benchmark.h>
 #include <filesystem>
 #include <random>
-#include <Eigen/Geometry>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
-#include <strata/frontends/datasets/trajectory_eval.hpp>
 
 using namespace strata;
 using namespace strata::datasets;
@@ -63,35 +61,6 @@ void BM_ImuSecond(benchmark::State& st) {
   st.SetLabel("201 samples");
 }
 BENCHMARK(BM_ImuSecond)->Unit(benchmark::kMicrosecond);
-
-void points(std::vector<Vector3>& src, std::vector<Vector3>& dst, int n) {
-  std::mt19937_64 rng(2);
-  std::normal_distribution<double> g(0.0, 5.0);
-  const SO3 R = SO3::exp(Vector3(0.3, -0.2, 1.0));
-  for (int i = 0; i < n; ++i) {
-    src.emplace_back(g(rng), g(rng), g(rng));
-    dst.push_back(1.3 * (R * src.back()) + Vector3(1, 2, 3));
-  }
-}
-
-void BM_UmeyamaStrata(benchmark::State& st) {
-  std::vector<Vector3> src, dst;
-  points(src, dst, static_cast<int>(st.range(0)));
-  for (auto _ : st) benchmark::DoNotOptimize(umeyamaAlignment(src, dst, true));
-}
-BENCHMARK(BM_UmeyamaStrata)->Arg(20000)->Unit(benchmark::kMicrosecond);
-
-void BM_UmeyamaEigen(benchmark::State& st) {
-  std::vector<Vector3> src, dst;
-  points(src, dst, static_cast<int>(st.range(0)));
-  Eigen::Matrix3Xd S(3, src.size()), D(3, dst.size());
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    S.col(static_cast<Eigen::Index>(i)) = src[i];
-    D.col(static_cast<Eigen::Index>(i)) = dst[i];
-  }
-  for (auto _ : st) benchmark::DoNotOptimize(Eigen::umeyama(S, D, true));
-}
-BENCHMARK(BM_UmeyamaEigen)->Arg(20000)->Unit(benchmark::kMicrosecond);
 
 void BM_ReadEurocGroundTruth(benchmark::State& st) {
   const std::string p = std::string(STRATA_DATA_DIR) + "/euroc_gt/V2_02_medium.csv";

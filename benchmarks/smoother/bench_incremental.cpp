@@ -12,7 +12,7 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 #include <string>
 
 #include "se3_stream.hpp"
@@ -78,13 +78,13 @@ void replayFile(benchmark::State& state, const std::string& name, int relineariz
   }
   const PoseGraphFile file = readPoseGraph(path);
   for (auto _ : state) {
-    PoseGraphReplay replay(file);
+    datasets::PoseGraphReplay replay(file);
     IncrementalSmootherParams params;
     params.relinearize_skip = relinearize_skip;
     IncrementalSmoother smoother(params);
     double total = 0.0, slowest = 0.0;
     for (std::size_t i = 0; i < replay.numSteps(); ++i) {
-      PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
+      datasets::PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
       const auto t0 = std::chrono::steady_clock::now();
       smoother.update(step.factors, step.values);
       benchmark::DoNotOptimize(smoother.estimate().dim(step.pose));

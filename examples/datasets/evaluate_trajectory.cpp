@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
     const EvaluationResult r = evaluateTrajectory(gt, est, opt);
     std::printf("ground truth: %s (%s, %zu poses)\nestimate:     %s (%s, %zu poses)\n", gt_path.c_str(), formatName(gf_used),
                 gt.size(), est_path.c_str(), formatName(ef_used), est.size());
-    std::printf("matched %zu pairs, alignment %s (scale %.6f)\n", r.matched, align.c_str(), r.alignment.s);
+    std::printf("matched %zu pairs, alignment %s (scale %.6f)\n", r.matched, align.c_str(),
+                r.alignment.scale());
     std::printf("ATE  rmse %.6f m  mean %.6f m  median %.6f m  max %.6f m  (rotation rmse %.4f deg)\n", r.ate_rmse_m,
                 r.ate_mean_m, r.ate_median_m, r.ate_max_m, r.ate_rot_rmse_deg);
     std::printf("RPE  %.4f %%  %.6f deg/m  over %zu segments (lengths", r.rpe.trans_pct, r.rpe.rot_deg_per_m, r.rpe.segments);

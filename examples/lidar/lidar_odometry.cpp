@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
       std::string dirs;
       for (const Vector6& v : d.degenerate_directions) {
         if (!dirs.empty()) dirs += ';';
-        for (int i = 0; i < 6; ++i) dirs += (i ? " " : "") + examples::jsonNumber(v(i));
+        for (int i = 0; i < 6; ++i) dirs += (i ? " " : "") + nlohmann::json(v(i)).dump();
       }
       csv << t << ',' << (r.first ? 0.0 : d.condition_number) << ',' << (r.first ? 0.0 : d.condition_number_rotation)
           << ',' << (r.first ? 0.0 : d.condition_number_translation) << ',' << d.numDegenerate() << ",\"" << dirs

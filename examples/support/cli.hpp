@@ -4,11 +4,11 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace strata::examples {
 
@@ -18,28 +18,22 @@ class BadInput : public std::runtime_error {
   BadInput(const std::string& what, const std::string& where) : std::runtime_error(what + ", " + where) {}
 };
 
-/// An ordered, flat JSON object.
+/// A JSON object whose keys keep their insertion order (nlohmann::ordered_json underneath), built
+/// by chained add() calls; str() is one line. Non-finite numbers are written as null (JSON has no
+/// NaN / Inf).
 class JsonObject {
  public:
-  JsonObject& add(const std::string& key, double v);
-  JsonObject& add(const std::string& key, int v);
-  JsonObject& add(const std::string& key, long v);
-  JsonObject& add(const std::string& key, std::size_t v) { return add(key, static_cast<long>(v)); }
-  JsonObject& add(const std::string& key, bool v);
-  JsonObject& add(const std::string& key, const std::string& v);
-  JsonObject& add(const std::string& key, const char* v) { return add(key, std::string(v)); }
-  JsonObject& add(const std::string& key, const std::vector<double>& v);
-  JsonObject& add(const std::string& key, const std::vector<std::vector<double>>& v);
-  /// A value that is JSON already (a nested object).
-  JsonObject& addRaw(const std::string& key, const std::string& json);
-  std::string str() const;
+  template <class T>
+  JsonObject& add(const std::string& key, const T& value) {
+    json_[key] = value;
+    return *this;
+  }
+  const nlohmann::ordered_json& json() const { return json_; }
+  std::string str() const { return json_.dump(); }
 
  private:
-  std::vector<std::pair<std::string, std::string>> fields_;
+  nlohmann::ordered_json json_ = nlohmann::ordered_json::object();
 };
-
-std::string jsonNumber(double v);
-std::string jsonString(const std::string& s);
 
 /// Parses the command line with CLI11 and runs `body`, mapping errors to the exit codes above:
 /// CLI11 usage errors, strata::InputError, BadInput and std::invalid_argument (parameters the

@@ -1,12 +1,12 @@
 # strata::frontends_datasets — sources of sensor streams, real (EuRoC / ASL, TUM, KITTI) or simulated
-# (SubT-like scenes), trajectory evaluation and time alignment. yaml-cpp for sensor.yaml, zlib for PNG.
+# (SubT-like scenes), pose-graph files replayed as a stream, trajectory evaluation and time alignment. yaml-cpp for sensor.yaml, zlib for PNG.
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
 file(GLOB STRATA_DATASETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(strata_frontends_datasets ${STRATA_DATASETS_SOURCES})
 add_library(strata::frontends_datasets ALIAS strata_frontends_datasets)
 target_include_directories(strata_frontends_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(strata_frontends_datasets PUBLIC strata::core PRIVATE yaml-cpp ZLIB::ZLIB)
+target_link_libraries(strata_frontends_datasets PUBLIC strata::core strata::factors PRIVATE yaml-cpp ZLIB::ZLIB)
 target_compile_definitions(strata_frontends_datasets PUBLIC
   STRATA_SIM_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/config/sim_default.yaml")
 strata_set_warnings(strata_frontends_datasets)

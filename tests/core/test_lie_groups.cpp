@@ -1,8 +1,10 @@
-// Lie-group identities and Jacobians of SO3, SE3, SE2, checked numerically.
+// Lie-group identities and Jacobians of SO3, SE3, SE2, checked numerically; SE3 interpolation and
+// Similarity3.
 #include <catch2/catch.hpp>
 #include <random>
 #include <strata/core/se2.hpp>
 #include <strata/core/se3.hpp>
+#include <strata/core/sim3.hpp>
 
 using namespace strata;
 
@@ -147,6 +149,48 @@ TEST_CASE("SE3 compose, inverse and act Jacobians", "[lie]") {
   CHECK((HT - numericJacobian([&](const Eigen::VectorXd& d) -> Eigen::VectorXd { return A.retract(d) * p; }, 6)).norm() < 1e-6);
   CHECK(((A * B).matrix() - A.matrix() * B.matrix()).norm() < 1e-12);
   CHECK((A * p - (A.matrix() * p.homogeneous()).head<3>()).norm() < 1e-12);
+}
+
+TEST_CASE("SE3 interpolation follows the geodesic: ends, constant twist, screw motion", "[lie]") {
+  const SE3 a = SE3::exp((Vector6() << 0.1, 0.5, -0.3, 1, 2, 3).finished());
+  const SE3 b = SE3::exp((Vector6() << -0.7, 0.2, 0.4, -1, 0.5, 2).finished());
+  CHECK(interpolate(a, b, 0.0).isApprox(a, 1e-12));
+  CHECK(interpolate(a, b, 1.0).isApprox(b, 1e-12));
+  // Equal steps along the geodesic: every step is the same relative motion.
+  const SE3 q1 = interpolate(a, b, 0.25), q2 = interpolate(a, b, 0.5), q3 = interpolate(a, b, 0.75);
+  CHECK((q1.inverse() * q2).isApprox(a.inverse() * q1, 1e-10));
+  CHECK((q2.inverse() * q3).isApprox(a.inverse() * q1, 1e-10));
+  CHECK((q3.inverse() * b).isApprox(a.inverse() * q1, 1e-10));
+  // The rotation is the slerp of the end rotations.
+  CHECK(q1.rotation().isApprox(SO3(a.quaternion().slerp(0.25, b.quaternion())), 1e-10));
+  // A half turn about z with a 1 m advance along z is a helix: at s = 0.5 the position is on the
+  // circle about the screw axis through (x, y) = (0, 0.5), a quarter turn on, not on the chord.
+  const SE3 start(SO3(), Vector3(0, 0, 0));
+  const SE3 end(SO3::exp(Vector3(0, 0, M_PI - 1e-9)), Vector3(0, 1, 1));
+  const SE3 mid = interpolate(start, end, 0.5);
+  CHECK((mid.translation() - Vector3(0.5, 0.5, 0.5)).norm() < 1e-6);
+  CHECK(mid.rotation().isApprox(SO3::exp(Vector3(0, 0, 0.5 * (M_PI - 1e-9))), 1e-12));
+  // Without rotation it is the straight line.
+  const SE3 c(SO3(), Vector3(1, 2, 3)), d(SO3(), Vector3(3, 2, -1));
+  CHECK((interpolate(c, d, 0.3).translation() - Vector3(1.6, 2, 1.8)).norm() < 1e-12);
+}
+
+TEST_CASE("Similarity3 composes, inverts and acts as x -> s R x + t", "[lie][sim3]") {
+  const Similarity3 A(2.5, SO3::exp(Vector3(0.3, -0.2, 0.9)), Vector3(1, -2, 0.5));
+  const Similarity3 B(0.4, SO3::exp(Vector3(-1.1, 0.4, 0.2)), Vector3(-3, 0.2, 1));
+  const Vector3 p(0.7, -1.3, 2.0);
+  CHECK((A * p - (2.5 * (A.rotation() * p) + A.translation())).norm() < 1e-12);
+  CHECK(((A * B) * p - A * (B * p)).norm() < 1e-12);
+  CHECK(((A * B).matrix() - A.matrix() * B.matrix()).norm() < 1e-12);
+  CHECK((A.inverse() * (A * p) - p).norm() < 1e-12);
+  CHECK((A * A.inverse()).isApprox(Similarity3::identity(), 1e-12));
+  CHECK(Similarity3::fromMatrix(A.matrix()).isApprox(A, 1e-12));
+  // A pose carried by S keeps a rigid rotation; its position is S applied to the old position.
+  const SE3 T = SE3::exp((Vector6() << 0.1, 0.5, -0.3, 1, 2, 3).finished());
+  const SE3 TS = A.transformPose(T);
+  CHECK(TS.rotation().isApprox(A.rotation() * T.rotation(), 1e-12));
+  CHECK((TS.translation() - A * T.translation()).norm() < 1e-12);
+  CHECK_THROWS_AS(Similarity3(0.0, SO3(), Vector3::Zero()), std::invalid_argument);
 }
 
 TEST_CASE("SE2 exp/log, adjoint and Jacobians", "[lie]") {

@@ -1,10 +1,11 @@
 // Trajectory evaluation against hand-computed cases: known transforms, known offsets and noise,
 // known scale and rotation drift for the KITTI RPE; and the evaluate_trajectory program end to end.
-#include <catch2/catch.hpp>
 #include <array>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/svg_plot.hpp>
@@ -28,16 +29,12 @@ Trajectory wavyTrajectory(int n) {
 
 Trajectory transformed(const Trajectory& t, const Similarity3& S) {
   Trajectory out = t;
-  for (auto& p : out) p.T_W_B = S.apply(p.T_W_B);
+  for (auto& p : out) p.T_W_B = S.transformPose(p.T_W_B);
   return out;
 }
 
 Similarity3 someSim3(double s) {
-  Similarity3 S;
-  S.R = SO3::exp(Vector3(0.3, -0.7, 1.9));
-  S.t = Vector3(4.0, -2.0, 7.5);
-  S.s = s;
-  return S;
+  return Similarity3(s, SO3::exp(Vector3(0.3, -0.7, 1.9)), Vector3(4.0, -2.0, 7.5));
 }
 
 std::string runCapture(const std::string& cmd, int& rc) {
@@ -60,31 +57,31 @@ TEST_CASE("Umeyama recovers a known similarity and a known rigid transform exact
     dst.push_back(S * src.back());
   }
   const Similarity3 A = umeyamaAlignment(src, dst, true);
-  CHECK(A.s == Approx(2.5).epsilon(1e-12));
-  CHECK(A.R.isApprox(S.R, 1e-10));
-  CHECK((A.t - S.t).norm() < 1e-9);
+  CHECK(A.scale() == Approx(2.5).epsilon(1e-12));
+  CHECK(A.rotation().isApprox(S.rotation(), 1e-10));
+  CHECK((A.translation() - S.translation()).norm() < 1e-9);
   // Without scale on a rigid pair: the same R, t; s stays 1.
-  for (std::size_t i = 0; i < src.size(); ++i) dst[i] = S.R * src[i] + S.t;
+  for (std::size_t i = 0; i < src.size(); ++i) dst[i] = S.rotation() * src[i] + S.translation();
   const Similarity3 B = umeyamaAlignment(src, dst, false);
-  CHECK(B.s == 1.0);
-  CHECK(B.R.isApprox(S.R, 1e-10));
-  CHECK((B.t - S.t).norm() < 1e-9);
+  CHECK(B.scale() == 1.0);
+  CHECK(B.rotation().isApprox(S.rotation(), 1e-10));
+  CHECK((B.translation() - S.translation()).norm() < 1e-9);
   // Planar points whose best fit would be a reflection still give a rotation.
   std::vector<Vector3> a = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}, b = a;
   for (auto& p : b) p.y() = -p.y();
-  CHECK(umeyamaAlignment(a, b, false).R.matrix().determinant() == Approx(1.0));
+  CHECK(umeyamaAlignment(a, b, false).rotation().matrix().determinant() == Approx(1.0));
 }
 
 TEST_CASE("ATE of a known transform, a constant offset and known noise", "[datasets][eval]") {
   const Trajectory gt = wavyTrajectory(500);
   EvaluationOptions o;
   SECTION("a rigidly moved estimate has zero ATE after SE3 alignment, and the inverse transform") {
-    Similarity3 S = someSim3(1.0);
+    const Similarity3 S = someSim3(1.0);
     const auto r = evaluateTrajectory(gt, transformed(gt, S), o);
     CHECK(r.matched == 500);
     CHECK(r.ate_rmse_m < 1e-9);
     CHECK(r.ate_rot_rmse_deg < 1e-6);
-    CHECK(r.alignment.R.isApprox(S.R.inverse(), 1e-9));
+    CHECK(r.alignment.rotation().isApprox(S.rotation().inverse(), 1e-9));
     CHECK(r.rpe.trans_pct < 1e-7);
   }
   SECTION("a constant offset (0.3, 0.4, 0) gives rmse = mean = max = 0.5 m unaligned, 0 aligned") {
@@ -122,19 +119,16 @@ TEST_CASE("Sim3 removes a scale error, posyaw removes yaw but not roll", "[datas
   o.alignment = Alignment::Sim3;
   auto r = evaluateTrajectory(gt, scaled, o);
   CHECK(r.ate_rmse_m < 1e-9);
-  CHECK(r.alignment.s == Approx(2.0).epsilon(1e-10));
+  CHECK(r.alignment.scale() == Approx(2.0).epsilon(1e-10));
   o.alignment = Alignment::SE3;
   CHECK(evaluateTrajectory(gt, scaled, o).ate_rmse_m > 0.1);
 
-  Similarity3 yaw;
-  yaw.R = SO3::exp(Vector3(0, 0, 2.0));
-  yaw.t = Vector3(1, 2, 3);
+  const Similarity3 yaw(1.0, SO3::exp(Vector3(0, 0, 2.0)), Vector3(1, 2, 3));
   o.alignment = Alignment::PosYaw;
   r = evaluateTrajectory(gt, transformed(gt, yaw), o);
   CHECK(r.ate_rmse_m < 1e-9);
-  CHECK(r.alignment.R.isApprox(yaw.R.inverse(), 1e-9));
-  Similarity3 roll;
-  roll.R = SO3::exp(Vector3(0.3, 0, 0));
+  CHECK(r.alignment.rotation().isApprox(yaw.rotation().inverse(), 1e-9));
+  const Similarity3 roll(1.0, SO3::exp(Vector3(0.3, 0, 0)), Vector3::Zero());
   CHECK(evaluateTrajectory(gt, transformed(gt, roll), o).ate_rmse_m > 0.05);
   o.alignment = Alignment::SE3;
   CHECK(evaluateTrajectory(gt, transformed(gt, roll), o).ate_rmse_m < 1e-9);
@@ -214,9 +208,12 @@ TEST_CASE("evaluate_trajectory program: formats, JSON keys, plot, exit codes", "
                                          " --align none --json --plot " + (dir / "p.svg").string(), rc);
   INFO(out);
   CHECK(rc == 0);
-  const std::string last = out.substr(out.rfind('{'));
-  for (const char* k : {"\"ate_rmse_m\": 0.5", "\"ate_max_m\": 0.5", "\"rpe_trans_pct\"", "\"rpe_rot_deg_per_m\"", "\"matched\": 200"})
-    CHECK(last.find(k) != std::string::npos);
+  const nlohmann::json last = nlohmann::json::parse(out.substr(out.rfind("\n{") + 1));
+  CHECK(last.at("ate_rmse_m").get<double>() == Approx(0.5).epsilon(1e-9));
+  CHECK(last.at("ate_max_m").get<double>() == Approx(0.5).epsilon(1e-9));
+  CHECK(last.contains("rpe_trans_pct"));
+  CHECK(last.contains("rpe_rot_deg_per_m"));
+  CHECK(last.at("matched") == 200);
   std::ifstream svg(dir / "p.svg");
   const std::string s((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
   CHECK(s.find("<svg") != std::string::npos);

@@ -28,11 +28,10 @@ TEST_CASE("A generated BAL problem is solved and reported as one JSON line", "[e
   REQUIRE(runProgram("make_synthetic_bal", file + " --cameras 10 --points 60").exit_code == 0);
   const auto r = runProgram("bundle_adjustment", file + " --json");
   REQUIRE(r.exit_code == 0);
-  const std::string j = r.lastLine();
-  REQUIRE(j.front() == '{');
-  for (const char* key : {"\"initial_cost\"", "\"final_cost\"", "\"iterations\"", "\"time_s\"", "\"cameras\": 10",
-                          "\"points\": 60", "\"observations\""})
-    CHECK(j.find(key) != std::string::npos);
-  auto number = [&](const std::string& key) { return std::stod(j.substr(j.find("\"" + key + "\": ") + key.size() + 4)); };
-  CHECK(number("final_cost") < number("initial_cost"));
+  const nlohmann::json j = r.json();
+  for (const char* key : {"initial_cost", "final_cost", "iterations", "time_s", "observations"})
+    CHECK(j.contains(key));
+  CHECK(j.at("cameras") == 10);
+  CHECK(j.at("points") == 60);
+  CHECK(j.at("final_cost").get<double>() < j.at("initial_cost").get<double>());
 }

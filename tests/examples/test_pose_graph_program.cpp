@@ -35,45 +35,33 @@ TEST_CASE("pose_graph --json on w100 prints one object as the last line and writ
   const std::string out = std::filesystem::temp_directory_path() / "strata_w100_out.g2o";
   const auto r = runProgram("pose_graph", input + " --json --output " + out);
   REQUIRE(r.exit_code == 0);
-  const std::string j = r.lastLine();
-  CHECK(j.front() == '{');
-  CHECK(j.back() == '}');
-  for (const char* key : {"\"initial_error\"", "\"final_error\"", "\"iterations\"", "\"time_s\"",
-                          "\"variables\"", "\"factors\""})
-    CHECK(j.find(key) != std::string::npos);
+  const nlohmann::json j = r.json();
+  for (const char* key : {"initial_error", "final_error", "iterations", "time_s", "variables", "factors"})
+    CHECK(j.contains(key));
   CHECK(std::filesystem::file_size(out) > 1000);
   // The output is a valid input whose error is the optimised one.
   const auto again = runProgram("pose_graph", out + " --json --init odometry --max-iterations 1");
   REQUIRE(again.exit_code == 0);
-  auto number = [](const std::string& json, const std::string& key) {
-    const auto at = json.find("\"" + key + "\": ");
-    REQUIRE(at != std::string::npos);
-    return std::stod(json.substr(at + key.size() + 4));
-  };
-  CHECK(number(again.lastLine(), "initial_error") == Approx(number(j, "final_error")).epsilon(1e-6));
+  CHECK(again.json().at("initial_error").get<double>() ==
+        Approx(j.at("final_error").get<double>()).epsilon(1e-6));
 }
 
 TEST_CASE("pose_graph --incremental [--lag N] --json replays w100 one pose at a time", "[examples][data]") {
   const std::string input = strata::testing::requireData("gtsam_graphs/w100.graph");
-  auto number = [](const std::string& json, const std::string& key) {
-    const auto at = json.find("\"" + key + "\": ");
-    REQUIRE(at != std::string::npos);
-    return std::stod(json.substr(at + key.size() + 4));
-  };
+  auto number = [](const nlohmann::json& json, const std::string& key) { return json.at(key).get<double>(); };
   const auto batch = runProgram("pose_graph", input + " --json");
   REQUIRE(batch.exit_code == 0);
   const auto inc = runProgram("pose_graph", input + " --incremental --json");
   REQUIRE(inc.exit_code == 0);
-  const std::string j = inc.lastLine();
-  REQUIRE(j.front() == '{');
+  const nlohmann::json j = inc.json();
   for (const char* key : {"final_error", "steps", "total_s", "mean_step_s", "max_step_s"})
     CHECK(number(j, key) >= 0.0);
   CHECK(number(j, "steps") == 100);
-  CHECK(number(j, "final_error") <= 1.01 * number(batch.lastLine(), "final_error"));
+  CHECK(number(j, "final_error") <= 1.01 * number(batch.json(), "final_error"));
   CHECK(number(j, "max_step_s") <= number(j, "total_s"));
   const auto lag = runProgram("pose_graph", input + " --incremental --lag 10 --json");
   REQUIRE(lag.exit_code == 0);
-  CHECK(number(lag.lastLine(), "steps") == 100);
-  CHECK(number(lag.lastLine(), "lag") == 10);
-  CHECK(std::isfinite(number(lag.lastLine(), "final_error")));
+  CHECK(number(lag.json(), "steps") == 100);
+  CHECK(number(lag.json(), "lag") == 10);
+  CHECK(std::isfinite(number(lag.json(), "final_error")));
 }

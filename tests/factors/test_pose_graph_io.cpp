@@ -9,7 +9,7 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 #include <test_data.hpp>
 
 using namespace strata;
@@ -180,7 +180,7 @@ TEST_CASE("A one-pose-at-a-time replay step reads only the earlier poses its edg
                                   "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\nEDGE_SE2 3 0 -3 0 0 1 0 0 1 0 1\n"
                                   "EDGE_SE2 2 3 1 0 0 1 0 0 1 0 1\n");
   const PoseGraphFile f = readPoseGraph(p);
-  PoseGraphReplay replay(f);
+  datasets::PoseGraphReplay replay(f);
   REQUIRE(replay.numSteps() == 4);
   CHECK(replay.earlierPoses(0).empty());
   CHECK(replay.earlierPoses(1) == std::vector<Key>{X(0)});
@@ -191,7 +191,7 @@ TEST_CASE("A one-pose-at-a-time replay step reads only the earlier poses its edg
   Values earlier;
   earlier.insert(X(0), SE2(0.0, 0.0, 0.0));
   earlier.insert(X(2), SE2(2.0, 0.5, 0.0));
-  const PoseGraphReplay::Step step = replay.step(3, earlier);
+  const datasets::PoseGraphReplay::Step step = replay.step(3, earlier);
   CHECK(step.factors.size() == 3);
   CHECK(step.dropped_edges == 0);
   CHECK((step.values.at<SE2>(X(3)).translation() - Eigen::Vector2d(3.0, 0.5)).norm() < 1e-12);

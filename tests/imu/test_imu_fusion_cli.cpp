@@ -1,11 +1,11 @@
 // examples/imu_fusion on the first 20 s of EuRoC V1_01: the program contract (JSON last line, exit
 // codes) and that fusing the IMU with 0.1 m position fixes beats the fixes themselves.
+#include <sys/wait.h>
 #include <array>
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <regex>
+#include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 #include <test_data.hpp>
 
 namespace {
@@ -23,12 +23,6 @@ Run runCommand(const std::string& cmd) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
-double jsonNumber(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": ([-0-9.eE+]+)");
-  std::smatch m;
-  REQUIRE(std::regex_search(json, m, re));
-  return std::stod(m[1]);
-}
 const std::string kProgram = std::string(STRATA_BIN_DIR) + "/imu_fusion";
 }  // namespace
 
@@ -39,13 +33,14 @@ TEST_CASE("imu_fusion fuses IMU and 1 Hz fixes better than the fixes alone", "[i
                            "/groundtruth_V1_01_easy_openvins.csv --duration 20 --json");
   INFO(r.out);
   REQUIRE(r.code == 0);
-  const std::string last = r.out.substr(r.out.rfind('{'));
+  // Progress lines go to stderr (merged here), so the JSON object is the last line that opens one.
+  const nlohmann::json last = nlohmann::json::parse(r.out.substr(r.out.rfind("\n{") + 1));
   // The raw fixes have an RMS error of σ√3 = 0.17 m.
-  CHECK(jsonNumber(last, "ate_m") < 0.1 * std::sqrt(3.0) * 0.8);
-  CHECK(jsonNumber(last, "keyframes") == 41);
-  CHECK(jsonNumber(last, "preint_rot_err_deg_median") <= 0.0915);
-  CHECK(jsonNumber(last, "preint_pos_err_m_median") <= 0.0235);
-  CHECK(jsonNumber(last, "time_s") > 0.0);
+  CHECK(last.at("ate_m").get<double>() < 0.1 * std::sqrt(3.0) * 0.8);
+  CHECK(last.at("keyframes").get<double>() == 41);
+  CHECK(last.at("preint_rot_err_deg_median").get<double>() <= 0.0915);
+  CHECK(last.at("preint_pos_err_m_median").get<double>() <= 0.0235);
+  CHECK(last.at("time_s").get<double>() > 0.0);
 }
 
 TEST_CASE("imu_fusion reports bad input on one line with exit code 2", "[imu]") {

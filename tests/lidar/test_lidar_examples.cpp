@@ -2,10 +2,9 @@
 // lidar_odometry on a folder of synthetic KITTI .bin sweeps in a corridor (every scan after the
 // first must be reported degenerate).
 #include <catch2/catch.hpp>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <run_program.hpp>
 #include <strata/core/se3.hpp>
 #include <test_data.hpp>
 
@@ -13,59 +12,21 @@
 
 using namespace strata;
 using namespace strata::lidar;
+using strata::testing::ProgramRun;
+using strata::testing::runProgram;
 namespace fs = std::filesystem;
-
-namespace {
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-Run run(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path();
-  const std::string out = (dir / "strata_lidar_example.out").string(), err = (dir / "strata_lidar_example.err").string();
-  Run r;
-  const int status = std::system((std::string(STRATA_BIN_DIR) + "/" + args + " > " + out + " 2> " + err).c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
-std::string lastLine(const std::string& s) {
-  std::string t = s;
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  return t.substr(t.find_last_of('\n') == std::string::npos ? 0 : t.find_last_of('\n') + 1);
-}
-// The numbers of a flat JSON array value `"key": [ ... ]`.
-std::vector<double> jsonArray(const std::string& json, const std::string& key) {
-  const std::size_t k = json.find("\"" + key + "\": [");
-  REQUIRE(k != std::string::npos);
-  std::stringstream ss(json.substr(json.find('[', k) + 1, json.find(']', k) - json.find('[', k) - 1));
-  std::vector<double> v;
-  std::string item;
-  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
-  return v;
-}
-double jsonNumber(const std::string& json, const std::string& key) {
-  const std::size_t k = json.find("\"" + key + "\": ");
-  REQUIRE(k != std::string::npos);
-  return std::stod(json.substr(k + key.size() + 4));
-}
-}  // namespace
 
 TEST_CASE("lidar_registration --json on the real pair", "[lidar][examples]") {
   const std::string dir = testing::requireData("lidar_small_gicp");
-  const Run r = run("lidar_registration " + dir + "/source.ply " + dir + "/target.ply --json");
+  const ProgramRun r = runProgram("lidar_registration", dir + "/source.ply " + dir + "/target.ply --json");
   INFO(r.err);
-  REQUIRE(r.code == 0);
-  const std::string json = lastLine(r.out);
-  for (const char* key : {"\"T\"", "\"iterations\"", "\"time_s\"", "\"correspondences\"", "\"condition_number\"",
-                          "\"condition_number_translation\"", "\"condition_number_rotation\"", "\"degenerate_directions\""})
-    CHECK(json.find(key) != std::string::npos);
-  const std::vector<double> T = jsonArray(json, "T");
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json json = r.json();
+  for (const char* key :
+       {"T", "iterations", "time_s", "correspondences", "condition_number", "condition_number_translation",
+        "condition_number_rotation", "degenerate_directions"})
+    CHECK(json.contains(key));
+  const std::vector<double> T = json.at("T").get<std::vector<double>>();
   REQUIRE(T.size() == 16);
   std::ifstream ref(dir + "/T_target_source.txt");
   Eigen::Matrix4d R, E;
@@ -74,10 +35,11 @@ TEST_CASE("lidar_registration --json on the real pair", "[lidar][examples]") {
   const SE3 err = SE3(R).inverse() * SE3(E);
   CHECK(err.rotation().log().norm() * 180.0 / M_PI < 0.5);
   CHECK(err.translation().norm() < 0.05);
-  CHECK(jsonNumber(json, "condition_number") >= 1.0);
+  CHECK(json.at("condition_number").get<double>() >= 1.0);
 
-  const Run bad = run("lidar_registration " + dir + "/source.ply " + dir + "/target.ply --init 1,2");
-  CHECK(bad.code == 2);
+  const ProgramRun bad =
+      runProgram("lidar_registration", dir + "/source.ply " + dir + "/target.ply --init 1,2");
+  CHECK(bad.exit_code == 2);
   CHECK(bad.err.rfind("error: ", 0) == 0);
   CHECK(bad.err.find("--init") != std::string::npos);
 }
@@ -105,14 +67,15 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
     }
   }
   const std::string traj = (dir / "traj.tum").string(), csv = (dir / "scans.csv").string();
-  const Run r = run("lidar_odometry " + dir.string() + " --trajectory " + traj + " --csv " + csv +
-                      " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --json");
+  const ProgramRun r =
+      runProgram("lidar_odometry", dir.string() + " --trajectory " + traj + " --csv " + csv +
+                                       " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --json");
   INFO(r.err);
-  REQUIRE(r.code == 0);
-  const std::string json = lastLine(r.out);
-  CHECK(jsonNumber(json, "scans") == n);
-  CHECK(jsonNumber(json, "degenerate_scans") == n - 1);
-  CHECK(jsonNumber(json, "max_ms") >= jsonNumber(json, "mean_ms"));
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json json = r.json();
+  CHECK(json.at("scans").get<int>() == n);
+  CHECK(json.at("degenerate_scans").get<int>() == n - 1);
+  CHECK(json.at("max_ms").get<double>() >= json.at("mean_ms").get<double>());
   std::ifstream t(traj), c(csv);
   int lines = 0;
   for (std::string line; std::getline(t, line);) ++lines;
@@ -122,6 +85,6 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   CHECK(rows == n + 1);  // header
   if (std::getenv("STRATA_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir);
 
-  const Run missing = run("lidar_odometry " + (dir / "nothing").string());
-  CHECK(missing.code == 2);
+  const ProgramRun missing = runProgram("lidar_odometry", (dir / "nothing").string());
+  CHECK(missing.exit_code == 2);
 }

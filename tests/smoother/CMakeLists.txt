@@ -1,6 +1,8 @@
 strata_add_test(test_marginalization test_marginalization.cpp)
 strata_add_test(test_fixed_lag_smoother test_fixed_lag_smoother.cpp)
-strata_add_test(test_incremental_smoother test_incremental_smoother.cpp)
+if(TARGET strata_frontends_datasets)  # the pose-graph replay driver
+  strata_add_test(test_incremental_smoother test_incremental_smoother.cpp LIBS strata_frontends_datasets)
+endif()
 # An internal piece of the incremental smoother, tested on its own: its header is not public.
 strata_add_test(test_huge_page_arena test_huge_page_arena.cpp)
 target_include_directories(test_huge_page_arena PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

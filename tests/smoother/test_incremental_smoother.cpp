@@ -14,7 +14,7 @@
 #include <strata/factors/between_factor.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 #include <strata/factors/position_prior_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
 
@@ -628,10 +628,10 @@ namespace {
 /// The smoother runs with its default parameters.
 std::pair<double, double> replayAndBatch(const std::string& path) {
   const PoseGraphFile file = readPoseGraph(path);
-  PoseGraphReplay replay(file);
+  datasets::PoseGraphReplay replay(file);
   IncrementalSmoother smoother;
   for (std::size_t i = 0; i < replay.numSteps(); ++i) {
-    PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
+    datasets::PoseGraphReplay::Step step = replay.step(i, smoother.estimate());
     smoother.update(step.factors, step.values);
   }
   const double incremental = replay.fileFactors().error(smoother.estimate());

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace strata::testing {
 
 struct ProgramRun {
@@ -24,6 +26,8 @@ struct ProgramRun {
       if (!line.empty()) last = line;
     return last;
   }
+  /// The --json object of the last line, parsed (nlohmann::json::parse_error when it is not JSON).
+  nlohmann::json json() const { return nlohmann::json::parse(lastLine()); }
 };
 
 inline ProgramRun runProgram(const std::string& program, const std::string& args) {

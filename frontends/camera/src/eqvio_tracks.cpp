@@ -125,8 +125,7 @@ bool interpolatePose(const std::vector<StampedPose>& traj, std::int64_t t, SE3& 
   const auto& a = *(it - 1);
   if (b.stamp_ns - a.stamp_ns > max_gap_ns) return false;
   const double s = double(t - a.stamp_ns) / double(b.stamp_ns - a.stamp_ns);
-  const Eigen::Quaterniond q = a.T_W_B.quaternion().slerp(s, b.T_W_B.quaternion());
-  out = SE3(q, (1.0 - s) * a.T_W_B.translation() + s * b.T_W_B.translation());
+  out = interpolate(a.T_W_B, b.T_W_B, s);
   return true;
 }
 

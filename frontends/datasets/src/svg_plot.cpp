@@ -116,9 +116,11 @@ std::string trajectoryPlotSvg(const EvaluationResult& r, const std::string& titl
     << "' viewBox='0 0 " << W << " " << H << "' font-family='sans-serif'>\n<rect width='100%' height='100%' fill='#fafafa'/>\n";
   o << "<text x='" << W / 2 << "' y='28' text-anchor='middle' font-size='18' font-weight='bold'>" << escape(title) << "</text>\n";
   char summary[256];
-  std::snprintf(summary, sizeof(summary),
-                "matched %zu   ATE rmse %.4f m  mean %.4f m  max %.4f m   RPE %.3f %%  %.4f deg/m   scale %.4f", r.matched,
-                r.ate_rmse_m, r.ate_mean_m, r.ate_max_m, r.rpe.trans_pct, r.rpe.rot_deg_per_m, r.alignment.s);
+  std::snprintf(
+      summary, sizeof(summary),
+      "matched %zu   ATE rmse %.4f m  mean %.4f m  max %.4f m   RPE %.3f %%  %.4f deg/m   scale %.4f",
+      r.matched, r.ate_rmse_m, r.ate_mean_m, r.ate_max_m, r.rpe.trans_pct, r.rpe.rot_deg_per_m,
+      r.alignment.scale());
   o << "<text x='" << W / 2 << "' y='50' text-anchor='middle' font-size='13'>" << summary << "</text>\n";
   // Legend.
   o << "<line x1='80' y1='72' x2='110' y2='72' stroke='#1f3fbf' stroke-width='2'/><text x='115' y='76' font-size='12'>ground truth</text>\n"

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
-#include <Eigen/SVD>
+#include <Eigen/Geometry>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
@@ -63,52 +63,39 @@ Trajectory readTrajectory(const std::string& path, TrajectoryFormat format) {
 }
 
 namespace {
-Vector3 mean(const std::vector<Vector3>& v) {
-  Vector3 m = Vector3::Zero();
-  for (const auto& p : v) m += p;
-  return m / static_cast<double>(v.size());
-}
 void checkSizes(const std::vector<Vector3>& a, const std::vector<Vector3>& b) {
   if (a.size() != b.size() || a.size() < 3)
     throw std::invalid_argument("alignment needs two equally long point lists of at least 3 points");
+}
+Eigen::Matrix3Xd columns(const std::vector<Vector3>& v) {
+  Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = v[i];
+  return m;
 }
 }  // namespace
 
 Similarity3 umeyamaAlignment(const std::vector<Vector3>& src, const std::vector<Vector3>& dst, bool with_scale) {
   checkSizes(src, dst);
-  const double n = static_cast<double>(src.size());
-  const Vector3 ms = mean(src), md = mean(dst);
-  Matrix3 cov = Matrix3::Zero();
-  double var_s = 0.0;
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    cov += (dst[i] - md) * (src[i] - ms).transpose();
-    var_s += (src[i] - ms).squaredNorm();
-  }
-  cov /= n;
-  var_s /= n;
-  const Eigen::JacobiSVD<Matrix3> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Matrix3 S = Matrix3::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) S(2, 2) = -1.0;  // eq. 39: no reflection
-  Similarity3 out;
-  out.R = SO3(Matrix3(svd.matrixU() * S * svd.matrixV().transpose()));
-  out.s = with_scale && var_s > 0.0 ? (svd.singularValues().asDiagonal() * S).trace() / var_s : 1.0;  // eq. 42
-  out.t = md - out.s * (out.R * ms);                                                                 // eq. 41
-  return out;
+  // Eigen::umeyama returns [[s·R, t], [0, 1]] (eqs. 40–42, with the reflection guard of eq. 39).
+  const Eigen::Matrix4d M = Eigen::umeyama(columns(src), columns(dst), with_scale);
+  if (!with_scale) return Similarity3(1.0, SO3(Matrix3(M.topLeftCorner<3, 3>())), M.topRightCorner<3, 1>());
+  return Similarity3::fromMatrix(M);
 }
 
+// Rotation about z only: with centred points s_i, d_i, minimising Σ‖d_i − R_z(θ) s_i‖² maximises
+// Σ d_i·R_z(θ) s_i = cos θ·Σ(sx dx + sy dy) + sin θ·Σ(sx dy − sy dx), so θ = atan2 of the two sums.
+// (Not an Umeyama problem: the rotation is constrained to one axis.)
 Similarity3 positionYawAlignment(const std::vector<Vector3>& src, const std::vector<Vector3>& dst) {
   checkSizes(src, dst);
-  const Vector3 ms = mean(src), md = mean(dst);
+  const Vector3 ms = columns(src).rowwise().mean(), md = columns(dst).rowwise().mean();
   double sin_sum = 0.0, cos_sum = 0.0;
   for (std::size_t i = 0; i < src.size(); ++i) {
     const Vector3 s = src[i] - ms, d = dst[i] - md;
     sin_sum += s.x() * d.y() - s.y() * d.x();
     cos_sum += s.x() * d.x() + s.y() * d.y();
   }
-  Similarity3 out;
-  out.R = SO3::exp(Vector3(0, 0, std::atan2(sin_sum, cos_sum)));
-  out.t = md - out.R * ms;
-  return out;
+  const SO3 R = SO3::exp(Vector3(0, 0, std::atan2(sin_sum, cos_sum)));
+  return Similarity3(1.0, R, md - R * ms);
 }
 
 std::vector<std::pair<std::size_t, std::size_t>> associate(const Trajectory& gt, const Trajectory& est,
@@ -198,7 +185,7 @@ EvaluationResult evaluateTrajectory(const Trajectory& gt, const Trajectory& est,
   for (const auto& [g, e] : pairs) {
     r.t_ns.push_back(gt[g].t_ns);
     r.gt.push_back(gt[g].T_W_B);
-    r.est_aligned.push_back(r.alignment.apply(est[e].T_W_B));
+    r.est_aligned.push_back(r.alignment.transformPose(est[e].T_W_B));
     const double err = (r.est_aligned.back().translation() - r.gt.back().translation()).norm();
     r.position_error_m.push_back(err);
     sq += err * err;

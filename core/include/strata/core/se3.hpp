@@ -156,4 +156,13 @@ class SE3 {
   Vector3 t_;
 };
 
+/// The pose a fraction `s` of the way from `a` to `b` along the geodesic of SE(3):
+/// a·Exp(s·Log(a⁻¹·b)) (constant body-frame twist; s = 0 gives a, s = 1 gives b, s outside [0, 1]
+/// extrapolates). The rotation is the slerp of a's and b's; the translation follows the screw
+/// motion, not the straight line between the positions (the two agree to first order in the
+/// rotation angle).
+inline SE3 interpolate(const SE3& a, const SE3& b, double s) {
+  return a * SE3::exp(s * (a.inverse() * b).log());
+}
+
 }  // namespace strata

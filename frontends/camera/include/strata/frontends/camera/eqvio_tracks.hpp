@@ -44,7 +44,7 @@ struct StampedPose {
 /// OpenVINS ground truth: poses T_W_B (IMU in world), strictly increasing stamps.
 std::vector<StampedPose> readOpenVinsGroundTruth(const std::string& path);
 
-/// The pose at `stamp_ns` by interpolation on SE(3) (slerp / lerp) between the two neighbours;
+/// The pose at `stamp_ns` by interpolation on SE(3) (strata::interpolate, the geodesic) between the two neighbours;
 /// false outside the trajectory or across a gap longer than `max_gap_ns`.
 bool interpolatePose(const std::vector<StampedPose>& trajectory, std::int64_t stamp_ns, SE3& out,
                      std::int64_t max_gap_ns = 100'000'000);

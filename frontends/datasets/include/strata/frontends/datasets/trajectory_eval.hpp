@@ -1,6 +1,6 @@
-// Trajectory evaluation: format detection, time association, Umeyama alignment (SE3, Sim3, or
-// position + yaw for visual-inertial runs whose roll / pitch are observable), absolute trajectory
-// error and KITTI-style relative pose error.
+// Trajectory evaluation: format detection, time association, alignment (SE3 or Sim3 by Umeyama's
+// method, Eigen::umeyama; or position + yaw for visual-inertial runs whose roll / pitch are
+// observable), absolute trajectory error and KITTI-style relative pose error.
 //
 // References: S. Umeyama, "Least-squares estimation of transformation parameters between two point
 // patterns", PAMI 1991 (eqs. 40–42); Z. Zhang, D. Scaramuzza, "A tutorial on quantitative trajectory
@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <strata/core/sim3.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 
 namespace strata::datasets {
@@ -29,18 +30,8 @@ const char* formatName(TrajectoryFormat f);
 TrajectoryFormat detectTrajectoryFormat(const std::string& path);
 Trajectory readTrajectory(const std::string& path, TrajectoryFormat format = TrajectoryFormat::Auto);
 
-/// x ↦ s·R·x + t.
-struct Similarity3 {
-  SO3 R;
-  Vector3 t = Vector3::Zero();
-  double s = 1.0;
-  Vector3 operator*(const Vector3& p) const { return s * (R * p) + t; }
-  /// The pose of a body moved by the transform: (R·R_b, s·R·p_b + t).
-  SE3 apply(const SE3& T) const { return SE3(R * T.rotation(), *this * T.translation()); }
-};
-
-/// argmin Σ‖dst_i − (s R src_i + t)‖², s = 1 unless `with_scale` (Umeyama 1991). Needs ≥ 3 points
-/// (std::invalid_argument otherwise).
+/// argmin Σ‖dst_i − (s R src_i + t)‖², s = 1 unless `with_scale` (Umeyama 1991, by
+/// Eigen::umeyama). Needs ≥ 3 points (std::invalid_argument otherwise).
 Similarity3 umeyamaAlignment(const std::vector<Vector3>& src, const std::vector<Vector3>& dst, bool with_scale);
 /// The same with R restricted to a rotation about world z (4 DoF): closed form
 /// θ = atan2(Σ sx·dy − sy·dx, Σ sx·dx + sy·dy) over centred points, t = μd − R μs.

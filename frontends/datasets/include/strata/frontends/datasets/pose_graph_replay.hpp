@@ -11,7 +11,7 @@
 #include <strata/core/values.hpp>
 #include <strata/factors/pose_graph_io.hpp>
 
-namespace strata {
+namespace strata::datasets {
 
 class PoseGraphReplay {
  public:
@@ -48,4 +48,4 @@ class PoseGraphReplay {
   FactorGraph file_factors_;
 };
 
-}  // namespace strata
+}  // namespace strata::datasets

@@ -1,10 +1,10 @@
 #include <algorithm>
 #include <strata/core/errors.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
 #include <strata/factors/prior_factor.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 #include <unordered_map>
 
-namespace strata {
+namespace strata::datasets {
 
 namespace {
 
@@ -98,4 +98,4 @@ std::vector<Key> PoseGraphReplay::earlierPoses(std::size_t i) const {
   return keys;
 }
 
-}  // namespace strata
+}  // namespace strata::datasets
