@@ -1,28 +1,32 @@
-// Bundle adjustment, strata vs Ceres 2.1 in one run: each BAL file is solved by our Schur LM
-// (optimizeSchur) and by Ceres' LEVENBERG_MARQUARDT + SPARSE_SCHUR (SuiteSparse, points eliminated
-// first, one thread) with the same stopping rules: at most 50 iterations, function tolerance 1e-6,
-// gradient tolerance 1e-10, parameter tolerance 1e-8, initial damping 1e-4 (Ceres' trust region
-// 1e4). Ceres uses its own BAL cost (autodiff of the SnavelyReprojectionError of its
-// bundle_adjuster example) on angle-axis cameras, the reference a Ceres user would write.
-// Prints both times, both final costs and the time ratio (ours / Ceres) per file; --json adds one
-// JSON object as the last line.
+// Bundle adjustment, Strata vs Ceres 2.1 in one run, like for like: each BAL file is solved by our
+// Schur LM (optimizeSchur) and by Ceres' LEVENBERG_MARQUARDT + SPARSE_SCHUR (SuiteSparse, points
+// eliminated first, one thread), from the same start (the file's values) with the same stopping
+// rules: at most 50 iterations, function tolerance 1e-6, gradient tolerance 1e-10, parameter
+// tolerance 1e-8, initial damping 1e-4 (Ceres' trust region 1e4). Ceres twice:
+//   - analytic: our BalReprojectionFactor (analytic Jacobians, as ours) as a ceres::CostFunction on
+//     our camera manifold T·Exp(δ) (PlusJacobian [I; 0]): the same Jacobian kind and parameterisation;
+//   - autodiff: the SnavelyReprojectionError of Ceres' bundle_adjuster example on angle-axis
+//     cameras, the reference a Ceres user would write.
+// All of each solver's work is timed (building the graph / the problem, and the solve), in thread
+// CPU seconds with OpenMP regions inactive (one core each). Prints times, final costs and the
+// ratios ours / Ceres per file; --json adds one JSON object as the last line.
 //
 //   bench_bundle_adjustment [--repeat N] [--json] FILE...
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
 #include <algorithm>
-#include <chrono>
+#include <bench_timing.hpp>
+#include <cli.hpp>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
-#include <sstream>
-#include <string>
-#include <vector>
 #include <strata/core/schur_solver.hpp>
 #include <strata/factors/bal_problem.hpp>
+#include <string>
+#include <vector>
 
 using namespace strata;
+using strata::benchmarks::threadCpuSeconds;
 
 namespace {
 
@@ -45,21 +49,105 @@ struct SnavelyReprojectionError {
   double u, v;
 };
 
-struct Run {
-  double time_s, initial_cost, final_cost;
-  int iterations;
+// Our camera as a Ceres parameter block: [qx qy qz qw tx ty tz f k1 k2].
+constexpr int kCamAmbient = 10;
+BalCamera getCamera(const double* p) {
+  return {SE3(Eigen::Quaterniond(p[3], p[0], p[1], p[2]), Vector3(p[4], p[5], p[6])), p[7], p[8], p[9]};
+}
+void setCamera(const BalCamera& c, double* p) {
+  const Eigen::Quaterniond q = c.T_C_W.quaternion();
+  const Vector3& t = c.T_C_W.translation();
+  const double v[kCamAmbient] = {q.x(), q.y(), q.z(), q.w(), t.x(), t.y(), t.z(), c.f, c.k1, c.k2};
+  std::copy_n(v, kCamAmbient, p);
+}
+
+/// BalCamera::retract as a Ceres manifold; the cost function returns tangent Jacobians already.
+class CameraManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return kCamAmbient; }
+  int TangentSize() const override { return 9; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    setCamera(getCamera(x).retract(Eigen::Map<const Vector9>(delta)), x_plus_delta);
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {
+    Eigen::Map<Eigen::Matrix<double, kCamAmbient, 9, Eigen::RowMajor>> J(jacobian);
+    J.setZero();
+    J.topRows<9>().setIdentity();
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Map<Vector9> out(y_minus_x);
+    out = getCamera(x).localCoordinates(getCamera(y));
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    Eigen::Map<Eigen::Matrix<double, 9, kCamAmbient, Eigen::RowMajor>> J(jacobian);
+    J.setZero();
+    J.leftCols<9>().setIdentity();
+    return true;
+  }
 };
 
-Run runCeres(const BalProblem& bal) {
-  std::vector<double> cams(9 * bal.cameras.size()), pts(3 * bal.points.size());
-  for (std::size_t i = 0; i < bal.cameras.size(); ++i) std::copy_n(bal.cameras[i].data(), 9, &cams[9 * i]);
-  for (std::size_t j = 0; j < bal.points.size(); ++j) std::copy_n(bal.points[j].data(), 3, &pts[3 * j]);
-  const auto t0 = std::chrono::steady_clock::now();
-  ceres::Problem problem;
-  for (const auto& o : bal.observations) {
-    auto* cost = new ceres::AutoDiffCostFunction<SnavelyReprojectionError, 2, 9, 3>(new SnavelyReprojectionError(o.uv.x(), o.uv.y()));
-    problem.AddResidualBlock(cost, nullptr, &cams[9 * o.camera], &pts[3 * o.point]);
+/// Our BalReprojectionFactor (analytic Jacobians) evaluated by Ceres.
+class AnalyticBalCost final : public ceres::SizedCostFunction<2, kCamAmbient, 3> {
+ public:
+  explicit AnalyticBalCost(const Eigen::Vector2d& uv) : factor_(X(0), L(0), uv) {}
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    Eigen::Matrix<double, 2, 9> Hc;
+    Eigen::Matrix<double, 2, 3> Hx;
+    const bool want = jacobians && (jacobians[0] || jacobians[1]);
+    Eigen::Map<Eigen::Vector2d> r(residuals);
+    r = factor_.whitenedEvaluate(getCamera(params[0]), Eigen::Map<const Vector3>(params[1]),
+                                 want ? &Hc : nullptr, want ? &Hx : nullptr);
+    if (want && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 2, kCamAmbient, Eigen::RowMajor>> J(jacobians[0]);
+      J.setZero();
+      J.leftCols<9>() = Hc;
+    }
+    if (want && jacobians[1]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(jacobians[1]);
+      J = Hx;
+    }
+    return true;
   }
+
+ private:
+  BalReprojectionFactor factor_;
+};
+
+struct Run {
+  double time_s = 1e300, initial_cost = 0.0, final_cost = 0.0;
+  int iterations = 0;
+};
+
+enum class CeresJacobians { kAnalytic, kAutodiff };
+
+Run runCeres(const BalProblem& bal, CeresJacobians kind) {
+  const benchmarks::SingleThreadedOpenMP one_thread;
+  const double t0 = threadCpuSeconds();
+  const bool analytic = kind == CeresJacobians::kAnalytic;
+  const int cam_size = analytic ? kCamAmbient : 9;
+  std::vector<double> cams(cam_size * bal.cameras.size()), pts(3 * bal.points.size());
+  for (std::size_t i = 0; i < bal.cameras.size(); ++i) {
+    if (analytic)
+      setCamera(balCameraFromParams(bal.cameras[i]), &cams[cam_size * i]);
+    else
+      std::copy_n(bal.cameras[i].data(), 9, &cams[cam_size * i]);
+  }
+  for (std::size_t j = 0; j < bal.points.size(); ++j) std::copy_n(bal.points[j].data(), 3, &pts[3 * j]);
+  ceres::Problem::Options popts;
+  popts.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(popts);
+  CameraManifold manifold;
+  for (const auto& o : bal.observations) {
+    ceres::CostFunction* cost = analytic ? static_cast<ceres::CostFunction*>(new AnalyticBalCost(o.uv))
+                                         : new ceres::AutoDiffCostFunction<SnavelyReprojectionError, 2, 9, 3>(
+                                               new SnavelyReprojectionError(o.uv.x(), o.uv.y()));
+    problem.AddResidualBlock(cost, nullptr, &cams[cam_size * o.camera], &pts[3 * o.point]);
+  }
+  if (analytic)
+    for (std::size_t i = 0; i < bal.cameras.size(); ++i) problem.SetManifold(&cams[cam_size * i], &manifold);
   ceres::Solver::Options opt;
   opt.linear_solver_type = ceres::SPARSE_SCHUR;
   opt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
@@ -71,20 +159,19 @@ Run runCeres(const BalProblem& bal) {
   opt.gradient_tolerance = 1e-10;
   opt.parameter_tolerance = 1e-8;
   opt.num_threads = 1;
-  opt.minimizer_progress_to_stdout = false;
   opt.logging_type = ceres::SILENT;
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (std::size_t j = 0; j < bal.points.size(); ++j) ordering->AddElementToGroup(&pts[3 * j], 0);
-  for (std::size_t i = 0; i < bal.cameras.size(); ++i) ordering->AddElementToGroup(&cams[9 * i], 1);
+  for (std::size_t i = 0; i < bal.cameras.size(); ++i) ordering->AddElementToGroup(&cams[cam_size * i], 1);
   opt.linear_solver_ordering.reset(ordering);
   ceres::Solver::Summary summary;
   ceres::Solve(opt, &problem, &summary);
-  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double t = threadCpuSeconds() - t0;
   return {t, summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()) - 1};
 }
 
 Run runStrata(const BalProblem& bal) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = threadCpuSeconds();
   const FactorGraph graph = balGraph(bal);
   const Values values = balValues(bal);
   OptimizerParams p;
@@ -96,8 +183,42 @@ Run runStrata(const BalProblem& bal) {
   p.lambda_initial = 1e-4;
   p.check_underconstrained = false;
   const OptimizerResult r = optimizeSchur(graph, values, p);
-  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {t, r.initial_error, r.final_error, r.iterations};
+  return {threadCpuSeconds() - t0, r.initial_error, r.final_error, r.iterations};
+}
+
+void keepFaster(Run& best, const Run& r) {
+  if (r.time_s < best.time_s) best = r;
+}
+
+nlohmann::ordered_json benchFile(const std::string& path, int repeat) {
+  const BalProblem bal = readBal(path);
+  // Best of `repeat` runs each, interleaved, so that load from other processes hits all alike.
+  Run ours, analytic, autodiff;
+  for (int r = 0; r < repeat; ++r) {
+    keepFaster(ours, runStrata(bal));
+    keepFaster(analytic, runCeres(bal, CeresJacobians::kAnalytic));
+    keepFaster(autodiff, runCeres(bal, CeresJacobians::kAutodiff));
+  }
+  std::printf("%s: %zu cameras, %zu points, %zu observations\n", path.c_str(), bal.cameras.size(),
+              bal.points.size(), bal.observations.size());
+  nlohmann::ordered_json j;
+  j["file"] = path;
+  j["cameras"] = bal.cameras.size();
+  j["points"] = bal.points.size();
+  j["observations"] = bal.observations.size();
+  for (const auto& [name, run] : {std::pair<std::string, const Run&>{"strata", ours},
+                                  {"ceres_analytic", analytic},
+                                  {"ceres_autodiff", autodiff}}) {
+    std::printf("  %-15s %8.3f s  %3d iterations  cost %.10g -> %.10g  time ratio strata/this %.3f\n",
+                name.c_str(), run.time_s, run.iterations, run.initial_cost, run.final_cost,
+                ours.time_s / run.time_s);
+    j[name + "_time_s"] = run.time_s;
+    j[name + "_final_cost"] = run.final_cost;
+    j[name + "_iterations"] = run.iterations;
+  }
+  j["time_ratio_analytic"] = ours.time_s / analytic.time_s;
+  j["time_ratio_autodiff"] = ours.time_s / autodiff.time_s;
+  return j;
 }
 
 }  // namespace
@@ -106,55 +227,20 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   int repeat = 1;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--help")) {
-      std::puts("bench_bundle_adjustment [--repeat N] [--json] FILE...  (BAL files; strata Schur LM vs Ceres SPARSE_SCHUR)");
-      return 0;
-    } else if (!std::strcmp(argv[i], "--json")) {
-      json = true;
-    } else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
-      repeat = std::max(1, std::atoi(argv[++i]));
-    } else {
-      files.push_back(argv[i]);
-    }
-  }
-  if (files.empty()) {
-    std::fprintf(stderr, "error: no BAL file given, command line\n");
-    return 2;
-  }
-  std::ostringstream js;
-  js.precision(12);
-  js << "{\"problems\": [";
-  for (std::size_t f = 0; f < files.size(); ++f) {
-    BalProblem bal;
-    try {
-      bal = readBal(files[f]);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "error: %s\n", e.what());
-      return 2;
-    }
-    // Best of `repeat` runs each, alternating, so that load from other processes hits both alike.
-    Run ours{1e300, 0, 0, 0}, ceres{1e300, 0, 0, 0};
-    for (int r = 0; r < repeat; ++r) {
-      const Run a = runStrata(bal);
-      if (a.time_s < ours.time_s) ours = a;
-      const Run b = runCeres(bal);
-      if (b.time_s < ceres.time_s) ceres = b;
-    }
-    const double ratio = ours.time_s / ceres.time_s;
-    const double cost_diff = (ours.final_cost - ceres.final_cost) / ceres.final_cost;
-    std::printf("%s: %zu cameras, %zu points, %zu observations\n", files[f].c_str(), bal.cameras.size(), bal.points.size(),
-                bal.observations.size());
-    std::printf("  strata  %8.3f s  %3d iterations  cost %.10g -> %.10g\n", ours.time_s, ours.iterations, ours.initial_cost, ours.final_cost);
-    std::printf("  ceres   %8.3f s  %3d iterations  cost %.10g -> %.10g\n", ceres.time_s, ceres.iterations, ceres.initial_cost, ceres.final_cost);
-    std::printf("  time ratio strata/ceres %.3f   final cost difference %+.4f %%\n", ratio, 100.0 * cost_diff);
-    js << (f ? ", " : "") << "{\"file\": \"" << files[f] << "\", \"strata_time_s\": " << ours.time_s
-       << ", \"ceres_time_s\": " << ceres.time_s << ", \"strata_final_cost\": " << ours.final_cost
-       << ", \"ceres_final_cost\": " << ceres.final_cost << ", \"strata_iterations\": " << ours.iterations
-       << ", \"ceres_iterations\": " << ceres.iterations << ", \"time_ratio\": " << ratio
-       << ", \"final_cost_rel_diff\": " << cost_diff << "}";
-  }
-  js << "]}";
-  if (json) std::cout << js.str() << std::endl;
-  return 0;
+  CLI::App app{
+      "Bundle adjustment of BAL files: Strata's Schur LM vs Ceres SPARSE_SCHUR with analytic Jacobians\n"
+      "(our factor) and with autodiff (Ceres' bundle_adjuster cost), same start and stopping rules."};
+  app.add_option("files", files, "BAL files (make_synthetic_bal writes one)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--repeat", repeat, "best of N interleaved runs of each solver (default 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", json, "print one JSON object as the last line");
+  return examples::runProgram(app, argc, argv, [&] {
+    nlohmann::ordered_json out;
+    out["problems"] = nlohmann::ordered_json::array();
+    for (const std::string& f : files) out["problems"].push_back(benchFile(f, repeat));
+    if (json) std::cout << out.dump() << "\n";
+    return 0;
+  });
 }

@@ -180,7 +180,7 @@ struct Row {
 };
 
 void printRow(const std::string& file, const Row& r) {
-  std::printf("%-16s %-24s %-9s %13.6g %8.3f %4d | %13.6g %8.3f %4d | %6.3f\n", file.c_str(), r.name.c_str(),
+  std::printf("%-16s %-22s %-12s %13.6g %8.3f %4d | %13.6g %8.3f %4d | %6.3f\n", file.c_str(), r.name.c_str(),
               r.start.c_str(), r.strata.final_error, r.strata.time_s + r.strata_extra_s, r.strata.iterations,
               r.ceres.final_error, r.ceres.time_s, r.ceres.iterations, r.ratio());
 }
@@ -261,7 +261,7 @@ int main(int argc, char** argv) {
     if (files.empty())
       for (const char* f : {"pose_graphs/sphere2500.g2o", "gtsam_graphs/w20000.txt"})
         files.push_back(examples::sharedDataDir() + "/" + f);
-    std::printf("%-16s %-24s %-9s %13s %8s %4s | %13s %8s %4s | %6s\n", "file", "row", "start",
+    std::printf("%-16s %-22s %-12s %13s %8s %4s | %13s %8s %4s | %6s\n", "file", "row", "start",
                 "strata_error", "strata_s", "it", "ceres_error", "ceres_s", "it", "ratio");
     nlohmann::ordered_json out;
     out["max_iterations"] = max_it;

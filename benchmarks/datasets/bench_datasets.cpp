@@ -1,7 +1,9 @@
 // Simulator cost per sensor sample and parsing of a real EuRoC ground-truth file. (Trajectory
 // alignment is Eigen::umeyama itself now, so it is not benchmarked against it.)
 #include <benchmark/benchmark.h>
+
 #include <filesystem>
+#include <gbench_main.hpp>
 #include <random>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
@@ -74,4 +76,7 @@ void BM_ReadEurocGroundTruth(benchmark::State& st) {
 BENCHMARK(BM_ReadEurocGroundTruth)->Unit(benchmark::kMillisecond);
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  CLI::App app{"Simulator cost per sensor sample and parsing of a real EuRoC ground-truth file."};
+  return strata::benchmarks::runBenchmarks(app, argc, argv);
+}

@@ -4,6 +4,8 @@
 // GTSAM is not installed here, so its figure is the issue's, not measured side by side.
 #include <benchmark/benchmark.h>
 
+#include <gbench_main.hpp>
+
 #include <random>
 #include <strata/core/values.hpp>
 #include <strata/factors/imu_factor.hpp>
@@ -95,4 +97,7 @@ void BM_ImuFactorEvaluate(benchmark::State& state) {
 BENCHMARK(BM_ImuFactorEvaluate)->Unit(benchmark::kNanosecond);
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  CLI::App app{"IMU preintegration: one integrated sample and one ImuFactor linearisation / evaluation."};
+  return strata::benchmarks::runBenchmarks(app, argc, argv);
+}

@@ -1,9 +1,12 @@
 // LiDAR benchmarks, one run:
-//  1. The real scan pair (lidar_small_gicp): ours (coarse-to-fine point-to-plane GN on a voxel map)
-//     vs PCL 1.13 IterativeClosestPointWithNormals and GeneralizedIterativeClosestPoint, with the
-//     same 0.25 m voxels and the identity as initial guess. Each timing covers all work after
-//     loading (downsampling, normals / covariances / target structure, registration); errors are
-//     against T_target_source.txt. The summary prints the speed ratios.
+//  1. The real scan pair (lidar_small_gicp): ours (coarse-to-fine point-to-plane Gauss-Newton on a
+//     voxel map) vs PCL 1.13's point-to-plane ICP (IterativeClosestPointWithNormals, whose default
+//     estimator is the linearised point-to-plane least squares: the same algorithm class) and its
+//     GeneralizedIterativeClosestPoint (plane-to-plane), with the same 0.25 m voxels, the same
+//     1 m correspondence gate and the identity as initial guess. Each timing covers all work after
+//     loading (downsampling, normals / covariances / target structure, registration), in thread CPU
+//     seconds (all single-threaded); errors are against T_target_source.txt. The summary prints
+//     the time ratios ours / PCL measured in this run.
 //  2. One scan-to-map odometry update (deskew, downsampling, registration, map insertion and
 //     trimming) on a synthetic 16-beam sweep of ~30 000 points in a warehouse-like hall.
 #include <benchmark/benchmark.h>
@@ -13,9 +16,11 @@
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 
-#include <chrono>
+#include <bench_timing.hpp>
 #include <cstdio>
 #include <fstream>
+#include <gbench_main.hpp>
+#include <iostream>
 #include <map>
 #include <string>
 
@@ -91,9 +96,9 @@ void BM_PairOurs(benchmark::State& state) {
   Eigen::Matrix4d T;
   double total = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = benchmarks::threadCpuSeconds();
     const PairRegistrationResult r = registerScans(pair().source, pair().target, SE3());
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += benchmarks::threadCpuSeconds() - t0;
     T = r.registration.T_map_source.matrix();
     state.counters["iterations"] = r.registration.iterations;
   }
@@ -105,7 +110,7 @@ void BM_PairPclGicp(benchmark::State& state) {
   Eigen::Matrix4d T;
   double total = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = benchmarks::threadCpuSeconds();
     pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
     gicp.setInputSource(pclDownsample(pair().pcl_source));
     gicp.setInputTarget(pclDownsample(pair().pcl_target));
@@ -114,7 +119,7 @@ void BM_PairPclGicp(benchmark::State& state) {
     gicp.setTransformationEpsilon(1e-6);
     pcl::PointCloud<pcl::PointXYZ> aligned;
     gicp.align(aligned, Eigen::Matrix4f::Identity());
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += benchmarks::threadCpuSeconds() - t0;
     T = gicp.getFinalTransformation().cast<double>();
   }
   record(state, "pcl_gicp", T, total);
@@ -138,7 +143,7 @@ void BM_PairPclIcpNormals(benchmark::State& state) {
   Eigen::Matrix4d T;
   double total = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = benchmarks::threadCpuSeconds();
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
     icp.setInputSource(withNormals(pclDownsample(pair().pcl_source)));
     icp.setInputTarget(withNormals(pclDownsample(pair().pcl_target)));
@@ -147,7 +152,7 @@ void BM_PairPclIcpNormals(benchmark::State& state) {
     icp.setTransformationEpsilon(1e-6);
     pcl::PointCloud<pcl::PointNormal> aligned;
     icp.align(aligned, Eigen::Matrix4f::Identity());
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += benchmarks::threadCpuSeconds() - t0;
     T = icp.getFinalTransformation().cast<double>();
   }
   record(state, "pcl_icp_normals", T, total);
@@ -211,17 +216,26 @@ BENCHMARK(BM_PairPclIcpNormals)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_OdometryUpdate16Beam)->Unit(benchmark::kMillisecond)->Iterations(40);
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  auto& o = outcomes();
-  if (o.count("ours")) {
-    std::printf("\nreal pair, voxel %.2f m, identity start (wall time per registration, errors vs reference):\n", kVoxel);
-    for (const auto& [name, r] : o)
-      std::printf("  %-16s %8.1f ms  rot_err %.3f deg  trans_err %.4f m\n", name.c_str(), 1e3 * r.mean_s, r.rot_err_deg,
-                  r.trans_err_m);
-    for (const char* ref : {"pcl_gicp", "pcl_icp_normals"})
-      if (o.count(ref)) std::printf("  speed-up vs %-16s %.1fx\n", ref, o[ref].mean_s / o["ours"].mean_s);
-  }
-  return 0;
+  CLI::App app{
+      "LiDAR registration on the real pair: Strata vs PCL point-to-plane ICP and GICP (same voxels, gate\n"
+      "and start; ratios of thread CPU times in this run), and one 16-beam scan-to-map odometry update."};
+  return benchmarks::runBenchmarks(app, argc, argv, [](nlohmann::ordered_json& j) {
+    auto& o = outcomes();
+    if (!o.count("ours")) return;
+    std::printf(
+        "\nreal pair, voxel %.2f m, identity start (CPU time per registration, errors vs reference):\n",
+        kVoxel);
+    for (const auto& [name, r] : o) {
+      std::printf("  %-16s %8.1f ms  rot_err %.3f deg  trans_err %.4f m\n", name.c_str(), 1e3 * r.mean_s,
+                  r.rot_err_deg, r.trans_err_m);
+      j["pair"][name] = {
+          {"mean_ms", 1e3 * r.mean_s}, {"rot_err_deg", r.rot_err_deg}, {"trans_err_m", r.trans_err_m}};
+    }
+    for (const char* ref : {"pcl_icp_normals", "pcl_gicp"}) {
+      if (!o.count(ref)) continue;
+      const double ratio = o["ours"].mean_s / o[ref].mean_s;
+      std::printf("  time ratio strata / %-16s %.3f\n", ref, ratio);
+      j["pair"][std::string("time_ratio_") + ref] = ratio;
+    }
+  });
 }

@@ -1,11 +1,14 @@
 // Fixed-lag smoother on the synthetic SE3 stream of the tests (odometry, a loop edge every 4th
-// pose, a position fix every 5th): one update in steady state, and a whole 100 000-step run.
+// pose, a position fix every 5th): one update in steady state, and a whole run of --steps poses
+// (per-update thread CPU time at its start and its end, window size, resident memory).
 #include <benchmark/benchmark.h>
 
 #include <unistd.h>
+
 #include <algorithm>
-#include <chrono>
+#include <bench_timing.hpp>
 #include <fstream>
+#include <gbench_main.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
 #include <strata/core/optimizer.hpp>
 
@@ -14,6 +17,8 @@
 using namespace strata;
 
 namespace {
+
+int g_steps = 30000;  // --steps: the length of the long run
 
 FixedLagSmoother makeSmoother(int window) {
   FixedLagSmootherParams params;
@@ -52,9 +57,9 @@ void BM_FixedLagUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_FixedLagUpdate)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
 
-// A 100 000-step run: mean update time over the first and the last 1000 steps, the slowest update,
-// the largest window, and resident memory after 1000 and after 100 000 steps.
-void BM_FixedLagRun100000(benchmark::State& state) {
+// A run of g_steps updates: mean update time over the first and the last 1000 steps, the slowest
+// update, the largest window, and resident memory after 1000 steps and at the end.
+void BM_FixedLagRun(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   for (auto _ : state) {
     FixedLagSmoother smoother = makeSmoother(window);
@@ -62,12 +67,12 @@ void BM_FixedLagRun100000(benchmark::State& state) {
     double first = 0.0, last = 0.0, slowest = 0.0, rss_1000 = 0.0;
     int max_vars = 0, max_factors = 0;
     FixedLagUpdateResult r;
-    for (int i = 0; i < 100000; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < g_steps; ++i) {
+      const double t0 = benchmarks::threadCpuSeconds();
       step(smoother, stream, i, &r);
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double s = benchmarks::threadCpuSeconds() - t0;
       if (i < 1000) first += s;
-      if (i >= 99000) last += s;
+      if (i >= g_steps - 1000) last += s;
       slowest = std::max(slowest, s);
       max_vars = std::max(max_vars, r.num_variables);
       max_factors = std::max(max_factors, r.num_factors);
@@ -79,10 +84,11 @@ void BM_FixedLagRun100000(benchmark::State& state) {
     state.counters["max_variables"] = max_vars;
     state.counters["max_factors"] = max_factors;
     state.counters["rss_1000_MiB"] = rss_1000;
-    state.counters["rss_100000_MiB"] = residentMiB();
+    state.counters["rss_end_MiB"] = residentMiB();
+    state.counters["steps"] = g_steps;
   }
 }
-BENCHMARK(BM_FixedLagRun100000)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FixedLagRun)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // Accuracy of the approximation (not a timing): every 50th of 1000 steps, the newest pose of the
 // fixed-lag estimate against a batch solve of every factor so far (what the smoother would give
@@ -118,4 +124,10 @@ BENCHMARK(BM_FixedLagVsFullBatch)->Arg(10)->Iterations(1)->Unit(benchmark::kMill
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Fixed-lag smoother: steady-state update, a long run (time, window, memory), accuracy vs batch."};
+  app.add_option("--steps", g_steps, "length of the long run, at least 2000 (default 30000)")
+      ->check(CLI::Range(2000, 10000000));
+  return benchmarks::runBenchmarks(app, argc, argv);
+}
