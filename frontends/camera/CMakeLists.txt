@@ -6,3 +6,4 @@ target_include_directories(strata_frontends_camera PUBLIC
 target_link_libraries(strata_frontends_camera PUBLIC strata::core strata::factors)
 strata_set_warnings(strata_frontends_camera)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_camera)
+strata_export_frontend(strata_frontends_camera)

@@ -5,9 +5,13 @@ find_package(ZLIB REQUIRED)
 file(GLOB STRATA_DATASETS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(strata_frontends_datasets ${STRATA_DATASETS_SOURCES})
 add_library(strata::frontends_datasets ALIAS strata_frontends_datasets)
-target_include_directories(strata_frontends_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(strata_frontends_datasets PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strata_frontends_datasets PUBLIC strata::core strata::factors PRIVATE yaml-cpp ZLIB::ZLIB)
-target_compile_definitions(strata_frontends_datasets PUBLIC
+target_compile_definitions(strata_frontends_datasets PRIVATE
   STRATA_SIM_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/config/sim_default.yaml")
 strata_set_warnings(strata_frontends_datasets)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_datasets)
+strata_export_frontend(strata_frontends_datasets PACKAGES "yaml-cpp" "ZLIB")
+install(FILES config/sim_default.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/strata)

@@ -1,7 +1,10 @@
-# A user project built against an installed Strata: find_package + link, nothing else.
+# A user project built against an installed Strata: find_package + link, nothing else. It uses the
+# core and factors, a dataset reader, the simulator and the LiDAR frontend.
 cmake_minimum_required(VERSION 3.16)
-project(strata_consumer CXX)
+# C as well as C++: PCL's package configuration (found for strata::frontends_lidar) needs it.
+project(strata_consumer C CXX)
 set(CMAKE_CXX_STANDARD 17)
 find_package(Strata REQUIRED)
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE strata::core strata::factors)
+target_link_libraries(consumer PRIVATE strata::core strata::factors strata::frontends_datasets
+  strata::frontends_lidar)
