@@ -3,6 +3,7 @@
 #include <map>
 #include <random>
 #include <strata/core/schur_solver.hpp>
+#include <strata/core/sim3.hpp>
 #include <strata/factors/reprojection_factor.hpp>
 #include <strata/factors/triangulation.hpp>
 #include <strata/frontends/camera/track_bundle_adjustment.hpp>
@@ -45,14 +46,9 @@ PoseErrors alignedPoseErrors(const std::vector<SE3>& truth, const Values& v) {
     src.col(i) = v.at<SE3>(X(i)).translation();
     dst.col(i) = truth[i].translation();
   }
-  const Eigen::Matrix4d S = Eigen::umeyama(src, dst, true);
-  const double scale = S.topLeftCorner<3, 3>().determinant() > 0 ? std::cbrt(S.topLeftCorner<3, 3>().determinant()) : 1.0;
-  const SO3 R(Matrix3(S.topLeftCorner<3, 3>() / scale));
+  const Similarity3 S = Similarity3::fromMatrix(Eigen::umeyama(src, dst, true));
   Values aligned;
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    const SE3& e = v.at<SE3>(X(i));
-    aligned.insert(X(i), SE3(R * e.rotation(), (S * e.translation().homogeneous()).head<3>()));
-  }
+  for (std::size_t i = 0; i < truth.size(); ++i) aligned.insert(X(i), S.transformPose(v.at<SE3>(X(i))));
   return poseErrors(truth, aligned);
 }
 
