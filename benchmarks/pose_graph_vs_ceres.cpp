@@ -1,6 +1,6 @@
 // Pose-graph optimisation, Strata vs Ceres 2.1, on identical residuals in one run, like for like.
 //
-//   bench_pose_graph [FILE ...] [--max-iterations N] [--json]
+//   bench_pose_graph [FILE ...] [--max-iterations N] [--relative-tol T] [--json]
 //
 // Our BetweenFactor<SE3>/<SE2> are wrapped as ceres::CostFunctions (whitened residual and analytic
 // tangent Jacobians, padded to the parameter block's ambient size) on a ceres::Manifold with our
