@@ -12,7 +12,7 @@
 #include <strata/core/optimizer.hpp>
 #include <strata/factors/pose_graph_initialization.hpp>
 #include <strata/factors/pose_graph_io.hpp>
-#include <strata/factors/pose_graph_replay.hpp>
+#include <strata/frontends/datasets/pose_graph_replay.hpp>
 #include <string>
 
 #include "se3_stream.hpp"
@@ -74,13 +74,13 @@ BENCHMARK(BM_IncrementalVsBatchPerPose)->Arg(1000)->Arg(5000)->Iterations(1)->Un
 // LM) for reference.
 template <class T>
 void replaySteps(const PoseGraphFile& file, IncrementalSmoother& smoother, double& total, double& slowest) {
-  PoseGraphReplay replay(file);
+  datasets::PoseGraphReplay replay(file);
   for (std::size_t i = 0; i < replay.numSteps(); ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     Values earlier;
     for (Key k : replay.earlierPoses(i))
       if (smoother.contains(k)) earlier.insert(k, smoother.estimate<T>(k));
-    PoseGraphReplay::Step step = replay.step(i, earlier);
+    datasets::PoseGraphReplay::Step step = replay.step(i, earlier);
     smoother.update(step.factors, step.values);
     benchmark::DoNotOptimize(smoother.estimate<T>(step.pose));
     const double s = seconds(t0);

@@ -10,3 +10,4 @@ target_include_directories(strata_frontends_lidar PUBLIC
 target_link_libraries(strata_frontends_lidar PUBLIC strata::core strata::factors strata_frontends_datasets)
 strata_set_warnings(strata_frontends_lidar)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_lidar)
+strata_export_frontend(strata_frontends_lidar)

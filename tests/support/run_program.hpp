@@ -12,6 +12,7 @@
 #include <string>
 
 #include "temp_files.hpp"
+#include <nlohmann/json.hpp>
 
 namespace strata::testing {
 
@@ -26,6 +27,8 @@ struct ProgramRun {
       if (!line.empty()) last = line;
     return last;
   }
+  /// The --json object of the last line, parsed (nlohmann::json::parse_error when it is not JSON).
+  nlohmann::json json() const { return nlohmann::json::parse(lastLine()); }
 };
 
 inline ProgramRun runProgram(const std::string& program, const std::string& args) {

@@ -36,7 +36,7 @@ struct EqvioTracks {
 /// time order.
 EqvioTracks readEqvioTracks(const std::string& path);
 
-/// The pose at `t_ns` by interpolation on SE(3) (slerp / lerp) between the two neighbours;
+/// The pose at `t_ns` by interpolation on SE(3) (strata::interpolate, the geodesic) between the two neighbours;
 /// false outside the trajectory or across a gap longer than `max_gap_ns`.
 bool interpolatePose(const datasets::Trajectory& trajectory, std::int64_t t_ns, SE3& out,
                      std::int64_t max_gap_ns = 100'000'000);
