@@ -1,0 +1,205 @@
+// track_features DATASET_DIR [--groundtruth GT.csv] [--lut per-frame|fixed|off] [--overlay DIR] [--json]
+// The visual frontend on an EuRoC-layout folder (real EuRoC, or the simulator's output): brightness
+// LUT, KLT tracking with RANSAC on bearings, VisualHealth per frame. With --groundtruth, every track
+// is triangulated from the ground-truth camera poses (T_W_B · T_B_C) and its reprojection RMS
+// measures the tracker alone. --overlay writes one PNG per frame with the tracks drawn.
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cli.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <strata/frontends/camera/eqvio_tracks.hpp>
+#include <strata/frontends/datasets/trajectory_eval.hpp>
+#include <strata/frontends/visual/brightness_lut.hpp>
+#include <strata/frontends/visual/feature_tracker.hpp>
+#include <strata/frontends/visual/track_history.hpp>
+#include <strata/frontends/visual/visual_health.hpp>
+
+using namespace strata;
+using namespace strata::visual;
+namespace fs = std::filesystem;
+
+namespace {
+cv::Mat readGrey(const std::string& path) {
+  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw examples::BadInput("cannot read image", path);
+  return img;
+}
+
+// Ground-truth camera pose of every frame (none outside the ground truth's span).
+std::vector<std::optional<SE3>> cameraPoses(const std::string& gt_path,
+                                            const std::vector<datasets::CameraFrame>& frames,
+                                            const SE3& T_B_C) {
+  std::vector<frontends::StampedPose> gt;
+  for (const auto& p : datasets::readTrajectory(gt_path))
+    gt.push_back(frontends::StampedPose{p.t_ns, p.T_W_B});
+  if (gt.size() < 2) throw examples::BadInput("ground truth needs at least 2 poses", gt_path);
+  std::vector<std::optional<SE3>> out;
+  for (const auto& f : frames) {
+    SE3 T_W_B;
+    out.push_back(frontends::interpolatePose(gt, f.t_ns, T_W_B) ? std::optional<SE3>(T_W_B * T_B_C)
+                                                                : std::nullopt);
+  }
+  return out;
+}
+
+// Tracks as trails (last 10 positions), coloured from red (new) to green (≥ 20 frames); RANSAC
+// outliers as red crosses; the mask border in blue; the verdict on top.
+void drawOverlay(const cv::Mat& grey, const cv::Mat& mask, const FrameTracks& ft, const TrackHistory& hist,
+                 const VisualHealth& h, const std::string& path) {
+  cv::Mat img;
+  cv::cvtColor(grey, img, cv::COLOR_GRAY2BGR);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(img, contours, -1, cv::Scalar(255, 128, 0), 1);
+  auto pt = [](const Vector2& p) {
+    return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+  };
+  for (const auto& f : ft.features) {
+    const double a = std::min(1.0, (f.track_length - 1) / 19.0);
+    const cv::Scalar colour(0, 255 * a, 255 * (1 - a));
+    const auto& obs = hist.tracks().at(f.id);
+    for (std::size_t k = obs.size() > 10 ? obs.size() - 10 : 1; k < obs.size(); ++k)
+      cv::line(img, pt(obs[k - 1].px), pt(obs[k].px), colour, 1, cv::LINE_AA);
+    cv::circle(img, pt(f.px), 2, colour, cv::FILLED, cv::LINE_AA);
+  }
+  for (const auto& p : ft.ransac_outlier_px)
+    cv::drawMarker(img, pt(p), cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 7);
+  const cv::Scalar verdict = h.status == HealthStatus::kHealthy    ? cv::Scalar(0, 200, 0)
+                             : h.status == HealthStatus::kDegraded ? cv::Scalar(0, 200, 255)
+                                                                   : cv::Scalar(0, 0, 255);
+  char text[128];
+  std::snprintf(text, sizeof text, "%s  tracked %d  new %d", healthName(h.status), ft.tracked, ft.detected);
+  cv::putText(img, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, verdict, 1, cv::LINE_AA);
+  if (!h.reason.empty())
+    cv::putText(img, h.reason, cv::Point(4, 28), cv::FONT_HERSHEY_SIMPLEX, 0.32, verdict, 1, cv::LINE_AA);
+  if (!cv::imwrite(path, img)) throw examples::BadInput("cannot write overlay", path);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Track features (KLT + RANSAC on bearings) through an EuRoC-layout folder, with visual health"};
+  std::string dataset, gt_path, lut_name = "off", overlay_dir, health_csv, lut_image;
+  bool json = false;
+  double fov_deg = 0.0;
+  int threads = 1;
+  TrackerOptions opt;
+  HealthThresholds thr;
+  app.add_option("DATASET_DIR", dataset, "folder holding mav0/ (or mav0 itself)")->required();
+  app.add_option("--groundtruth", gt_path,
+                 "ground truth (EuRoC csv, TUM): reprojection RMS of tracks triangulated from it");
+  app.add_option("--lut", lut_name,
+                 "brightness LUT: off, per-frame, fixed (from the first frame or --lut-image)")
+      ->capture_default_str();
+  app.add_option("--lut-image", lut_image, "representative image for --lut fixed (default: the first frame)");
+  app.add_option("--overlay", overlay_dir, "write PNGs with the tracks drawn into this folder");
+  app.add_option("--health-csv", health_csv,
+                 "per-frame health: t_s,status,tracked,detected,outlier_share,spread,reason");
+  app.add_option("--fov-deg", fov_deg, "field of view of an equidistant lens (default: the model's, 195)");
+  app.add_option("--max-features", opt.max_features, "target feature count")->capture_default_str();
+  app.add_option("--min-distance", opt.min_distance_px, "minimum feature spacing, px")->capture_default_str();
+  app.add_option("--threads", threads, "OpenCV threads (1: the one-core budget of the drones)")
+      ->capture_default_str();
+  app.add_flag("--json", json, "print one JSON object as the last line");
+  return examples::runProgram(app, argc, argv, [&]() {
+    const LutMode lut_mode = parseLutMode(lut_name);
+    if (threads < 1) throw examples::BadInput("must be >= 1", "--threads");
+    cv::setNumThreads(threads == 1 ? 0 : threads);
+    if (!fs::is_directory(dataset)) throw examples::BadInput("dataset folder not found", dataset);
+    const datasets::EurocDataset data = datasets::loadEuroc(dataset);
+    if (data.cam0.empty() || !data.cam0_calibration)
+      throw examples::BadInput("no cam0/ with data.csv and sensor.yaml", dataset);
+    const Camera camera = cameraFromCalibration(*data.cam0_calibration, CameraOptions{fov_deg});
+    std::vector<std::optional<SE3>> poses;
+    if (!gt_path.empty()) poses = cameraPoses(gt_path, data.cam0, data.cam0_calibration->T_B_C);
+    if (!overlay_dir.empty()) fs::create_directories(overlay_dir);
+    std::ofstream hcsv;
+    if (!health_csv.empty()) {
+      hcsv.open(health_csv);
+      if (!hcsv) throw examples::BadInput("cannot write", health_csv);
+      hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,reason\n";
+    }
+
+    FeatureTracker tracker(camera, opt);
+    const BrightnessLut fixed_lut =
+        lut_mode == LutMode::kFixed
+            ? BrightnessLut::fromImage(readGrey(lut_image.empty() ? data.cam0.front().image_path : lut_image))
+            : BrightnessLut();
+    TrackHistory history;
+    std::vector<double> frame_ms, features;
+    int failed = 0, degraded = 0;
+    double first_failed_s = std::numeric_limits<double>::quiet_NaN();
+    const std::int64_t t0_ns = data.cam0.front().t_ns;
+    for (std::size_t k = 0; k < data.cam0.size(); ++k) {
+      const cv::Mat raw = readGrey(data.cam0[k].image_path);
+      if (raw.cols != camera.width() || raw.rows != camera.height())
+        throw examples::BadInput("image size differs from sensor.yaml's resolution", data.cam0[k].image_path);
+      const auto start = std::chrono::steady_clock::now();
+      const cv::Mat img = applyLut(lut_mode, raw, fixed_lut);
+      const FrameTracks& ft = tracker.track(img, data.cam0[k].t_ns);
+      const VisualHealth h = assessHealth(ft, camera, {}, thr);
+      frame_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      history.add(static_cast<int>(k), ft);
+      features.push_back(static_cast<double>(ft.features.size()));
+      const double t_s = 1e-9 * static_cast<double>(data.cam0[k].t_ns - t0_ns);
+      if (h.status == HealthStatus::kFailed && failed++ == 0) first_failed_s = t_s;
+      if (h.status == HealthStatus::kDegraded) ++degraded;
+      if (hcsv)
+        hcsv << t_s << "," << healthName(h.status) << "," << ft.tracked << "," << ft.detected << ","
+             << h.outlier_share << "," << h.outlier_spread << ",\"" << h.reason << "\"\n";
+      if (!overlay_dir.empty())
+        drawOverlay(img, tracker.validMask(), ft, history, h,
+                    (fs::path(overlay_dir) / (std::to_string(data.cam0[k].t_ns) + ".png")).string());
+      if (k % 100 == 99) std::fprintf(stderr, "\rframe %zu / %zu", k + 1, data.cam0.size());
+    }
+    if (data.cam0.size() >= 100) std::fprintf(stderr, "\n");
+
+    std::vector<double> lengths, drift;
+    for (int l : history.lengths()) lengths.push_back(l);
+    // Drift: net pixel displacement, first to last frame, of tracks at least 20 frames long.
+    for (const auto& [id, obs] : history.tracks())
+      if (obs.size() >= 20) drift.push_back((obs.back().px - obs.front().px).norm());
+    ReprojectionStats rep;
+    rep.rms_px = std::numeric_limits<double>::quiet_NaN();
+    if (!poses.empty()) rep = reprojectionFromPoses(history, poses, camera);
+    double mean_ms = 0.0, max_ms = 0.0, mean_features = 0.0;
+    for (double v : frame_ms) mean_ms += v / frame_ms.size(), max_ms = std::max(max_ms, v);
+    for (double v : features) mean_features += v / features.size();
+    const std::size_t n = data.cam0.size();
+    std::printf(
+        "%zu frames (%s, %d x %d), LUT %s: %.1f features per frame, median track length %.0f frames\n", n,
+        camera.name().c_str(), camera.width(), camera.height(), lutModeName(lut_mode), mean_features,
+        quantile(lengths, 0.5));
+    std::printf("health: %zu healthy, %d degraded, %d failed", n - failed - degraded, degraded, failed);
+    if (failed) std::printf(" (first failed at %.2f s)", first_failed_s);
+    std::printf("\ntime per frame: mean %.2f ms, max %.2f ms\n", mean_ms, max_ms);
+    if (!drift.empty())
+      std::printf("drift of %zu tracks >= 20 frames: median %.2f px, 95%% %.2f px\n", drift.size(),
+                  quantile(drift, 0.5), quantile(drift, 0.95));
+    if (!poses.empty())
+      std::printf("reprojection RMS of %zu tracks triangulated from ground truth: %.3f px (%zu refused)\n",
+                  rep.triangulated, rep.rms_px, rep.refused);
+    if (json) {
+      examples::JsonObject j;
+      j.add("frames", n)
+          .add("mean_features", mean_features)
+          .add("median_track_length", quantile(lengths, 0.5));
+      j.add("reprojection_rms_px", rep.rms_px).add("mean_ms", mean_ms).add("max_ms", max_ms);
+      j.add("failed_frames", failed).add("first_failed_s", first_failed_s);
+      j.add("degraded_frames", degraded).add("healthy_frames", static_cast<long>(n) - failed - degraded);
+      j.add("triangulated_tracks", rep.triangulated).add("refused_tracks", rep.refused);
+      j.add("median_drift_px", quantile(drift, 0.5))
+          .add("lut", lutModeName(lut_mode))
+          .add("camera", camera.name());
+      std::cout << j.str() << std::endl;
+    }
+    return 0;
+  });
+}

@@ -1,0 +1,105 @@
+// KLT feature tracker (the VINS-Mono front end's design, Qin et al., T-RO 2018, §IV-A), on any
+// camera model of camera.hpp:
+//   1. pyramidal Lucas-Kanade (Bouguet 2000) from the previous frame, started at the position a
+//      constant image velocity predicts (the feature's last flow; for a new feature the median flow
+//      of the tracked ones), then back again: a track
+//      whose backward result misses its start by more than fb_threshold_px is dropped (Kalal et al.,
+//      "Forward-Backward Error", ICPR 2010);
+//   2. tracks leaving the valid-pixel mask (a fisheye's black border) or whose pixel does not
+//      unproject are dropped;
+//   3. RANSAC on the bearings of the survivors (bearing_ransac.hpp) drops those that disagree
+//      with the frame-to-frame epipolar geometry;
+//   4. tracks closer than min_distance_px to a longer track are dropped (long tracks win);
+//   5. Shi-Tomasi corners (Shi & Tomasi, CVPR 1994) top the count up to max_features, at least
+//      min_distance_px from every track and inside the mask.
+// Each feature keeps its id while tracked; its track length counts the frames it was seen in.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <strata/frontends/visual/bearing_ransac.hpp>
+#include <strata/frontends/visual/camera.hpp>
+
+namespace strata::visual {
+
+struct TrackerOptions {
+  int max_features = 150;         ///< target count (VINS-Mono's MAX_CNT); more costs tracking time
+  double min_distance_px = 25.0;  ///< spacing of features: spreads them over the image (VINS: 30)
+  double quality_level = 0.01;    ///< Shi-Tomasi: corners weaker than this × the strongest are ignored
+  int block_size = 3;             ///< Shi-Tomasi structure-tensor window
+  int window_px = 21;             ///< LK window side; larger tolerates blur, costs time, smears edges
+  int pyramid_levels = 3;         ///< LK pyramid levels above the image: motion up to ~2^levels × window/2
+  int lk_iterations = 30;
+  /// Start LK where the last flow predicts: fewer losses and wrong matches under fast turns, at no
+  /// cost when the camera is still.
+  bool predict_flow = true;
+  double lk_epsilon = 0.01;
+  double fb_threshold_px = 0.5;  ///< forward-backward disagreement beyond which a track is dropped
+  /// RANSAC inlier threshold, pixels; converted to an angle with the focal length.
+  double ransac_threshold_px = 1.0;
+  double ransac_confidence = 0.99;
+  int ransac_max_iterations = 200;
+  int mask_margin_px = 10;  ///< the valid mask is eroded by this (LK windows stay off the border)
+};
+
+struct Feature {
+  std::uint64_t id = 0;
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+  Eigen::Vector3d bearing = Eigen::Vector3d::UnitZ();  ///< unit, camera frame
+  int track_length = 1;                                ///< frames seen in, this one included
+  Eigen::Vector2d flow_px = Eigen::Vector2d::Zero();   ///< displacement since the previous frame
+};
+
+/// Wall time of each stage of the last track() call, milliseconds.
+struct TrackerTiming {
+  double pyramid_ms = 0.0, tracking_ms = 0.0, ransac_ms = 0.0, detection_ms = 0.0, total_ms = 0.0;
+};
+
+struct FrameTracks {
+  std::int64_t t_ns = 0;
+  std::vector<Feature> features;  ///< tracked ones first (track_length ≥ 2), then new ones
+  int tracked = 0;                ///< features carried over from the previous frame
+  int detected = 0;               ///< new features this frame
+  int lost_lk = 0, lost_fb = 0, lost_mask = 0, lost_spacing = 0;
+  /// RANSAC between the previous and this frame: pairs tested and pixels (this frame) of the
+  /// rejected ones. ransac_tested == 0 when there were too few pairs to fit a model.
+  int ransac_tested = 0;
+  std::vector<Eigen::Vector2d> ransac_outlier_px;
+  std::vector<Eigen::Vector2d> ransac_inlier_px;
+  TrackerTiming timing;
+};
+
+class FeatureTracker {
+ public:
+  /// `valid_mask`: CV_8U, 255 where features may live; empty → validPixelMask(camera, margin).
+  FeatureTracker(const Camera& camera, const TrackerOptions& options = {}, cv::Mat valid_mask = {});
+
+  /// Tracks into `image` (CV_8UC1, the camera's size) taken at t_ns; stamps must increase.
+  const FrameTracks& track(const cv::Mat& image, std::int64_t t_ns);
+
+  const FrameTracks& last() const { return out_; }
+  const cv::Mat& validMask() const { return mask_; }
+  const Camera& camera() const { return camera_; }
+  const TrackerOptions& options() const { return options_; }
+
+ private:
+  void trackFromPrevious(std::vector<Feature>& previous, std::vector<Feature>& current);
+  void rejectByRansac(const std::vector<Feature>& previous, std::vector<Feature>& current);
+  void enforceSpacing(std::vector<Feature>& features, cv::Mat& free_mask);
+  void detectNew(const cv::Mat& image, const cv::Mat& free_mask, std::vector<Feature>& features);
+
+  Camera camera_;
+  TrackerOptions options_;
+  cv::Mat mask_;
+  std::vector<cv::Mat> prev_pyramid_, pyramid_;
+  std::vector<Feature> prev_features_;
+  std::uint64_t next_id_ = 0;
+  std::int64_t last_t_ns_ = 0;
+  bool has_previous_ = false;
+  FrameTracks out_;
+};
+
+}  // namespace strata::visual

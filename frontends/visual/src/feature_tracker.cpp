@@ -1,0 +1,207 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <stdexcept>
+#include <strata/frontends/visual/feature_tracker.hpp>
+
+namespace strata::visual {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool inMask(const cv::Mat& mask, const Eigen::Vector2d& px) {
+  const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+  return u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask.at<std::uint8_t>(v, u) != 0;
+}
+}  // namespace
+
+FeatureTracker::FeatureTracker(const Camera& camera, const TrackerOptions& options, cv::Mat valid_mask)
+    : camera_(camera), options_(options) {
+  if (options.max_features < 1) throw std::invalid_argument("FeatureTracker: max_features must be >= 1");
+  if (options.window_px < 3 || options.pyramid_levels < 0)
+    throw std::invalid_argument("FeatureTracker: window_px must be >= 3 and pyramid_levels >= 0");
+  if (!(options.min_distance_px >= 0.0 && options.fb_threshold_px > 0.0 && options.ransac_threshold_px > 0.0))
+    throw std::invalid_argument("FeatureTracker: distances and thresholds must be positive");
+  if (valid_mask.empty()) {
+    mask_ = validPixelMask(camera, options.mask_margin_px);
+  } else {
+    if (valid_mask.type() != CV_8UC1 || valid_mask.cols != camera.width() ||
+        valid_mask.rows != camera.height())
+      throw std::invalid_argument("FeatureTracker: valid_mask must be CV_8UC1 of the camera's size");
+    mask_ = valid_mask.clone();
+  }
+}
+
+const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns) {
+  if (image.type() != CV_8UC1 || image.cols != camera_.width() || image.rows != camera_.height())
+    throw std::invalid_argument("FeatureTracker::track: image must be CV_8UC1 of " +
+                                std::to_string(camera_.width()) + " x " + std::to_string(camera_.height()) +
+                                " (frame " + std::to_string(t_ns) + " ns)");
+  if (has_previous_ && t_ns <= last_t_ns_)
+    throw std::invalid_argument("FeatureTracker::track: stamp " + std::to_string(t_ns) +
+                                " ns does not increase (previous " + std::to_string(last_t_ns_) + " ns)");
+  const auto t_start = Clock::now();
+  out_ = FrameTracks{};
+  out_.t_ns = t_ns;
+
+  auto t0 = Clock::now();
+  const cv::Size win(options_.window_px, options_.window_px);
+  std::swap(prev_pyramid_, pyramid_);
+  cv::buildOpticalFlowPyramid(image, pyramid_, win, options_.pyramid_levels, true);
+  out_.timing.pyramid_ms = msSince(t0);
+
+  std::vector<Feature> features;
+  if (has_previous_ && !prev_features_.empty()) {
+    t0 = Clock::now();
+    std::vector<Feature> previous = prev_features_;
+    trackFromPrevious(previous, features);
+    out_.timing.tracking_ms = msSince(t0);
+    t0 = Clock::now();
+    rejectByRansac(previous, features);
+    out_.timing.ransac_ms = msSince(t0);
+  }
+  t0 = Clock::now();
+  cv::Mat free_mask = mask_.clone();
+  enforceSpacing(features, free_mask);
+  out_.tracked = static_cast<int>(features.size());
+  detectNew(image, free_mask, features);
+  out_.timing.detection_ms = msSince(t0);
+
+  out_.features = features;
+  prev_features_ = std::move(features);
+  has_previous_ = true;
+  last_t_ns_ = t_ns;
+  out_.timing.total_ms = msSince(t_start);
+  return out_;
+}
+
+// Steps 1-2: forward LK, backward LK, mask and unprojection checks. `previous` keeps, in step with
+// `current`, the features as they were in the previous frame.
+void FeatureTracker::trackFromPrevious(std::vector<Feature>& previous, std::vector<Feature>& current) {
+  std::vector<cv::Point2f> p0, p1, p0_back;
+  // The median flow of the tracked features predicts the new ones (component-wise median).
+  std::vector<double> fx, fy;
+  for (const auto& f : previous)
+    if (f.track_length >= 2) fx.push_back(f.flow_px.x()), fy.push_back(f.flow_px.y());
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const Eigen::Vector2d global_flow(median(fx), median(fy));
+  for (const auto& f : previous) {
+    p0.emplace_back(static_cast<float>(f.px.x()), static_cast<float>(f.px.y()));
+    const Eigen::Vector2d guess = f.px + (!options_.predict_flow ? Eigen::Vector2d::Zero()
+                                          : f.track_length >= 2  ? f.flow_px
+                                                                 : global_flow);
+    p1.emplace_back(static_cast<float>(guess.x()), static_cast<float>(guess.y()));
+  }
+  std::vector<unsigned char> status, status_back;
+  std::vector<float> err;
+  const cv::Size win(options_.window_px, options_.window_px);
+  const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.lk_iterations,
+                              options_.lk_epsilon);
+  cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid_, p0, p1, status, err, win, options_.pyramid_levels, term,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(pyramid_, prev_pyramid_, p1, p0_back, status_back, err, win,
+                           options_.pyramid_levels, term);
+  std::vector<Feature> kept_previous;
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    if (!status[i] || !status_back[i]) {
+      ++out_.lost_lk;
+      continue;
+    }
+    const double fb = std::hypot(p0_back[i].x - p0[i].x, p0_back[i].y - p0[i].y);
+    if (!(fb <= options_.fb_threshold_px)) {
+      ++out_.lost_fb;
+      continue;
+    }
+    Feature f = previous[i];
+    f.px = Eigen::Vector2d(p1[i].x, p1[i].y);
+    f.flow_px = f.px - previous[i].px;
+    const auto b = inMask(mask_, f.px) ? camera_.unproject(f.px) : std::nullopt;
+    if (!b) {
+      ++out_.lost_mask;
+      continue;
+    }
+    f.bearing = *b;
+    ++f.track_length;
+    kept_previous.push_back(previous[i]);
+    current.push_back(f);
+  }
+  previous = std::move(kept_previous);
+}
+
+// Step 3: epipolar RANSAC between the two frames' bearings.
+void FeatureTracker::rejectByRansac(const std::vector<Feature>& previous, std::vector<Feature>& current) {
+  std::vector<Eigen::Vector3d> b0, b1;
+  for (std::size_t i = 0; i < current.size(); ++i) {
+    b0.push_back(previous[i].bearing);
+    b1.push_back(current[i].bearing);
+  }
+  BearingRansacOptions ro;
+  ro.threshold_rad = options_.ransac_threshold_px / camera_.focalLength();
+  ro.confidence = options_.ransac_confidence;
+  ro.max_iterations = options_.ransac_max_iterations;
+  ro.seed = static_cast<std::uint64_t>(out_.t_ns);
+  const BearingRansacResult r = ransacEssential(b0, b1, ro);
+  if (!r.estimated) return;
+  out_.ransac_tested = static_cast<int>(current.size());
+  std::vector<Feature> kept;
+  for (std::size_t i = 0; i < current.size(); ++i) {
+    if (r.inlier[i]) {
+      out_.ransac_inlier_px.push_back(current[i].px);
+      kept.push_back(current[i]);
+    } else {
+      out_.ransac_outlier_px.push_back(current[i].px);
+    }
+  }
+  current = std::move(kept);
+}
+
+// Step 4: longest tracks first; each one claims a disc of radius min_distance_px.
+void FeatureTracker::enforceSpacing(std::vector<Feature>& features, cv::Mat& free_mask) {
+  std::stable_sort(features.begin(), features.end(),
+                   [](const Feature& a, const Feature& b) { return a.track_length > b.track_length; });
+  const int radius = static_cast<int>(std::lround(options_.min_distance_px));
+  std::vector<Feature> kept;
+  for (const auto& f : features) {
+    if (!inMask(free_mask, f.px)) {
+      ++out_.lost_spacing;
+      continue;
+    }
+    if (radius > 0)
+      cv::circle(free_mask,
+                 cv::Point(static_cast<int>(std::lround(f.px.x())), static_cast<int>(std::lround(f.px.y()))),
+                 radius, cv::Scalar(0), cv::FILLED);
+    kept.push_back(f);
+  }
+  features = std::move(kept);
+}
+
+// Step 5: Shi-Tomasi corners in the free part of the mask, up to the target count.
+void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& free_mask,
+                               std::vector<Feature>& features) {
+  const int wanted = options_.max_features - static_cast<int>(features.size());
+  if (wanted <= 0) return;
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(image, corners, wanted, options_.quality_level,
+                          std::max(1.0, options_.min_distance_px), free_mask, options_.block_size);
+  for (const auto& c : corners) {
+    Feature f;
+    f.px = Eigen::Vector2d(c.x, c.y);
+    const auto b = camera_.unproject(f.px);
+    if (!b) continue;
+    f.bearing = *b;
+    f.id = next_id_++;
+    features.push_back(f);
+    ++out_.detected;
+  }
+}
+
+}  // namespace strata::visual

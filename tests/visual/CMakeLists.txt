@@ -1,0 +1,8 @@
+if(NOT TARGET strata_frontends_visual)
+  return()
+endif()
+strata_add_test(test_visual_camera test_visual_camera.cpp LIBS strata_frontends_visual)
+strata_add_test(test_brightness_lut test_brightness_lut.cpp LIBS strata_frontends_visual)
+strata_add_test(test_bearing_ransac test_bearing_ransac.cpp LIBS strata_frontends_visual)
+strata_add_test(test_feature_tracker test_feature_tracker.cpp LIBS strata_frontends_visual)
+strata_add_test(test_visual_health test_visual_health.cpp LIBS strata_frontends_visual)

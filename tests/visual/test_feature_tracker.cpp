@@ -1,0 +1,112 @@
+// The tracker on synthetic textured images moved by a known homography (a turning camera): tracks
+// follow the motion to a fraction of a pixel, persist, keep their ids, and RANSAC removes
+// features on independently moving patches (injected outliers).
+#include <catch2/catch.hpp>
+#include <map>
+#include <strata/frontends/visual/feature_tracker.hpp>
+#include <strata/frontends/visual/track_history.hpp>
+
+#include "homography_sequence.hpp"
+
+using namespace strata;
+using namespace strata::visual;
+
+namespace {
+const cv::Matx33d kK(450, 0, 319.5, 0, 450, 239.5, 0, 0, 1);
+Camera pinhole() { return Camera(PinholeCamera(PinholeIntrinsics{450, 450, 319.5, 239.5}), 640, 480); }
+
+// Per-frame motion error of every track against the homography, and its RMS.
+double trackRms(const TrackHistory& h, const testing::HomographySequence& s, int* steps = nullptr) {
+  double sum2 = 0.0;
+  int n = 0;
+  for (const auto& [id, obs] : h.tracks())
+    for (std::size_t k = 1; k < obs.size(); ++k) {
+      const cv::Point2d p =
+          s.map(obs[k - 1].frame, obs[k].frame, cv::Point2d(obs[k - 1].px.x(), obs[k - 1].px.y()));
+      sum2 += std::pow(p.x - obs[k].px.x(), 2) + std::pow(p.y - obs[k].px.y(), 2);
+      ++n;
+    }
+  if (steps) *steps = n;
+  return std::sqrt(sum2 / std::max(1, n));
+}
+}  // namespace
+
+TEST_CASE("Tracks follow a turning camera to a fraction of a pixel and persist", "[visual][tracker]") {
+  const auto seq =
+      testing::turningCamera(testing::blockTexture(640, 480, 7), kK, 40, 8.0, 30, 1.0);  // peak 1.7°/frame
+  FeatureTracker tracker(pinhole());
+  TrackHistory hist;
+  int tracked_sum = 0;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    const FrameTracks& ft = tracker.track(seq.frames[k], static_cast<std::int64_t>(k) * 50'000'000);
+    hist.add(static_cast<int>(k), ft);
+    if (k > 0) tracked_sum += ft.tracked;
+    for (const auto& f : ft.features) {
+      CHECK(std::abs(f.bearing.norm() - 1.0) < 1e-12);
+      CHECK(f.track_length >= 1);
+    }
+  }
+  int steps = 0;
+  const double rms = trackRms(hist, seq, &steps);
+  std::vector<double> lengths;
+  for (int l : hist.lengths()) lengths.push_back(l);
+  const double median = quantile(lengths, 0.5);
+  INFO("frame-to-frame RMS " << rms << " px over " << steps << " steps; median track length " << median
+                             << " frames; " << tracked_sum / 39.0 << " tracked per frame");
+  CHECK(steps > 2000);
+  CHECK(rms < 0.3);
+  CHECK(median >= 10);
+  // Ids persist: a track's positions, chained through the homographies, stay with the texture.
+  double worst_chain = 0.0;
+  for (const auto& [id, obs] : hist.tracks()) {
+    if (obs.size() < 15) continue;
+    const cv::Point2d p =
+        seq.map(obs.front().frame, obs.back().frame, cv::Point2d(obs.front().px.x(), obs.front().px.y()));
+    worst_chain = std::max(worst_chain, std::hypot(p.x - obs.back().px.x(), p.y - obs.back().px.y()));
+  }
+  CHECK(worst_chain < 2.0);
+}
+
+TEST_CASE("RANSAC removes features on independently moving patches", "[visual][tracker]") {
+  auto seq = testing::turningCamera(testing::blockTexture(640, 480, 9), kK, 20, 6.0, 20, 1.0);
+  // Six textured patches that slide 3 px per frame to the right, against the camera's motion.
+  const cv::Mat patch_tex = testing::blockTexture(64, 64, 99);
+  std::vector<cv::Rect> patches;
+  for (int i = 0; i < 6; ++i) patches.emplace_back(60 + 90 * i, 80 + 50 * (i % 3), 48, 48);
+  for (std::size_t k = 0; k < seq.frames.size(); ++k)
+    for (auto r : patches) {
+      r.x += 3 * static_cast<int>(k);
+      patch_tex(cv::Rect(8, 8, 48, 48)).copyTo(seq.frames[k](r));
+    }
+  // Every surviving step of a track is checked against the camera's motion: 1.5 px off means it
+  // came from a patch.
+  FeatureTracker tracker(pinhole());
+  int outliers = 0, bad_survivors = 0;
+  std::map<std::uint64_t, Vector2> prev;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    const FrameTracks& ft = tracker.track(seq.frames[k], static_cast<std::int64_t>(k) * 50'000'000);
+    outliers += static_cast<int>(ft.ransac_outlier_px.size());
+    std::map<std::uint64_t, Vector2> now;
+    for (const auto& f : ft.features) {
+      now[f.id] = f.px;
+      const auto it = prev.find(f.id);
+      if (it == prev.end()) continue;
+      const cv::Point2d p =
+          seq.map(static_cast<int>(k) - 1, static_cast<int>(k), cv::Point2d(it->second.x(), it->second.y()));
+      if (std::hypot(p.x - f.px.x(), p.y - f.px.y()) > 1.5) ++bad_survivors;
+    }
+    prev = now;
+  }
+  INFO(outliers << " RANSAC outliers, " << bad_survivors << " surviving steps off the camera motion");
+  CHECK(outliers >= 20);
+  CHECK(bad_survivors <= 2);
+}
+
+TEST_CASE("The tracker refuses wrong images and stamps", "[visual][tracker]") {
+  FeatureTracker tracker(pinhole());
+  CHECK_THROWS_AS(tracker.track(cv::Mat(100, 100, CV_8U, cv::Scalar(0)), 0), std::invalid_argument);
+  const cv::Mat img = testing::blockTexture(640, 480, 1);
+  tracker.track(img, 10);
+  CHECK_THROWS_WITH(tracker.track(img, 10), Catch::Contains("does not increase"));
+  CHECK_THROWS_AS(FeatureTracker(pinhole(), TrackerOptions{0}), std::invalid_argument);
+}
