@@ -7,6 +7,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <time.h>
+
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cli.hpp>
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include <iostream>
 #include <strata/frontends/camera/eqvio_tracks.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
+#include <strata/frontends/visual/bearing_ransac.hpp>
 #include <strata/frontends/visual/brightness_lut.hpp>
 #include <strata/frontends/visual/feature_tracker.hpp>
 #include <strata/frontends/visual/track_history.hpp>
@@ -80,6 +84,57 @@ void drawOverlay(const cv::Mat& grey, const cv::Mat& mask, const FrameTracks& ft
     cv::putText(img, h.reason, cv::Point(4, 28), cv::FONT_HERSHEY_SIMPLEX, 0.32, verdict, 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw examples::BadInput("cannot write overlay", path);
 }
+
+// CPU time of this thread, ms: on a shared machine it is what the frontend costs, wall time is
+// inflated by the other processes.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Drift {
+  std::vector<double> raw_px, after_rotation_px, after_fit_px;
+  double gt_rotation_deg = std::numeric_limits<double>::quiet_NaN(), fit_rotation_deg = 0.0;
+};
+
+// Net displacement, first to last frame, of tracks at least 20 frames long; with poses, also what
+// is left after the camera's rotation between those frames (ground truth) is taken out, and what
+// is left after the one rotation that fits the tracks' first and last bearings best (the tracks'
+// disagreement with each other: wander, plus parallax of the translation).
+Drift trackDrift(const TrackHistory& history, const std::vector<std::optional<SE3>>& poses,
+                 const Camera& camera) {
+  Drift d;
+  for (const auto& [id, obs] : history.tracks()) {
+    if (obs.size() < 20) continue;
+    d.raw_px.push_back((obs.back().px - obs.front().px).norm());
+    const auto a = static_cast<std::size_t>(obs.front().frame),
+               b = static_cast<std::size_t>(obs.back().frame);
+    if (b >= poses.size() || !poses[a] || !poses[b]) continue;
+    const SO3 R_b_a = poses[b]->rotation().inverse() * poses[a]->rotation();
+    Vector2 uv;
+    if (camera.project(R_b_a * obs.front().bearing, uv))
+      d.after_rotation_px.push_back((obs.back().px - uv).norm());
+    d.gt_rotation_deg = R_b_a.log().norm() * 180.0 / M_PI;  // the longest tracks span the whole run
+  }
+  // Best-fit rotation over the tracks that span the whole run.
+  std::vector<Vector3> b0, b1;
+  std::vector<Vector2> px1;
+  for (const auto& [id, obs] : history.tracks())
+    if (obs.size() >= 20)
+      b0.push_back(obs.front().bearing), b1.push_back(obs.back().bearing), px1.push_back(obs.back().px);
+  if (b0.size() >= 3) {
+    std::vector<int> all(b0.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    const Eigen::Matrix3d R = rotationFromBearings(b0, b1, all);
+    d.fit_rotation_deg = Eigen::AngleAxisd(R).angle() * 180.0 / M_PI;
+    for (std::size_t i = 0; i < b0.size(); ++i) {
+      Vector2 uv;
+      if (camera.project(R * b0[i], uv)) d.after_fit_px.push_back((px1[i] - uv).norm());
+    }
+  }
+  return d;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -100,10 +155,14 @@ int main(int argc, char** argv) {
   app.add_option("--lut-image", lut_image, "representative image for --lut fixed (default: the first frame)");
   app.add_option("--overlay", overlay_dir, "write PNGs with the tracks drawn into this folder");
   app.add_option("--health-csv", health_csv,
-                 "per-frame health: t_s,status,tracked,detected,outlier_share,spread,reason");
+                 "per-frame health: t_s,status,tracked,detected,outlier_share,spread,snr,reason");
   app.add_option("--fov-deg", fov_deg, "field of view of an equidistant lens (default: the model's, 195)");
   app.add_option("--max-features", opt.max_features, "target feature count")->capture_default_str();
-  app.add_option("--min-distance", opt.min_distance_px, "minimum feature spacing, px")->capture_default_str();
+  app.add_option("--min-distance", opt.min_distance_px,
+                 "minimum feature spacing, px (default: from the image size)");
+  app.add_option("--min-corner-snr", opt.min_corner_snr,
+                 "corners weaker than this over the noise are refused")
+      ->capture_default_str();
   app.add_option("--threads", threads, "OpenCV threads (1: the one-core budget of the drones)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line");
@@ -123,7 +182,7 @@ int main(int argc, char** argv) {
     if (!health_csv.empty()) {
       hcsv.open(health_csv);
       if (!hcsv) throw examples::BadInput("cannot write", health_csv);
-      hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,reason\n";
+      hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,snr,reason\n";
     }
 
     FeatureTracker tracker(camera, opt);
@@ -132,7 +191,9 @@ int main(int argc, char** argv) {
             ? BrightnessLut::fromImage(readGrey(lut_image.empty() ? data.cam0.front().image_path : lut_image))
             : BrightnessLut();
     TrackHistory history;
-    std::vector<double> frame_ms, features;
+    std::vector<double> frame_ms, cpu_ms, features;
+    double stage[4] = {0, 0, 0, 0};
+    long lost[5] = {0, 0, 0, 0, 0};
     int failed = 0, degraded = 0;
     double first_failed_s = std::numeric_limits<double>::quiet_NaN();
     const std::int64_t t0_ns = data.cam0.front().t_ns;
@@ -141,11 +202,18 @@ int main(int argc, char** argv) {
       if (raw.cols != camera.width() || raw.rows != camera.height())
         throw examples::BadInput("image size differs from sensor.yaml's resolution", data.cam0[k].image_path);
       const auto start = std::chrono::steady_clock::now();
+      const double cpu_start = threadCpuMs();
       const cv::Mat img = applyLut(lut_mode, raw, fixed_lut);
       const FrameTracks& ft = tracker.track(img, data.cam0[k].t_ns);
-      const VisualHealth h = assessHealth(ft, camera, {}, thr);
+      const ImageQuality quality = measureImageQuality(raw, tracker.validMask());
+      const VisualHealth h = assessHealth(ft, camera, &quality, {}, thr);
       frame_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      cpu_ms.push_back(threadCpuMs() - cpu_start);
+      stage[0] += ft.timing.pyramid_ms, stage[1] += ft.timing.tracking_ms, stage[2] += ft.timing.ransac_ms;
+      stage[3] += ft.timing.detection_ms;
+      lost[0] += ft.lost_lk, lost[1] += ft.lost_fb, lost[2] += ft.lost_mask;
+      lost[3] += static_cast<long>(ft.ransac_outlier_px.size()), lost[4] += ft.lost_spacing;
       history.add(static_cast<int>(k), ft);
       features.push_back(static_cast<double>(ft.features.size()));
       const double t_s = 1e-9 * static_cast<double>(data.cam0[k].t_ns - t0_ns);
@@ -153,7 +221,7 @@ int main(int argc, char** argv) {
       if (h.status == HealthStatus::kDegraded) ++degraded;
       if (hcsv)
         hcsv << t_s << "," << healthName(h.status) << "," << ft.tracked << "," << ft.detected << ","
-             << h.outlier_share << "," << h.outlier_spread << ",\"" << h.reason << "\"\n";
+             << h.outlier_share << "," << h.outlier_spread << "," << h.snr << ",\"" << h.reason << "\"\n";
       if (!overlay_dir.empty())
         drawOverlay(img, tracker.validMask(), ft, history, h,
                     (fs::path(overlay_dir) / (std::to_string(data.cam0[k].t_ns) + ".png")).string());
@@ -161,16 +229,15 @@ int main(int argc, char** argv) {
     }
     if (data.cam0.size() >= 100) std::fprintf(stderr, "\n");
 
-    std::vector<double> lengths, drift;
+    std::vector<double> lengths;
     for (int l : history.lengths()) lengths.push_back(l);
-    // Drift: net pixel displacement, first to last frame, of tracks at least 20 frames long.
-    for (const auto& [id, obs] : history.tracks())
-      if (obs.size() >= 20) drift.push_back((obs.back().px - obs.front().px).norm());
+    const Drift drift = trackDrift(history, poses, camera);
     ReprojectionStats rep;
     rep.rms_px = std::numeric_limits<double>::quiet_NaN();
     if (!poses.empty()) rep = reprojectionFromPoses(history, poses, camera);
-    double mean_ms = 0.0, max_ms = 0.0, mean_features = 0.0;
+    double mean_ms = 0.0, max_ms = 0.0, mean_cpu_ms = 0.0, max_cpu_ms = 0.0, mean_features = 0.0;
     for (double v : frame_ms) mean_ms += v / frame_ms.size(), max_ms = std::max(max_ms, v);
+    for (double v : cpu_ms) mean_cpu_ms += v / cpu_ms.size(), max_cpu_ms = std::max(max_cpu_ms, v);
     for (double v : features) mean_features += v / features.size();
     const std::size_t n = data.cam0.size();
     std::printf(
@@ -179,10 +246,24 @@ int main(int argc, char** argv) {
         quantile(lengths, 0.5));
     std::printf("health: %zu healthy, %d degraded, %d failed", n - failed - degraded, degraded, failed);
     if (failed) std::printf(" (first failed at %.2f s)", first_failed_s);
-    std::printf("\ntime per frame: mean %.2f ms, max %.2f ms\n", mean_ms, max_ms);
-    if (!drift.empty())
-      std::printf("drift of %zu tracks >= 20 frames: median %.2f px, 95%% %.2f px\n", drift.size(),
-                  quantile(drift, 0.5), quantile(drift, 0.95));
+    std::printf("\ntime per frame: mean %.2f ms, max %.2f ms (thread CPU: mean %.2f ms, max %.2f ms)\n",
+                mean_ms, max_ms, mean_cpu_ms, max_cpu_ms);
+    std::printf("stages, mean ms: pyramid %.2f, tracking %.2f, ransac %.2f, detection %.2f\n", stage[0] / n,
+                stage[1] / n, stage[2] / n, stage[3] / n);
+    std::printf(
+        "tracks lost: %ld by LK, %ld forward-backward, %ld leaving the mask, %ld RANSAC, %ld spacing\n",
+        lost[0], lost[1], lost[2], lost[3], lost[4]);
+    if (!drift.raw_px.empty())
+      std::printf("drift of %zu tracks >= 20 frames: median %.2f px, 95%% %.2f px\n", drift.raw_px.size(),
+                  quantile(drift.raw_px, 0.5), quantile(drift.raw_px, 0.95));
+    if (!drift.after_rotation_px.empty())
+      std::printf("  after the ground-truth rotation (%.3f deg): median %.2f px, 95%% %.2f px\n",
+                  drift.gt_rotation_deg, quantile(drift.after_rotation_px, 0.5),
+                  quantile(drift.after_rotation_px, 0.95));
+    if (!drift.after_fit_px.empty())
+      std::printf("  after the best-fit rotation (%.3f deg): median %.2f px, 95%% %.2f px\n",
+                  drift.fit_rotation_deg, quantile(drift.after_fit_px, 0.5),
+                  quantile(drift.after_fit_px, 0.95));
     if (!poses.empty())
       std::printf("reprojection RMS of %zu tracks triangulated from ground truth: %.3f px (%zu refused)\n",
                   rep.triangulated, rep.rms_px, rep.refused);
@@ -195,7 +276,9 @@ int main(int argc, char** argv) {
       j.add("failed_frames", failed).add("first_failed_s", first_failed_s);
       j.add("degraded_frames", degraded).add("healthy_frames", static_cast<long>(n) - failed - degraded);
       j.add("triangulated_tracks", rep.triangulated).add("refused_tracks", rep.refused);
-      j.add("median_drift_px", quantile(drift, 0.5))
+      j.add("mean_cpu_ms", mean_cpu_ms).add("max_cpu_ms", max_cpu_ms);
+      j.add("median_drift_px", quantile(drift.raw_px, 0.5))
+          .add("median_drift_after_rotation_px", quantile(drift.after_rotation_px, 0.5))
           .add("lut", lutModeName(lut_mode))
           .add("camera", camera.name());
       std::cout << j.str() << std::endl;

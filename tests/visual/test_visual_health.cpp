@@ -84,7 +84,7 @@ TEST_CASE("With landmarks and a pose, outliers are 3D-2D reprojection errors", "
   EstimatorState est;
   est.T_W_C = SE3();
   est.landmarks_W = &landmarks;
-  const VisualHealth h = assessHealth(f, kCamera, est);
+  const VisualHealth h = assessHealth(f, kCamera, nullptr, est);
   CHECK(h.reprojection_based);
   CHECK(h.tested == 100);
   CHECK(h.outliers == 66);
@@ -99,14 +99,14 @@ TEST_CASE("Large IMU biases and pose jumps from the estimator fail", "[visual][h
   est.accel_bias = Vector3(0.0, 0.3, 0.0);
   est.T_W_B_previous = SE3();
   est.T_W_B = SE3(SO3::exp(Vector3(0, 0, 0.2)), Vector3(1.0, 0, 0));
-  CHECK(assessHealth(f, kCamera, est).status == HealthStatus::kHealthy);
+  CHECK(assessHealth(f, kCamera, nullptr, est).status == HealthStatus::kHealthy);
   est.accel_bias = Vector3(0.0, 3.0, 0.0);
-  VisualHealth h = assessHealth(f, kCamera, est);
+  VisualHealth h = assessHealth(f, kCamera, nullptr, est);
   CHECK(h.status == HealthStatus::kFailed);
   CHECK_THAT(h.reason, Catch::Contains("accel bias 3.000"));
   est.accel_bias.reset();
   est.T_W_B = SE3(SO3::exp(Vector3(0, 0, 1.0)), Vector3(6.0, 0, 0));
-  h = assessHealth(f, kCamera, est);
+  h = assessHealth(f, kCamera, nullptr, est);
   CHECK(h.status == HealthStatus::kFailed);
   CHECK_THAT(h.reason, Catch::Contains("pose jump 6.00 m") && Catch::Contains("57.3 deg"));
 }

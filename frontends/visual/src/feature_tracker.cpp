@@ -5,6 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 #include <stdexcept>
 #include <strata/frontends/visual/feature_tracker.hpp>
+#include <strata/frontends/visual/image_quality.hpp>
 
 namespace strata::visual {
 
@@ -25,8 +26,11 @@ FeatureTracker::FeatureTracker(const Camera& camera, const TrackerOptions& optio
   if (options.max_features < 1) throw std::invalid_argument("FeatureTracker: max_features must be >= 1");
   if (options.window_px < 3 || options.pyramid_levels < 0)
     throw std::invalid_argument("FeatureTracker: window_px must be >= 3 and pyramid_levels >= 0");
-  if (!(options.min_distance_px >= 0.0 && options.fb_threshold_px > 0.0 && options.ransac_threshold_px > 0.0))
-    throw std::invalid_argument("FeatureTracker: distances and thresholds must be positive");
+  if (!(options.fb_threshold_px > 0.0 && options.ransac_threshold_px > 0.0))
+    throw std::invalid_argument("FeatureTracker: thresholds must be positive");
+  if (!(options_.min_distance_px > 0.0))
+    options_.min_distance_px =
+        0.6 * std::sqrt(static_cast<double>(camera.width()) * camera.height() / options.max_features);
   if (valid_mask.empty()) {
     mask_ = validPixelMask(camera, options.mask_margin_px);
   } else {
@@ -48,6 +52,7 @@ const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns
   const auto t_start = Clock::now();
   out_ = FrameTracks{};
   out_.t_ns = t_ns;
+  out_.first = !has_previous_;
 
   auto t0 = Clock::now();
   const cv::Size win(options_.window_px, options_.window_px);
@@ -188,11 +193,19 @@ void FeatureTracker::enforceSpacing(std::vector<Feature>& features, cv::Mat& fre
 void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& free_mask,
                                std::vector<Feature>& features) {
   const int wanted = options_.max_features - static_cast<int>(features.size());
-  if (wanted <= 0) return;
+  if (wanted <= 0 || (!out_.first && wanted < options_.min_missing_to_detect)) return;
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(image, corners, wanted, options_.quality_level,
                           std::max(1.0, options_.min_distance_px), free_mask, options_.block_size);
+  if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(image, mask_).noise_dn;
+  const int side = std::max(3, options_.window_px / 2);
   for (const auto& c : corners) {
+    if (options_.min_corner_snr > 0.0 &&
+        cornerSnr(image, static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)), side,
+                  out_.noise_dn) < options_.min_corner_snr) {
+      ++out_.rejected_as_noise;
+      continue;
+    }
     Feature f;
     f.px = Eigen::Vector2d(c.x, c.y);
     const auto b = camera_.unproject(f.px);

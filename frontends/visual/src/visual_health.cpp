@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <stdexcept>
 #include <strata/frontends/visual/visual_health.hpp>
 #include <vector>
 
@@ -77,11 +79,11 @@ void outlierSpread(const std::vector<Vector2>& tested, const std::vector<Vector2
 }
 }  // namespace
 
-VisualHealth assessHealth(const FrameTracks& frame, const Camera& camera, const EstimatorState& est,
-                          const HealthThresholds& t) {
+VisualHealth assessHealth(const FrameTracks& frame, const Camera& camera, const ImageQuality* image,
+                          const EstimatorState& est, const HealthThresholds& t) {
   VisualHealth h;
   Verdict v{h};
-  h.tracked_features = frame.tracked;
+  h.tracked_features = frame.first ? static_cast<int>(frame.features.size()) : frame.tracked;
   // Signal 1: tracked features.
   if (h.tracked_features < t.failed_min_tracked)
     v.add(HealthStatus::kFailed,
@@ -104,7 +106,15 @@ VisualHealth assessHealth(const FrameTracks& frame, const Camera& camera, const 
   else if (h.outlier_share > t.degraded_outlier_share)
     v.add(HealthStatus::kDegraded, fmt(("%.2f " + std::string(kind) + " outliers > %.2f").c_str(),
                                        h.outlier_share, t.degraded_outlier_share));
-  // Signal 3: the estimator's biases and pose jump.
+  // Signal 3: the raw image's signal-to-noise ratio.
+  if (image) {
+    h.snr = image->snr;
+    if (h.snr < t.failed_min_snr)
+      v.add(HealthStatus::kFailed, fmt("image SNR %.1f < %.1f", h.snr, t.failed_min_snr));
+    else if (h.snr < t.degraded_min_snr)
+      v.add(HealthStatus::kDegraded, fmt("image SNR %.1f < %.1f", h.snr, t.degraded_min_snr));
+  }
+  // Signal 4: the estimator's biases and pose jump.
   if (est.gyro_bias) {
     h.gyro_bias_norm = est.gyro_bias->norm();
     if (h.gyro_bias_norm > t.failed_gyro_bias)

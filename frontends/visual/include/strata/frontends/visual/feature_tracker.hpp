@@ -11,7 +11,13 @@
 //      with the frame-to-frame epipolar geometry;
 //   4. tracks closer than min_distance_px to a longer track are dropped (long tracks win);
 //   5. Shi-Tomasi corners (Shi & Tomasi, CVPR 1994) top the count up to max_features, at least
-//      min_distance_px from every track and inside the mask.
+//      min_distance_px from every track and inside the mask, when min_missing_to_detect are missing;
+//      a corner whose weaker gradient direction over a patch window_px / 2 wide stands less than
+//      min_corner_snr above the image's noise (cornerSnr, image_quality.hpp) is noise or an edge,
+//      not a corner, and is not taken. Shi-Tomasi's quality level
+//      is relative to the strongest corner, so without this a dark or blank image (or a LUT that
+//      stretches one) fills up with noise corners, which track for a frame or two and pass the
+//      epipolar test when the camera moves along its axis (zero flow fits a pure translation).
 // Each feature keeps its id while tracked; its track length counts the frames it was seen in.
 #pragma once
 
@@ -26,12 +32,20 @@
 namespace strata::visual {
 
 struct TrackerOptions {
-  int max_features = 150;         ///< target count (VINS-Mono's MAX_CNT); more costs tracking time
-  double min_distance_px = 25.0;  ///< spacing of features: spreads them over the image (VINS: 30)
-  double quality_level = 0.01;    ///< Shi-Tomasi: corners weaker than this × the strongest are ignored
-  int block_size = 3;             ///< Shi-Tomasi structure-tensor window
-  int window_px = 21;             ///< LK window side; larger tolerates blur, costs time, smears edges
-  int pyramid_levels = 3;         ///< LK pyramid levels above the image: motion up to ~2^levels × window/2
+  int max_features = 150;  ///< target count (VINS-Mono's MAX_CNT); more costs tracking time
+  /// Spacing of features: spreads them over the image. ≤ 0: 0.6·√(image area / max_features), the
+  /// spacing at which max_features tile the image (29 px for 150 on 752 × 480, VINS-Mono's 30).
+  double min_distance_px = 0.0;
+  double quality_level = 0.01;  ///< Shi-Tomasi: corners weaker than this × the strongest are ignored
+  int block_size = 3;           ///< Shi-Tomasi structure-tensor window
+  /// Detection runs only when at least this many features are missing: it scans the whole image,
+  /// so topping up one or two lost tracks costs as much as a full detection (0: always top up).
+  int min_missing_to_detect = 10;
+  /// cornerSnr below which a corner is noise or an edge (0: keep all corners). Higher: fewer,
+  /// better-conditioned features; the dark and blank images then yield none.
+  double min_corner_snr = 2.0;
+  int window_px = 21;      ///< LK window side; larger tolerates blur, costs time, smears edges
+  int pyramid_levels = 3;  ///< LK pyramid levels above the image: motion up to ~2^levels × window/2
   int lk_iterations = 30;
   /// Start LK where the last flow predicts: fewer losses and wrong matches under fast turns, at no
   /// cost when the camera is still.
@@ -42,7 +56,9 @@ struct TrackerOptions {
   double ransac_threshold_px = 1.0;
   double ransac_confidence = 0.99;
   int ransac_max_iterations = 200;
-  int mask_margin_px = 10;  ///< the valid mask is eroded by this (LK windows stay off the border)
+  /// The valid mask is eroded by this: more than window_px / 2, so that no LK window reaches an
+  /// invalid pixel (a fisheye's black rim is a strong, static edge that would hold tracks in place).
+  int mask_margin_px = 14;
 };
 
 struct Feature {
@@ -61,11 +77,14 @@ struct TrackerTiming {
 struct FrameTracks {
   std::int64_t t_ns = 0;
   std::vector<Feature> features;  ///< tracked ones first (track_length ≥ 2), then new ones
+  bool first = false;             ///< no previous frame: every feature is new
   int tracked = 0;                ///< features carried over from the previous frame
   int detected = 0;               ///< new features this frame
   int lost_lk = 0, lost_fb = 0, lost_mask = 0, lost_spacing = 0;
   /// RANSAC between the previous and this frame: pairs tested and pixels (this frame) of the
   /// rejected ones. ransac_tested == 0 when there were too few pairs to fit a model.
+  double noise_dn = 0.0;      ///< the image's noise estimate when detection ran
+  int rejected_as_noise = 0;  ///< corners refused by min_corner_snr
   int ransac_tested = 0;
   std::vector<Eigen::Vector2d> ransac_outlier_px;
   std::vector<Eigen::Vector2d> ransac_inlier_px;
@@ -83,7 +102,7 @@ class FeatureTracker {
   const FrameTracks& last() const { return out_; }
   const cv::Mat& validMask() const { return mask_; }
   const Camera& camera() const { return camera_; }
-  const TrackerOptions& options() const { return options_; }
+  const TrackerOptions& options() const { return options_; }  ///< min_distance_px resolved
 
  private:
   void trackFromPrevious(std::vector<Feature>& previous, std::vector<Feature>& current);

@@ -4,14 +4,19 @@
 // Signals, each against a documented threshold:
 //  - tracked features: carried over from the previous frame through LK, the forward-backward check
 //    and RANSAC. Noise that a LUT blows up into "texture" is re-drawn every frame, so its corners do
-//    not survive the forward-backward check: the count, not the number detected, is what matters;
+//    not survive the forward-backward check: the count, not the number detected, is what matters
+//    (on the first frame, with nothing to track from, the features detected count);
 //  - outliers: with landmarks and a camera pose from the estimator, the tracked features whose
 //    3D-2D reprojection misses by more than reprojection_threshold_px; without them, the RANSAC
 //    outliers of the frame-to-frame epipolar check (the tracker's). Their share, and how they are
 //    spread over a grid of the image: outliers in a few cells are a local disturbance (a moving
 //    object, a reflection: degraded); outliers in most cells mean the geometry as a whole is not
 //    being explained (failed);
-//  - when the estimator gives them: the IMU bias magnitudes and the pose jump since the last frame.
+//  - when the estimator gives them: the IMU bias magnitudes and the pose jump since the last frame;
+//  - the raw image's signal-to-noise ratio (measureImageQuality, before any LUT): a dark room's
+//    few DN of texture under the read noise still yield KLT tracks, and a LUT stretches signal and
+//    noise alike, so neither the feature count nor the LUT's output can tell that the image carries
+//    too little signal; the SNR of the sensor's own output can.
 // Verdict: failed if any failure threshold is crossed, else degraded if any degraded threshold is,
 // else healthy; `reason` names every crossed threshold with its value.
 #pragma once
@@ -24,6 +29,7 @@
 #include <strata/core/se3.hpp>
 #include <strata/frontends/visual/camera.hpp>
 #include <strata/frontends/visual/feature_tracker.hpp>
+#include <strata/frontends/visual/image_quality.hpp>
 
 namespace strata::visual {
 
@@ -43,6 +49,8 @@ struct HealthThresholds {
   double failed_gyro_bias = 1.0;           ///< rad/s (VINS-Mono)
   double failed_jump_m = 5.0;              ///< translation between consecutive frames (VINS-Mono)
   double failed_jump_deg = 50.0;           ///< rotation between consecutive frames (VINS-Mono)
+  double failed_min_snr = 3.0;    ///< image signal / noise below this: failed (noise rules the gradients)
+  double degraded_min_snr = 6.0;  ///< below this: degraded
 };
 
 /// What an estimator knows, when one is attached (every field optional).
@@ -63,9 +71,11 @@ struct VisualHealth {
   double outlier_spread = 0.0;      ///< outlier_cells / occupied_cells
   bool reprojection_based = false;  ///< outliers from 3D-2D reprojection (else epipolar RANSAC)
   double gyro_bias_norm = 0.0, accel_bias_norm = 0.0, jump_m = 0.0, jump_deg = 0.0;  ///< when given
+  double snr = 0.0;  ///< when the image quality is given
 };
 
-VisualHealth assessHealth(const FrameTracks& frame, const Camera& camera,
+/// `image`: the raw image's quality (nullptr: not judged).
+VisualHealth assessHealth(const FrameTracks& frame, const Camera& camera, const ImageQuality* image = nullptr,
                           const EstimatorState& estimator = {}, const HealthThresholds& thresholds = {});
 
 }  // namespace strata::visual
