@@ -241,9 +241,10 @@ int main(int argc, char** argv) {
     for (double v : features) mean_features += v / features.size();
     const std::size_t n = data.cam0.size();
     std::printf(
-        "%zu frames (%s, %d x %d), LUT %s: %.1f features per frame, median track length %.0f frames\n", n,
-        camera.name().c_str(), camera.width(), camera.height(), lutModeName(lut_mode), mean_features,
-        quantile(lengths, 0.5));
+        "%zu frames (%s, %d x %d), LUT %s: %.1f features per frame, median track length %.0f frames per "
+        "observation (%.0f over tracks)\n",
+        n, camera.name().c_str(), camera.width(), camera.height(), lutModeName(lut_mode), mean_features,
+        quantile(history.observationLengths(), 0.5), quantile(lengths, 0.5));
     std::printf("health: %zu healthy, %d degraded, %d failed", n - failed - degraded, degraded, failed);
     if (failed) std::printf(" (first failed at %.2f s)", first_failed_s);
     std::printf("\ntime per frame: mean %.2f ms, max %.2f ms (thread CPU: mean %.2f ms, max %.2f ms)\n",

@@ -6,3 +6,5 @@ strata_add_test(test_brightness_lut test_brightness_lut.cpp LIBS strata_frontend
 strata_add_test(test_bearing_ransac test_bearing_ransac.cpp LIBS strata_frontends_visual)
 strata_add_test(test_feature_tracker test_feature_tracker.cpp LIBS strata_frontends_visual)
 strata_add_test(test_visual_health test_visual_health.cpp LIBS strata_frontends_visual)
+strata_add_test(test_visual_sim test_visual_sim.cpp LIBS strata_frontends_visual)
+strata_add_test(test_visual_euroc test_visual_euroc.cpp LIBS strata_frontends_visual)

@@ -16,6 +16,12 @@ std::vector<int> TrackHistory::lengths() const {
   return out;
 }
 
+std::vector<double> TrackHistory::observationLengths() const {
+  std::vector<double> out;
+  for (const auto& [id, obs] : tracks_) out.insert(out.end(), obs.size(), static_cast<double>(obs.size()));
+  return out;
+}
+
 ReprojectionStats reprojectionFromPoses(const TrackHistory& history,
                                         const std::vector<std::optional<SE3>>& T_W_C, const Camera& camera,
                                         const TriangulationParams& params) {

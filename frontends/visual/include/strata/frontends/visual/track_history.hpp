@@ -28,6 +28,10 @@ class TrackHistory {
   const std::map<std::uint64_t, std::vector<TrackObservation>>& tracks() const { return tracks_; }
   /// The final length (frames) of every track.
   std::vector<int> lengths() const;
+  /// The final length of the track of every observation: a track of 40 frames counts 40 times. Its
+  /// median is the span of the typical measurement an estimator gets; the unweighted median of
+  /// lengths() is dominated by the many features that die young at the image border.
+  std::vector<double> observationLengths() const;
 
  private:
   std::map<std::uint64_t, std::vector<TrackObservation>> tracks_;
