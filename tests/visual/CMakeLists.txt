@@ -8,3 +8,8 @@ strata_add_test(test_feature_tracker test_feature_tracker.cpp LIBS strata_fronte
 strata_add_test(test_visual_health test_visual_health.cpp LIBS strata_frontends_visual)
 strata_add_test(test_visual_sim test_visual_sim.cpp LIBS strata_frontends_visual)
 strata_add_test(test_visual_euroc test_visual_euroc.cpp LIBS strata_frontends_visual)
+strata_add_test(test_lidar_depth test_lidar_depth.cpp LIBS strata_frontends_visual)
+if(TARGET track_features)
+  strata_add_test(test_track_features test_track_features.cpp LIBS strata_frontends_visual)
+  add_dependencies(test_track_features track_features)
+endif()
