@@ -61,7 +61,7 @@ Stages runOurs(const std::vector<cv::Mat>& frames, const Camera& camera,
     const double c0 = cpuMs();
     const cv::Mat img = applyLut(LutMode::kPerFrame, frames[k], BrightnessLut());
     const double c1 = cpuMs();
-    const FrameTracks& ft = tracker.track(img, static_cast<std::int64_t>(k + 1) * 50'000'000);
+    const FrameTracks& ft = tracker.track(img, static_cast<std::int64_t>(k + 1) * 50'000'000, frames[k]);
     const double c2 = cpuMs();
     if (clouds) {
       depth.setCloud((*clouds)[k], T_C_L);

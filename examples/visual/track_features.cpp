@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
       const auto start = std::chrono::steady_clock::now();
       const double cpu_start = threadCpuMs();
       const cv::Mat img = applyLut(lut_mode, raw, fixed_lut);
-      const FrameTracks& ft = tracker.track(img, data.cam0[k].t_ns);
+      const FrameTracks& ft = tracker.track(img, data.cam0[k].t_ns, raw);
       const ImageQuality quality = measureImageQuality(raw, tracker.validMask());
       const VisualHealth h = assessHealth(ft, camera, &quality, {}, thr);
       frame_ms.push_back(

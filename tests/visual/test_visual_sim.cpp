@@ -38,7 +38,7 @@ std::vector<Frame> fly(const Scenario& s, double duration_s, double stop_s, LutM
     auto pixels = renderFisheye(s.scene, cfg, f.T_W_C, rng);
     const cv::Mat raw(cfg.height, cfg.width, CV_8U, pixels.data());
     const cv::Mat img = applyLut(lut, raw, BrightnessLut());
-    f.tracks = tracker.track(img, static_cast<std::int64_t>(k) * 66'666'667);
+    f.tracks = tracker.track(img, static_cast<std::int64_t>(k) * 66'666'667, raw);
     const ImageQuality q = measureImageQuality(raw, tracker.validMask());
     f.health = assessHealth(f.tracks, camera, &q);
     if (history) history->add(k, f.tracks);

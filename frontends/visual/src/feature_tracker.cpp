@@ -41,11 +41,13 @@ FeatureTracker::FeatureTracker(const Camera& camera, const TrackerOptions& optio
   }
 }
 
-const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns) {
+const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns, const cv::Mat& raw) {
   if (image.type() != CV_8UC1 || image.cols != camera_.width() || image.rows != camera_.height())
     throw std::invalid_argument("FeatureTracker::track: image must be CV_8UC1 of " +
                                 std::to_string(camera_.width()) + " x " + std::to_string(camera_.height()) +
                                 " (frame " + std::to_string(t_ns) + " ns)");
+  if (!raw.empty() && (raw.type() != CV_8UC1 || raw.size() != image.size()))
+    throw std::invalid_argument("FeatureTracker::track: the raw image must be CV_8UC1 of the image's size");
   if (has_previous_ && t_ns <= last_t_ns_)
     throw std::invalid_argument("FeatureTracker::track: stamp " + std::to_string(t_ns) +
                                 " ns does not increase (previous " + std::to_string(last_t_ns_) + " ns)");
@@ -74,7 +76,7 @@ const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns
   cv::Mat free_mask = mask_.clone();
   enforceSpacing(features, free_mask);
   out_.tracked = static_cast<int>(features.size());
-  detectNew(image, free_mask, features);
+  detectNew(image, raw.empty() ? image : raw, free_mask, features);
   out_.timing.detection_ms = msSince(t0);
 
   out_.features = features;
@@ -190,18 +192,18 @@ void FeatureTracker::enforceSpacing(std::vector<Feature>& features, cv::Mat& fre
 }
 
 // Step 5: Shi-Tomasi corners in the free part of the mask, up to the target count.
-void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& free_mask,
+void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& raw, const cv::Mat& free_mask,
                                std::vector<Feature>& features) {
   const int wanted = options_.max_features - static_cast<int>(features.size());
   if (wanted <= 0 || (!out_.first && wanted < options_.min_missing_to_detect)) return;
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(image, corners, wanted, options_.quality_level,
                           std::max(1.0, options_.min_distance_px), free_mask, options_.block_size);
-  if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(image, mask_).noise_dn;
+  if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(raw, mask_).noise_dn;
   const int side = std::max(3, options_.window_px / 2);
   for (const auto& c : corners) {
     if (options_.min_corner_snr > 0.0 &&
-        cornerSnr(image, static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)), side,
+        cornerSnr(raw, static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)), side,
                   out_.noise_dn) < options_.min_corner_snr) {
       ++out_.rejected_as_noise;
       continue;

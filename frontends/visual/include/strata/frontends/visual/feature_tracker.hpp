@@ -97,7 +97,10 @@ class FeatureTracker {
   FeatureTracker(const Camera& camera, const TrackerOptions& options = {}, cv::Mat valid_mask = {});
 
   /// Tracks into `image` (CV_8UC1, the camera's size) taken at t_ns; stamps must increase.
-  const FrameTracks& track(const cv::Mat& image, std::int64_t t_ns);
+  /// `raw`: the sensor's image before a brightness LUT, when one was applied. The corner-SNR test
+  /// runs on it: a LUT's gain differs from grey to grey (highest where the histogram peaks, on flat
+  /// walls), so noise measured over the LUT's output underestimates the noise there.
+  const FrameTracks& track(const cv::Mat& image, std::int64_t t_ns, const cv::Mat& raw = cv::Mat());
 
   const FrameTracks& last() const { return out_; }
   const cv::Mat& validMask() const { return mask_; }
@@ -108,7 +111,8 @@ class FeatureTracker {
   void trackFromPrevious(std::vector<Feature>& previous, std::vector<Feature>& current);
   void rejectByRansac(const std::vector<Feature>& previous, std::vector<Feature>& current);
   void enforceSpacing(std::vector<Feature>& features, cv::Mat& free_mask);
-  void detectNew(const cv::Mat& image, const cv::Mat& free_mask, std::vector<Feature>& features);
+  void detectNew(const cv::Mat& image, const cv::Mat& raw, const cv::Mat& free_mask,
+                 std::vector<Feature>& features);
 
   Camera camera_;
   TrackerOptions options_;
