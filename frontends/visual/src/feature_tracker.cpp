@@ -22,7 +22,7 @@ bool inMask(const cv::Mat& mask, const Eigen::Vector2d& px) {
 }  // namespace
 
 FeatureTracker::FeatureTracker(const Camera& camera, const TrackerOptions& options, cv::Mat valid_mask)
-    : camera_(camera), options_(options) {
+    : camera_(camera), options_(options), detect_below_(options.max_features) {
   if (options.max_features < 1) throw std::invalid_argument("FeatureTracker: max_features must be >= 1");
   if (options.window_px < 3 || options.pyramid_levels < 0)
     throw std::invalid_argument("FeatureTracker: window_px must be >= 3 and pyramid_levels >= 0");
@@ -195,28 +195,50 @@ void FeatureTracker::enforceSpacing(std::vector<Feature>& features, cv::Mat& fre
 void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& raw, const cv::Mat& free_mask,
                                std::vector<Feature>& features) {
   const int wanted = options_.max_features - static_cast<int>(features.size());
-  if (wanted <= 0 || (!out_.first && wanted < options_.min_missing_to_detect)) return;
-  std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(image, corners, wanted, options_.quality_level,
-                          std::max(1.0, options_.min_distance_px), free_mask, options_.block_size);
+  // Detect when min_missing_to_detect are missing, and, after a detection that could not reach the
+  // target (the image has no room or no texture for more), only once some of its tracks are lost.
+  const int count = static_cast<int>(features.size());
+  if (wanted <= 0 || (!out_.first && (wanted < options_.min_missing_to_detect || count >= detect_below_)))
+    return;
+  // Shi-Tomasi's quality level is relative to the strongest corner in the free mask, so a few
+  // strong corners (a checkerboard) hide the weaker ones: up to three rounds, each with the corners
+  // found so far masked out. Twice as many candidates as wanted, strongest first: those the SNR
+  // test refuses are replaced in the same round.
   if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(raw, mask_).noise_dn;
   const int side = std::max(3, options_.window_px / 2);
-  for (const auto& c : corners) {
-    if (options_.min_corner_snr > 0.0 &&
-        cornerSnr(raw, static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)), side,
-                  out_.noise_dn) < options_.min_corner_snr) {
-      ++out_.rejected_as_noise;
-      continue;
+  const int radius = static_cast<int>(std::lround(options_.min_distance_px));
+  cv::Mat free = free_mask.clone();
+  for (int round = 0; round < 3 && out_.detected < wanted; ++round) {
+    const int need = wanted - out_.detected;
+    std::vector<cv::Point2f> corners;
+    cv::goodFeaturesToTrack(image, corners, options_.min_corner_snr > 0.0 ? 2 * need : need,
+                            options_.quality_level, std::max(1.0, options_.min_distance_px), free,
+                            options_.block_size);
+    const int before = out_.detected;
+    for (const auto& c : corners) {
+      if (out_.detected == wanted) break;
+      const cv::Point pc(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+      cv::circle(free, pc, radius, cv::Scalar(0), cv::FILLED);  // refused ones too: not found again
+      if (options_.min_corner_snr > 0.0 &&
+          cornerSnr(raw, pc.x, pc.y, side, out_.noise_dn) < options_.min_corner_snr) {
+        ++out_.rejected_as_noise;
+        continue;
+      }
+      Feature f;
+      f.px = Eigen::Vector2d(c.x, c.y);
+      const auto b = camera_.unproject(f.px);
+      if (!b) continue;
+      f.bearing = *b;
+      f.id = next_id_++;
+      features.push_back(f);
+      ++out_.detected;
     }
-    Feature f;
-    f.px = Eigen::Vector2d(c.x, c.y);
-    const auto b = camera_.unproject(f.px);
-    if (!b) continue;
-    f.bearing = *b;
-    f.id = next_id_++;
-    features.push_back(f);
-    ++out_.detected;
+    if (out_.detected == before) break;
   }
+  const int after = static_cast<int>(features.size());
+  detect_below_ = after >= options_.max_features - options_.min_missing_to_detect
+                      ? options_.max_features
+                      : after - std::max(1, options_.min_missing_to_detect / 2) + 1;
 }
 
 }  // namespace strata::visual
