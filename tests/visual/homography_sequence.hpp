@@ -4,9 +4,12 @@
 #pragma once
 
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <strata/core/so3.hpp>
+#include <strata/frontends/visual/feature_tracker.hpp>
+#include <strata/frontends/visual/track_history.hpp>
 #include <vector>
 
 namespace strata::testing {
@@ -66,4 +69,41 @@ inline cv::Mat blockTexture(int width, int height, std::uint64_t seed) {
   return t;
 }
 
+struct MotionResult {
+  double rms_px = 0.0, median_length = 0.0, median_observed_length = 0.0;
+  int steps = 0, ransac_outliers = 0, bad_steps = 0;
+};
+
+// Tracks a homography sequence; every step of every track is compared with the known motion.
+inline MotionResult trackSequence(const HomographySequence& seq, const visual::Camera& camera) {
+  visual::FeatureTracker tracker(camera);
+  visual::TrackHistory hist;
+  MotionResult r;
+  double sum2 = 0.0;
+  std::map<std::uint64_t, Vector2> prev;
+  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+    const visual::FrameTracks& ft = tracker.track(seq.frames[k], static_cast<std::int64_t>(k) * 50'000'000);
+    hist.add(static_cast<int>(k), ft);
+    r.ransac_outliers += static_cast<int>(ft.ransac_outlier_px.size());
+    std::map<std::uint64_t, Vector2> now;
+    for (const auto& f : ft.features) {
+      now[f.id] = f.px;
+      const auto it = prev.find(f.id);
+      if (it == prev.end()) continue;
+      const cv::Point2d p =
+          seq.map(static_cast<int>(k) - 1, static_cast<int>(k), {it->second.x(), it->second.y()});
+      const double e2 = std::pow(p.x - f.px.x(), 2) + std::pow(p.y - f.px.y(), 2);
+      if (e2 > 1.5 * 1.5) ++r.bad_steps;
+      sum2 += e2;
+      ++r.steps;
+    }
+    prev = now;
+  }
+  r.rms_px = std::sqrt(sum2 / std::max(1, r.steps));
+  std::vector<double> lengths;
+  for (int l : hist.lengths()) lengths.push_back(l);
+  r.median_length = visual::quantile(lengths, 0.5);
+  r.median_observed_length = visual::quantile(hist.observationLengths(), 0.5);
+  return r;
+}
 }  // namespace strata::testing

@@ -78,25 +78,8 @@ TEST_CASE("RANSAC removes features on independently moving patches", "[visual][t
       r.x += 3 * static_cast<int>(k);
       patch_tex(cv::Rect(8, 8, 48, 48)).copyTo(seq.frames[k](r));
     }
-  // Every surviving step of a track is checked against the camera's motion: 1.5 px off means it
-  // came from a patch.
-  FeatureTracker tracker(pinhole());
-  int outliers = 0, bad_survivors = 0;
-  std::map<std::uint64_t, Vector2> prev;
-  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
-    const FrameTracks& ft = tracker.track(seq.frames[k], static_cast<std::int64_t>(k) * 50'000'000);
-    outliers += static_cast<int>(ft.ransac_outlier_px.size());
-    std::map<std::uint64_t, Vector2> now;
-    for (const auto& f : ft.features) {
-      now[f.id] = f.px;
-      const auto it = prev.find(f.id);
-      if (it == prev.end()) continue;
-      const cv::Point2d p =
-          seq.map(static_cast<int>(k) - 1, static_cast<int>(k), cv::Point2d(it->second.x(), it->second.y()));
-      if (std::hypot(p.x - f.px.x(), p.y - f.px.y()) > 1.5) ++bad_survivors;
-    }
-    prev = now;
-  }
+  const testing::MotionResult r = testing::trackSequence(seq, pinhole());
+  const int outliers = r.ransac_outliers, bad_survivors = r.bad_steps;
   INFO(outliers << " RANSAC outliers, " << bad_survivors << " surviving steps off the camera motion");
   CHECK(outliers >= 20);
   CHECK(bad_survivors <= 2);

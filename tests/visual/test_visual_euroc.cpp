@@ -4,7 +4,6 @@
 // undistorted image), tracks follow the known motion, persist, and RANSAC removes injected outliers.
 #include <catch2/catch.hpp>
 #include <iostream>
-#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <strata/frontends/visual/bearing_ransac.hpp>
@@ -28,43 +27,6 @@ cv::Mat undistortedFrame(const datasets::CameraCalibration& c, const cv::Mat& ra
   return out;
 }
 
-struct MotionResult {
-  double rms_px = 0.0, median_length = 0.0, median_observed_length = 0.0;
-  int steps = 0, ransac_outliers = 0, bad_steps = 0;
-};
-
-// Tracks a homography sequence; every step of every track is compared with the known motion.
-MotionResult trackSequence(const testing::HomographySequence& seq, const Camera& camera) {
-  FeatureTracker tracker(camera);
-  TrackHistory hist;
-  MotionResult r;
-  double sum2 = 0.0;
-  std::map<std::uint64_t, Vector2> prev;
-  for (std::size_t k = 0; k < seq.frames.size(); ++k) {
-    const FrameTracks& ft = tracker.track(seq.frames[k], static_cast<std::int64_t>(k) * 50'000'000);
-    hist.add(static_cast<int>(k), ft);
-    r.ransac_outliers += static_cast<int>(ft.ransac_outlier_px.size());
-    std::map<std::uint64_t, Vector2> now;
-    for (const auto& f : ft.features) {
-      now[f.id] = f.px;
-      const auto it = prev.find(f.id);
-      if (it == prev.end()) continue;
-      const cv::Point2d p =
-          seq.map(static_cast<int>(k) - 1, static_cast<int>(k), {it->second.x(), it->second.y()});
-      const double e2 = std::pow(p.x - f.px.x(), 2) + std::pow(p.y - f.px.y(), 2);
-      if (e2 > 1.5 * 1.5) ++r.bad_steps;
-      sum2 += e2;
-      ++r.steps;
-    }
-    prev = now;
-  }
-  r.rms_px = std::sqrt(sum2 / std::max(1, r.steps));
-  std::vector<double> lengths;
-  for (int l : hist.lengths()) lengths.push_back(l);
-  r.median_length = quantile(lengths, 0.5);
-  r.median_observed_length = quantile(hist.observationLengths(), 0.5);
-  return r;
-}
 }  // namespace
 
 TEST_CASE("EuRoC V1_01 at rest: 120+ features, healthy every frame, no wandering tracks", "[visual][euroc]") {
@@ -118,7 +80,7 @@ TEST_CASE("EuRoC texture under a turning virtual camera: sub-0.3 px tracks, 10+ 
                        src.rows);
   for (const auto& [amplitude, period] : {std::pair<double, int>{8.0, 30}, std::pair<double, int>{8.0, 20}}) {
     const auto seq = testing::turningCamera(src, K, 40, amplitude, period, 1.0);
-    const MotionResult r = trackSequence(seq, pinhole);
+    const testing::MotionResult r = testing::trackSequence(seq, pinhole);
     const double peak = 2.0 * M_PI * amplitude / period;
     std::cout << "EuRoC texture, turning up to " << peak << " deg/frame: RMS " << r.rms_px << " px over "
               << r.steps << " steps, median track length " << r.median_observed_length
@@ -133,7 +95,7 @@ TEST_CASE("EuRoC texture under a turning virtual camera: sub-0.3 px tracks, 10+ 
     for (int i = 0; i < 6; ++i)
       patch.copyTo(
           seq.frames[k](cv::Rect(80 + 100 * i + 3 * static_cast<int>(k), 100 + 60 * (i % 3), 48, 48)));
-  const MotionResult r = trackSequence(seq, pinhole);
+  const testing::MotionResult r = testing::trackSequence(seq, pinhole);
   std::cout << "EuRoC texture with 6 sliding patches: " << r.ransac_outliers << " RANSAC outliers, "
             << r.bad_steps << " of " << r.steps << " surviving steps off the camera motion by > 1.5 px\n";
   // LK windows straddling a patch border see two motions: a few such steps stay within the
