@@ -198,8 +198,12 @@ void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& raw, const c
   // Detect when min_missing_to_detect are missing, and, after a detection that could not reach the
   // target (the image has no room or no texture for more), only once some of its tracks are lost.
   const int count = static_cast<int>(features.size());
-  if (wanted <= 0 || (!out_.first && (wanted < options_.min_missing_to_detect || count >= detect_below_)))
+  ++frames_since_detection_;
+  if (wanted <= 0 || (!out_.first && (wanted < options_.min_missing_to_detect ||
+                                      (count >= detect_below_ &&
+                                       frames_since_detection_ < options_.max_frames_between_detections))))
     return;
+  frames_since_detection_ = 0;
   // Shi-Tomasi's quality level is relative to the strongest corner in the free mask, so a few
   // strong corners (a checkerboard) hide the weaker ones: up to three rounds, each with the corners
   // found so far masked out. Twice as many candidates as wanted, strongest first: those the SNR

@@ -40,8 +40,10 @@ struct TrackerOptions {
   int block_size = 3;           ///< Shi-Tomasi structure-tensor window
   /// Detection runs only when at least this many features are missing: it scans the whole image,
   /// so topping up one or two lost tracks costs as much as a full detection (0: always top up).
-  /// After a detection that stays short of the target, the next waits until half as many are lost.
   int min_missing_to_detect = 10;
+  /// After a detection that stays short of the target, the next waits until half as many are lost
+  /// or this many frames have passed (the view changes: new texture comes in).
+  int max_frames_between_detections = 5;
   /// cornerSnr below which a corner is noise or an edge (0: keep all corners). Higher: fewer,
   /// better-conditioned features; the dark and blank images then yield none.
   double min_corner_snr = 2.0;
@@ -121,7 +123,8 @@ class FeatureTracker {
   std::vector<cv::Mat> prev_pyramid_, pyramid_;
   std::vector<Feature> prev_features_;
   std::uint64_t next_id_ = 0;
-  int detect_below_ = 0;  // detection runs while fewer features than this are tracked
+  int detect_below_ = 0,
+      frames_since_detection_ = 0;  // detection runs while fewer features than this are tracked
   std::int64_t last_t_ns_ = 0;
   bool has_previous_ = false;
   FrameTracks out_;
