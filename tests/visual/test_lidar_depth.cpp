@@ -29,7 +29,7 @@ double slanted(double x) { return 4.0 + 10.0 * x; }
 FeatureDepth at(const LidarDepth& d, const Vector2& px) { return d.depth(px, *kCamera.unproject(px)); }
 }  // namespace
 
-TEST_CASE("A feature on a LiDAR plane gets the ray-plane intersection; bad neighbourhoods are refused",
+TEST_CASE("A feature on a LiDAR plane gets the ray-plane intersection, bad neighbourhoods are refused",
           "[visual][depth]") {
   LidarDepth d(kCamera);
   d.setCloud(wall(flat, 0.05), SE3());
