@@ -270,9 +270,10 @@ int main(int argc, char** argv) {
                   rep.triangulated, rep.rms_px, rep.refused);
     if (json) {
       examples::JsonObject j;
-      j.add("frames", n)
-          .add("mean_features", mean_features)
-          .add("median_track_length", quantile(lengths, 0.5));
+      // median_track_length: per observation (TrackHistory::observationLengths); per track beside it.
+      j.add("frames", n).add("mean_features", mean_features);
+      j.add("median_track_length", quantile(history.observationLengths(), 0.5));
+      j.add("median_track_length_per_track", quantile(lengths, 0.5));
       j.add("reprojection_rms_px", rep.rms_px).add("mean_ms", mean_ms).add("max_ms", max_ms);
       j.add("failed_frames", failed).add("first_failed_s", first_failed_s);
       j.add("degraded_frames", degraded).add("healthy_frames", static_cast<long>(n) - failed - degraded);
