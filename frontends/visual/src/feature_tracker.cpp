@@ -205,14 +205,15 @@ void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& raw, const c
     return;
   frames_since_detection_ = 0;
   // Shi-Tomasi's quality level is relative to the strongest corner in the free mask, so a few
-  // strong corners (a checkerboard) hide the weaker ones: up to three rounds, each with the corners
-  // found so far masked out. Twice as many candidates as wanted, strongest first: those the SNR
-  // test refuses are replaced in the same round.
-  if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(raw, mask_).noise_dn;
+  // strong corners (a checkerboard) hide the weaker ones: on the first frame up to three rounds,
+  // each with the corners found so far masked out. Twice as many candidates as wanted, strongest first: those
+  // the SNR test refuses are replaced in the same round.
+  if (options_.min_corner_snr > 0.0) out_.noise_dn = measureImageQuality(raw, mask_, 8).noise_dn;
   const int side = std::max(3, options_.window_px / 2);
   const int radius = static_cast<int>(std::lround(options_.min_distance_px));
   cv::Mat free = free_mask.clone();
-  for (int round = 0; round < 3 && out_.detected < wanted; ++round) {
+  const int rounds = out_.first ? 3 : 1;  // later frames accumulate the weaker corners over time
+  for (int round = 0; round < rounds && out_.detected < wanted; ++round) {
     const int need = wanted - out_.detected;
     std::vector<cv::Point2f> corners;
     cv::goodFeaturesToTrack(image, corners, options_.min_corner_snr > 0.0 ? 2 * need : need,
