@@ -206,9 +206,9 @@ int main(int argc, char** argv) {
       sim_images.push_back(cv::Mat(cfg.camera.height, cfg.camera.width, CV_8U, px.data()).clone());
       const SE3 T_L_W = (traj.pose(t) * cfg.lidar.T_B_L).inverse();
       std::vector<Vector3> cloud;
-      for (const auto& p : sim::simulateLidarScan(room.scene, traj, cfg.lidar, t - 0.05, rng))
-        cloud.push_back(T_L_W * traj.pose(t - 0.05 + 1e-9 * p.t_offset_ns) * cfg.lidar.T_B_L *
-                        p.p.cast<double>());
+      const datasets::LidarScan scan = sim::simulateLidarScan(room.scene, traj, cfg.lidar, t - 0.05, 0, rng);
+      for (std::size_t i = 0; i < scan.points.size(); ++i)
+        cloud.push_back(T_L_W * traj.pose(t - 0.05 + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L * scan.points[i]);
       clouds.push_back(std::move(cloud));
     }
     Stages fish;

@@ -39,14 +39,12 @@ cv::Mat readGrey(const std::string& path) {
 std::vector<std::optional<SE3>> cameraPoses(const std::string& gt_path,
                                             const std::vector<datasets::CameraFrame>& frames,
                                             const SE3& T_B_C) {
-  std::vector<frontends::StampedPose> gt;
-  for (const auto& p : datasets::readTrajectory(gt_path))
-    gt.push_back(frontends::StampedPose{p.t_ns, p.T_W_B});
+  const datasets::Trajectory gt = datasets::readTrajectory(gt_path);
   if (gt.size() < 2) throw examples::BadInput("ground truth needs at least 2 poses", gt_path);
   std::vector<std::optional<SE3>> out;
   for (const auto& f : frames) {
     SE3 T_W_B;
-    out.push_back(frontends::interpolatePose(gt, f.t_ns, T_W_B) ? std::optional<SE3>(T_W_B * T_B_C)
+    out.push_back(camera::interpolatePose(gt, f.t_ns, T_W_B) ? std::optional<SE3>(T_W_B * T_B_C)
                                                                 : std::nullopt);
   }
   return out;

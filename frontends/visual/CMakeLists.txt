@@ -8,8 +8,8 @@ add_library(strata::frontends_visual ALIAS strata_frontends_visual)
 target_include_directories(strata_frontends_visual PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(strata_frontends_visual SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(strata_frontends_visual PUBLIC strata::core strata::factors strata_frontends_datasets
   ${OpenCV_LIBS})
 strata_set_warnings(strata_frontends_visual)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_visual)
+strata_export_frontend(strata_frontends_visual PACKAGES "OpenCV 4 COMPONENTS core imgproc video calib3d imgcodecs")

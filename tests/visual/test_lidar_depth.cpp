@@ -89,9 +89,9 @@ TEST_CASE("Simulated 16-beam LiDAR depth of tracked features against the ground 
       const double t_img = t_sweep + 0.5 / cfg.lidar.rate_hz;
       const SE3 T_L_W = (traj.pose(t_img) * cfg.lidar.T_B_L).inverse();
       std::vector<Vector3> cloud;
-      for (const auto& p : simulateLidarScan(s.scene, traj, cfg.lidar, t_sweep, rng))
-        cloud.push_back(T_L_W * traj.pose(t_sweep + 1e-9 * p.t_offset_ns) * cfg.lidar.T_B_L *
-                        p.p.cast<double>());
+      const datasets::LidarScan scan = simulateLidarScan(s.scene, traj, cfg.lidar, t_sweep, 0, rng);
+      for (std::size_t i = 0; i < scan.points.size(); ++i)
+        cloud.push_back(T_L_W * traj.pose(t_sweep + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L * scan.points[i]);
       depth.setCloud(cloud, T_C_L);
       // The features a tracker would hand over: Shi-Tomasi corners of the rendered frame.
       const SE3 T_W_C = traj.pose(t_img) * cfg.camera.T_B_C;
