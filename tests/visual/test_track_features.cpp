@@ -27,16 +27,19 @@ TEST_CASE("track_features on real EuRoC prints the JSON summary", "[visual][prog
   const std::string dir = testing::requireData("euroc_v1_01_micro");
   const auto r = testing::runProgram("track_features", dir + " --lut fixed --json");
   REQUIRE(r.exit_code == 0);
-  const std::string j = r.lastLine();
-  for (const char* key :
-       {"\"frames\": 95", "\"mean_features\"", "\"median_track_length\"", "\"reprojection_rms_px\": null",
-        "\"mean_ms\"", "\"max_ms\"", "\"failed_frames\": 0", "\"first_failed_s\": null"})
-    CHECK_THAT(j, Catch::Contains(key));
+  const nlohmann::json j = r.json();
+  for (const char* key : {"frames", "mean_features", "median_track_length", "reprojection_rms_px", "mean_ms",
+                          "max_ms", "failed_frames", "first_failed_s"})
+    CHECK(j.contains(key));
+  CHECK(j.at("frames").get<int>() == 95);
+  CHECK(j.at("failed_frames").get<int>() == 0);
+  CHECK(j.at("reprojection_rms_px").is_null());  // at rest: no baseline to triangulate from
+  CHECK(j.at("first_failed_s").is_null());
 }
 
 TEST_CASE("track_features on a simulator folder: reprojection from ground truth and overlays",
           "[visual][program][sim]") {
-  const fs::path dir = fs::temp_directory_path() / "strata_track_features_sim";
+  const fs::path dir = testing::testTempDir() / "sim";
   fs::remove_all(dir);
   datasets::sim::SimConfig cfg;
   cfg.lidar.enabled = false;
@@ -46,8 +49,9 @@ TEST_CASE("track_features on a simulator folder: reprojection from ground truth 
       testing::runProgram("track_features", dir.string() + " --fov-deg 190 --groundtruth " + gt +
                                                 " --overlay " + (dir / "overlay").string() + " --json");
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.lastLine(),
-             Catch::Contains("\"frames\": 46") && !Catch::Contains("\"reprojection_rms_px\": null"));
+  const nlohmann::json j = r.json();
+  CHECK(j.at("frames").get<int>() == 46);
+  CHECK(j.at("reprojection_rms_px").is_number());
   std::size_t pngs = 0;
   for (const auto& e : fs::directory_iterator(dir / "overlay")) pngs += e.path().extension() == ".png";
   CHECK(pngs == 46);
