@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs Strata into a temporary prefix and builds a tiny consumer project against it with
 # find_package(Strata REQUIRED), proving the exported package works: core, factors, a dataset
-# reader, the simulator and the LiDAR frontend (tests/install_consumer).
+# reader, the simulator, the LiDAR and the visual frontends (tests/install_consumer).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"

@@ -2,7 +2,9 @@
 //  1. core + factors: a three-pose SE2 chain optimised to its known solution;
 //  2. a dataset reader: a TUM trajectory written and read back;
 //  3. the simulator: a LiDAR sweep of the "room" scenario;
-//  4. the LiDAR frontend: that sweep registered against itself moved by a known transform.
+//  4. the LiDAR frontend: that sweep registered against itself moved by a known transform;
+//  5. the visual frontend (OpenCV): the simulator's fisheye calibration as a camera model, a ray
+//     projected and unprojected through it.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 #include <strata/frontends/lidar/pair_registration.hpp>
+#include <strata/frontends/visual/camera.hpp>
 
 using namespace strata;
 
@@ -61,12 +64,11 @@ int main() {
   const datasets::sim::Scenario room = datasets::sim::makeScenario("room");
   const datasets::sim::SplineTrajectory trajectory(room.waypoints, 10.0);
   std::mt19937_64 rng(7);
-  const auto sweep =
-      datasets::sim::simulateLidarScan(room.scene, trajectory, datasets::sim::LidarConfig(), 1.0, rng);
-  ok = check(sweep.size() > 10000, "simulator: a LiDAR sweep of the room") && ok;
+  const datasets::LidarScan sweep =
+      datasets::sim::simulateLidarScan(room.scene, trajectory, datasets::sim::LidarConfig(), 1.0, 0, rng);
+  ok = check(sweep.points.size() > 10000, "simulator: a LiDAR sweep of the room") && ok;
 
-  lidar::PointCloud source;
-  for (const auto& p : sweep) source.push_back(p.p.cast<double>());
+  const lidar::PointCloud& source = sweep.points;
   const SE3 T_target_source(SO3::exp(Vector3(0.0, 0.0, 0.05)), Vector3(0.2, -0.1, 0.05));
   lidar::PointCloud target;
   for (const Vector3& p : source) target.push_back(T_target_source * p);
@@ -78,5 +80,13 @@ int main() {
   ok = check(error.translation().norm() < 0.05 && error.rotation().log().norm() < 0.5 * M_PI / 180.0,
              "lidar: registration recovers the motion") &&
        ok;
+
+  const visual::Camera camera =
+      visual::cameraFromCalibration(datasets::sim::cameraCalibration(datasets::sim::CameraConfig()));
+  const Vector3 ray = Vector3(0.6, -0.3, 0.2).normalized();  // 72° off the axis: fisheye only
+  Vector2 uv;
+  const bool projected = camera.project(ray, uv);
+  const auto back = projected ? camera.unproject(uv) : std::nullopt;
+  ok = check(back && (*back - ray).norm() < 1e-6, "visual: fisheye camera from the calibration") && ok;
   return ok ? 0 : 1;
 }
