@@ -4,13 +4,14 @@
 #include <strata/core/errors.hpp>
 #include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
-#include <strata/frontends/lidar/voxel_downsample.hpp>
+#include <strata/frontends/lidar/scan_to_map.hpp>
 
 namespace strata::lidar {
 
 LidarOdometry::LidarOdometry(const LidarOdometryParams& params) : params_(params), map_(params.map) {}
 
-LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::optional<Vector6>& body_twist_per_s) {
+LidarOdometryResult LidarOdometry::process(const LidarScan& scan,
+                                           const std::optional<Vector6>& body_twist_per_s) {
   const auto t0 = std::chrono::steady_clock::now();
   LidarOdometryResult out;
   out.index = static_cast<int>(poses_.size());
@@ -36,7 +37,7 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
     predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.t_ns - stamps_.back())));
   const PointCloud deskewed = params_.deskew ? deskew(scan, twist) : scan.points;
   const PointCloud source =
-      voxelDownsample(rangeFilter(deskewed, params_.min_range_m, params_.max_range_m), params_.scan_voxel_m);
+      prepareScan(deskewed, params_.min_range_m, params_.max_range_m, params_.scan_voxel_m);
   out.registered_points = static_cast<int>(source.size());
 
   if (map_.empty()) {
@@ -48,8 +49,10 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
     out.registration = registerToMap(source, map_, predicted, rp);
     out.T_map_sensor = out.registration.T_map_source;
     Matrix6 info = out.registration.hessian;
-    info.diagonal().array() += params_.information_ridge * std::max(1.0, out.registration.degeneracy.eigenvalues(5));
-    out.pose_factor = std::make_shared<PriorFactor<SE3>>(X(out.index), out.T_map_sensor, NoiseModel::information(info));
+    info.diagonal().array() +=
+        params_.information_ridge * std::max(1.0, out.registration.degeneracy.eigenvalues(5));
+    out.pose_factor =
+        std::make_shared<PriorFactor<SE3>>(X(out.index), out.T_map_sensor, NoiseModel::information(info));
     if (params_.point_factors) {
       const NoiseModel noise = NoiseModel::isotropic(1, rp.sigma_m).robust(rp.kernel);
       for (const Correspondence& c : out.registration.inliers)
@@ -58,10 +61,7 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan, const std::opt
     }
   }
 
-  PointCloud world(source.size());
-  for (std::size_t i = 0; i < source.size(); ++i) world[i] = out.T_map_sensor * source[i];
-  map_.insert(world);
-  map_.removeFar(out.T_map_sensor.translation());
+  extendMap(map_, source, out.T_map_sensor);
   poses_.push_back(out.T_map_sensor);
   stamps_.push_back(out.t_ns);
   out.time_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -56,7 +56,8 @@ class LidarOdometry {
   /// both come from the last two poses (constant velocity; none for the first two scans, whose
   /// skew then stays in the map). Throws InputError on bad input and std::runtime_error when
   /// registration finds too few correspondences.
-  LidarOdometryResult process(const LidarScan& scan, const std::optional<Vector6>& body_twist_per_s = std::nullopt);
+  LidarOdometryResult process(const LidarScan& scan,
+                              const std::optional<Vector6>& body_twist_per_s = std::nullopt);
 
   const VoxelMap& map() const { return map_; }
   const std::vector<SE3>& poses() const { return poses_; }

@@ -22,9 +22,9 @@ struct PairRegistrationParams {
 };
 
 struct PairRegistrationResult {
-  RegistrationResult registration;  // of the finest level; iterations summed over levels
+  RegistrationResult registration;           // of the finest level; iterations summed over levels
   int source_points = 0, target_points = 0;  // after downsampling
-  double time_s = 0.0;  // downsampling, map, registration
+  double time_s = 0.0;                       // downsampling, map, registration
 };
 
 PairRegistrationResult registerScans(const PointCloud& source, const PointCloud& target, const SE3& initial,

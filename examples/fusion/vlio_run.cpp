@@ -1,0 +1,229 @@
+// vlio_run DATASET_DIR [--mode lio|vio|fused] [--config FILE.yaml] [--out DIR] [--gate on|off]
+//          [--init groundtruth|static] [--duration S] [--json]
+// The IMU-centric estimator (frontends/fusion) on a dataset in the EuRoC layout (simulate's output
+// or a real EuRoC folder with a lidar0/). Writes DIR/trajectory.tum (T_W_B of every state),
+// DIR/gate.csv (the gate's decision per sweep) and DIR/updates.csv (per sweep: decision, times,
+// map size, resident memory); a progress line on stderr. With ground truth: ATE after position +
+// yaw alignment, and the drift with the first estimated pose put on the first ground-truth pose.
+#include <unistd.h>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+#include <cli.hpp>
+#include <strata/core/errors.hpp>
+#include <strata/frontends/datasets/euroc.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/trajectory.hpp>
+#include <strata/frontends/datasets/trajectory_eval.hpp>
+#include <strata/frontends/fusion/estimator.hpp>
+#include <strata/frontends/fusion/estimator_config.hpp>
+
+using namespace strata;
+namespace fs = std::filesystem;
+
+namespace {
+double residentMb() {
+  long pages = 0, resident = 0;
+  std::ifstream("/proc/self/statm") >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// The ground-truth state nearest to t (the simulator and EuRoC write it at the IMU rate).
+const datasets::GroundTruthState* nearestTruth(const datasets::GroundTruth& gt, std::int64_t t) {
+  const auto& s = gt.states;
+  auto it = std::lower_bound(s.begin(), s.end(), t,
+                             [](const datasets::GroundTruthState& g, std::int64_t x) { return g.t_ns < x; });
+  if (it == s.end()) return s.empty() ? nullptr : &s.back();
+  if (it != s.begin() && t - (it - 1)->t_ns < it->t_ns - t) --it;
+  return &*it;
+}
+
+struct Drift {
+  double final_m = 0.0, final_horizontal_m = 0.0, max_horizontal_m = 0.0, max_vertical_m = 0.0;
+};
+// The first estimated pose put on the ground truth at its time, no fitting: position errors.
+Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory& est) {
+  Drift d;
+  const SE3 align = nearestTruth(gt, est.front().t_ns)->T_W_B() * est.front().T_W_B.inverse();
+  for (const datasets::StampedPose& p : est) {
+    const Vector3 e = align * p.T_W_B.translation() - nearestTruth(gt, p.t_ns)->T_W_B().translation();
+    d.max_horizontal_m = std::max(d.max_horizontal_m, e.head<2>().norm());
+    d.max_vertical_m = std::max(d.max_vertical_m, std::abs(e.z()));
+    d.final_m = e.norm();
+    d.final_horizontal_m = e.head<2>().norm();
+  }
+  return d;
+}
+
+fusion::EstimatorParams datasetParams(const datasets::EurocDataset& data, const std::string& root) {
+  fusion::EstimatorParams p;
+  if (!data.imu_calibration) throw examples::BadInput("no imu0/sensor.yaml (noise densities)", root);
+  const ImuParams& cal = data.imu_calibration->params;
+  p.imu.gyro_noise_density = cal.gyro_noise_density;
+  p.imu.accel_noise_density = cal.accel_noise_density;
+  p.imu.gyro_random_walk = cal.gyro_random_walk;
+  p.imu.accel_random_walk = cal.accel_random_walk;
+  p.imu.T_B_S = cal.T_B_S;
+  if (data.lidar0_calibration) p.lidar.T_B_L = data.lidar0_calibration->T_B_L;
+  return p;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"IMU-centric LiDAR-inertial estimator (visual source: not yet)"};
+  std::string root, mode = "lio", config_path, out_dir = "vlio_out", gate = "on", init;
+  double duration_s = 0.0;
+  bool json = false;
+  app.add_option("DATASET_DIR", root, "dataset folder (holding mav0/, or mav0 itself)")->required();
+  app.add_option("--mode", mode, "lio | vio | fused (only lio until the visual source lands)");
+  app.add_option("--config", config_path, "YAML configuration (keys: " + fusion::defaultConfigPath() + ")");
+  app.add_option("--out", out_dir, "output folder (default vlio_out)");
+  app.add_option("--gate", gate, "on | off: off enters every registration with its full information");
+  app.add_option("--init", init, "groundtruth | static (default: groundtruth when the dataset has one)");
+  app.add_option("--duration", duration_s, "process only the first S seconds of sweeps (0: all)");
+  app.add_flag("--json", json, "print one JSON object as the last line");
+  return examples::runProgram(app, argc, argv, [&]() {
+    if (mode == "vio" || mode == "fused")
+      throw examples::BadInput("--mode " + mode + " needs the visual source, which is not built yet",
+                               "--mode");
+    if (mode != "lio") throw examples::BadInput("unknown mode '" + mode + "' (lio, vio, fused)", "--mode");
+    if (gate != "on" && gate != "off") throw examples::BadInput("must be on or off", "--gate");
+    const datasets::EurocDataset data = datasets::loadEuroc(root);
+    if (data.imu.empty()) throw examples::BadInput("no IMU samples (imu0/data.csv)", root);
+    const bool has_truth = !data.ground_truth.states.empty();
+    if (init.empty()) init = has_truth ? "groundtruth" : "static";
+    if (init != "groundtruth" && init != "static")
+      throw examples::BadInput("must be groundtruth or static", "--init");
+    if (init == "groundtruth" && !has_truth)
+      throw examples::BadInput("the dataset has no state_groundtruth_estimate0/", "--init groundtruth");
+    if (data.lidar0.empty()) std::cerr << "warning: no lidar0/ sweeps: the states run on the IMU alone\n";
+
+    fusion::EstimatorParams params = datasetParams(data, root);
+    if (!config_path.empty()) fusion::applyConfig(config_path, params);
+    if (gate == "off") params.gate_enabled = false;
+    fs::create_directories(out_dir);
+    const std::string imu_file = (fs::path(root) / "mav0" / "imu0" / "data.csv").string();
+    fusion::Estimator estimator(params);
+
+    // The initial state: the ground truth at the first sweep's start (or the first IMU sample).
+    const std::int64_t t_first = data.lidar0.empty()
+                                     ? data.imu.front().t_ns
+                                     : std::max(data.imu.front().t_ns, data.lidar0.front().t_ns);
+    if (init == "groundtruth") {
+      const datasets::GroundTruthState* g = nearestTruth(data.ground_truth, t_first);
+      std::int64_t t0 = std::max(g->t_ns, data.imu.front().t_ns);
+      estimator.initialize({t0, g->state, g->bias});
+      std::cout << "init: groundtruth (pose, velocity" << (data.ground_truth.has_bias ? ", biases" : "")
+                << " at " << t0 << " ns)\n";
+    } else {
+      std::cout << "init: static (gravity and gyro bias from the first " << params.static_init.duration_s
+                << " s at rest)\n";
+    }
+
+    std::ofstream updates(fs::path(out_dir) / "updates.csv");
+    updates << std::setprecision(10)
+            << "t_s,state,outcome,withheld,correspondences,registration_ms,update_ms,"
+               "map_points,window_factors,rss_mb,note\n";
+    const auto wall0 = std::chrono::steady_clock::now();
+    double estimator_s = 0.0;
+    std::size_t next_imu = 0, log_seen = 0, scans_done = 0;
+    auto timed = [&](const auto& f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      f();
+      estimator_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    auto pushImuUntil = [&](std::int64_t t) {
+      for (; next_imu < data.imu.size() && data.imu[next_imu].t_ns <= t; ++next_imu) {
+        try {
+          timed([&] { estimator.addImu(data.imu[next_imu]); });
+        } catch (const InputError& e) {
+          throw examples::BadInput(e.what(), imu_file);
+        }
+      }
+    };
+    const std::int64_t t_stop = duration_s > 0.0 ? t_first + static_cast<std::int64_t>(duration_s * 1e9)
+                                                 : std::numeric_limits<std::int64_t>::max();
+    for (const datasets::LidarScanRef& ref : data.lidar0) {
+      if (ref.t_ns > t_stop) break;
+      datasets::LidarScan scan = datasets::readScan(ref);
+      pushImuUntil(scan.t_ns + scan.endOffsetNs());
+      try {
+        timed([&] { estimator.addLidarScan(std::move(scan)); });
+      } catch (const InputError& e) {
+        throw examples::BadInput(e.what(), ref.scan_path);
+      }
+      ++scans_done;
+      for (; log_seen < estimator.lidarLog().size(); ++log_seen) {
+        const fusion::LidarRecord& r = estimator.lidarLog()[log_seen];
+        updates << 1e-9 * static_cast<double>(r.t_ns) << ',' << r.state << ',' << toString(r.outcome) << ','
+                << r.withheld << ',' << r.correspondences << ',' << r.registration_ms << ',' << r.update_ms
+                << ',' << estimator.map().numPoints() << ',' << estimator.smoother().factors().size() << ','
+                << residentMb() << ",\"" << r.note << "\"\n";
+      }
+      if (scans_done % 50 == 0)
+        std::cerr << "sweep " << scans_done << "/" << data.lidar0.size() << ", states "
+                  << estimator.numStates() << ", " << std::fixed << std::setprecision(1) << residentMb()
+                  << " MB\n"
+                  << std::defaultfloat;
+    }
+    pushImuUntil(std::min(t_stop, data.imu.back().t_ns));
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (!estimator.initialized())
+      throw std::runtime_error("the estimator never initialised (too little IMU)");
+
+    const datasets::Trajectory& traj = estimator.trajectory();
+    datasets::writeTum((fs::path(out_dir) / "trajectory.tum").string(), traj);
+    estimator.gate().writeCsv((fs::path(out_dir) / "gate.csv").string());
+    updates.close();
+    if (!updates) throw std::runtime_error("write failed, " + (fs::path(out_dir) / "updates.csv").string());
+
+    int rejected = 0, partial = 0, accepted = 0, degenerate = 0, failed = 0;
+    for (const fusion::LidarRecord& r : estimator.lidarLog()) {
+      if (!r.gated) continue;
+      rejected += r.outcome == GateOutcome::kReject;
+      partial += r.outcome == GateOutcome::kPartial;
+      accepted += r.outcome == GateOutcome::kAccept;
+      failed += !r.registered;
+    }
+    for (const GateRecord& g : estimator.gate().log()) degenerate += !g.withheld.empty();
+    const double data_s = 1e-9 * static_cast<double>(traj.back().t_ns - traj.front().t_ns);
+    examples::JsonObject o;
+    std::cout << "states " << traj.size() << ", sweeps " << scans_done << " (accepted " << accepted
+              << ", partial " << partial << ", rejected " << rejected << ", registration failed " << failed
+              << "; gate flagged a degenerate direction on " << degenerate << ")\n";
+    double ate = -1.0, max_err = -1.0;
+    Drift drift;
+    if (has_truth) {
+      datasets::EvaluationOptions eo;
+      eo.alignment = datasets::Alignment::PosYaw;
+      const datasets::EvaluationResult ev =
+          datasets::evaluateTrajectory(datasets::toTrajectory(data.ground_truth.states), traj, eo);
+      ate = ev.ate_rmse_m;
+      max_err = ev.ate_max_m;
+      drift = driftFromStart(data.ground_truth, traj);
+      std::cout << "ATE (position + yaw) " << ate << " m, max " << max_err
+                << " m; from the first pose: final drift " << drift.final_m << " m, max horizontal "
+                << drift.max_horizontal_m << " m, max vertical " << drift.max_vertical_m << " m\n";
+    }
+    std::cout << "time " << estimator_s << " s for " << data_s << " s of data (" << data_s / estimator_s
+              << "x real time; " << wall_s << " s with reading)\noutputs: " << out_dir
+              << "/{trajectory.tum,gate.csv,updates.csv}\n";
+    if (json) {
+      o.add("ate_m", ate).add("final_drift_m", drift.final_m).add("max_error_m", max_err);
+      o.add("keyframes", estimator.numStates()).add("lidar_rejected", rejected).add("lidar_partial", partial);
+      o.add("visual_rejected", 0).add("time_s", estimator_s).add("realtime_factor", data_s / estimator_s);
+      o.add("lidar_accepted", accepted)
+          .add("lidar_registration_failed", failed)
+          .add("lidar_degenerate", degenerate);
+      o.add("max_horizontal_error_m", drift.max_horizontal_m)
+          .add("max_vertical_error_m", drift.max_vertical_m);
+      o.add("final_horizontal_drift_m", drift.final_horizontal_m).add("wall_time_s", wall_s);
+      o.add("rss_mb", residentMb()).add("init", init).add("gate", gate);
+      std::cout << o.str() << "\n";
+    }
+    return 0;
+  });
+}

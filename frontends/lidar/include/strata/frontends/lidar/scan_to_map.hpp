@@ -1,0 +1,24 @@
+// The steps of scan-to-map registration that do not depend on where the prediction comes from,
+// so that an estimator can run them with its own absolute prediction (an IMU-propagated pose) and
+// extend its own map only with the poses it trusts:
+//   prepareScan   range filter + voxel downsampling of a deskewed sweep
+//   registerToMap (scan_registration.hpp) from any predicted T_map_sensor
+//   extendMap     insert the registered points at a chosen pose and trim the map around it.
+// LidarOdometry chains the same three with its constant-velocity prediction.
+#pragma once
+
+#include <strata/core/se3.hpp>
+#include <strata/frontends/lidar/lidar_scan.hpp>
+#include <strata/frontends/lidar/voxel_map.hpp>
+
+namespace strata::lidar {
+
+/// Keeps min_range_m ≤ ‖p‖ ≤ max_range_m, then one point per voxel of side voxel_m.
+PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m,
+                       double voxel_m);
+
+/// Inserts the sensor-frame points at T_map_sensor and drops voxels beyond the map's
+/// max_distance_m from the sensor position.
+void extendMap(VoxelMap& map, const PointCloud& points_sensor, const SE3& T_map_sensor);
+
+}  // namespace strata::lidar

@@ -1,0 +1,18 @@
+#include <strata/frontends/lidar/scan_to_map.hpp>
+#include <strata/frontends/lidar/voxel_downsample.hpp>
+
+namespace strata::lidar {
+
+PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m,
+                       double voxel_m) {
+  return voxelDownsample(rangeFilter(points_sensor, min_range_m, max_range_m), voxel_m);
+}
+
+void extendMap(VoxelMap& map, const PointCloud& points_sensor, const SE3& T_map_sensor) {
+  PointCloud world(points_sensor.size());
+  for (std::size_t i = 0; i < points_sensor.size(); ++i) world[i] = T_map_sensor * points_sensor[i];
+  map.insert(world);
+  map.removeFar(T_map_sensor.translation());
+}
+
+}  // namespace strata::lidar
