@@ -7,6 +7,7 @@
 // yaw alignment, and the drift with the first estimated pose put on the first ground-truth pose.
 #include <unistd.h>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -158,7 +159,8 @@ int main(int argc, char** argv) {
       ++scans_done;
       for (; log_seen < estimator.lidarLog().size(); ++log_seen) {
         const fusion::LidarRecord& r = estimator.lidarLog()[log_seen];
-        updates << 1e-9 * static_cast<double>(r.t_ns) << ',' << r.state << ',' << toString(r.outcome) << ','
+        updates << std::fixed << std::setprecision(6) << 1e-9 * static_cast<double>(r.t_ns) << std::defaultfloat
+                << std::setprecision(10) << ',' << r.state << ',' << (r.gated ? toString(r.outcome) : "none") << ','
                 << r.withheld << ',' << r.correspondences << ',' << r.registration_ms << ',' << r.update_ms
                 << ',' << estimator.map().numPoints() << ',' << estimator.smoother().factors().size() << ','
                 << residentMb() << ",\"" << r.note << "\"\n";
@@ -194,7 +196,7 @@ int main(int argc, char** argv) {
     std::cout << "states " << traj.size() << ", sweeps " << scans_done << " (accepted " << accepted
               << ", partial " << partial << ", rejected " << rejected << ", registration failed " << failed
               << "; gate flagged a degenerate direction on " << degenerate << ")\n";
-    double ate = -1.0, max_err = -1.0;
+    double ate = std::nan(""), max_err = std::nan("");  // JSON null without ground truth
     Drift drift;
     if (has_truth) {
       datasets::EvaluationOptions eo;

@@ -15,8 +15,9 @@ imu:
 lidar:
   min_range_m: 0.5            # drop the platform itself
   max_range_m: 100.0
-  scan_voxel_m: 0.25          # downsampling of the registered sweep (0.5 leaves a 2.5 m shaft
-                              # with too few planes)
+  scan_voxel_m: 0.5           # downsampling of the registered sweep ...
+  min_scan_points: 500        # ... halved while fewer points remain (a 2.5 m shaft) ...
+  min_scan_voxel_m: 0.0625    # ... down to this
   map_voxel_m: 0.5            # world-frame map voxels (plane neighbourhoods up to this size)
   map_max_distance_m: 100.0   # map trimmed around the sensor (bounds memory)
   point_sigma_m: 0.05         # point-to-plane standard deviation
@@ -30,7 +31,7 @@ lidar:
 
 gate:
   enabled: true               # false: every registration enters with its full information
-  signal: eigenvalues         # eigenvalues | localizability | either
+  signal: eigenvalues         # eigenvalues | localizability (X-ICP, from the inliers) | either
   condition_enter: 1000.0     # a direction is degenerate when lambda_max/lambda > this ...
   condition_leave: 300.0      # ... and released below this (for min_dwell sweeps)
   min_eigenvalue_enter: 100.0 # or when its information lambda < this (sigma > 0.1 m) ...

@@ -21,11 +21,31 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// X-ICP localizability (degeneracy.hpp) of the inliers in the body frame, the tangent of H_B:
+// points T_B_L·p, normals R_W_Bᵀ·n.
+void addBodyLocalizability(DegeneracyReport& report, const lidar::PointCloud& source,
+                           const lidar::RegistrationResult& reg, const SE3& T_B_L, const SO3& R_W_B) {
+  std::vector<Vector3> points, normals;
+  std::vector<double> weights;
+  const Matrix3 R_B_W = R_W_B.matrix().transpose();
+  for (const lidar::Correspondence& c : reg.inliers) {
+    points.push_back(T_B_L * source[c.source_index]);
+    normals.push_back((R_B_W * c.plane.normal).normalized());
+    weights.push_back(c.weight);
+  }
+  addLocalizability(report, points, normals, weights);
+}
+
 FixedLagSmootherParams smootherParams(const EstimatorParams& p) {
   if (p.window_states < 2) throw std::invalid_argument("EstimatorParams: window_states must be at least 2");
   FixedLagSmootherParams s;
   s.max_states = p.window_states;
   s.optimizer.max_iterations = p.max_iterations;
+  // Every state is tied to the marginal prior through IMU factors by construction; after seconds
+  // of rejected sweeps the undamped window Hessian can still be numerically singular along
+  // position and yaw (only the frozen prior holds them), which the check would report as an
+  // error where LM's damping solves it.
+  s.optimizer.check_underconstrained = false;
   return s;
 }
 }  // namespace
@@ -274,7 +294,8 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
   const lidar::PointCloud deskewed =
       lidar::deskew(scan, [&](std::int64_t t) { return p.track.poseAt(t) * lp.T_B_L; });
   const lidar::PointCloud source =
-      lidar::prepareScan(deskewed, lp.min_range_m, lp.max_range_m, lp.scan_voxel_m);
+      lidar::prepareScan(deskewed, lp.min_range_m, lp.max_range_m, lp.scan_voxel_m,
+                                                          lp.min_scan_points, lp.min_scan_voxel_m);
 
   // 3–4. Register from the prediction and gate.
   FactorGraph factors;
@@ -328,6 +349,7 @@ FactorGraph Estimator::gateRegistration(const lidar::PointCloud& source, const P
     H_B = 0.5 * (H_B + H_B.transpose()).eval();
     in.degeneracy = analyzeDegeneracy(H_B, lp.registration.degeneracy);
     in.pose = reg.T_map_source * lp.T_B_L.inverse();
+    addBodyLocalizability(*in.degeneracy, source, reg, lp.T_B_L, in.pose->rotation());
     // The correction from the prediction: a registration that jumps far beyond what the IMU can
     // have drifted in one sweep has converged elsewhere.
     const Vector6 c = (T_W_B_pred.inverse() * *in.pose).log();

@@ -51,6 +51,8 @@ std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) 
        {{"min_range_m", set(l.min_range_m, 0.0)},
         {"max_range_m", set(l.max_range_m, 0.0)},
         {"scan_voxel_m", set(l.scan_voxel_m, 1e-3)},
+        {"min_scan_points", set(l.min_scan_points, std::size_t{0})},
+        {"min_scan_voxel_m", set(l.min_scan_voxel_m, 1e-3)},
         {"map_voxel_m", set(l.map.voxel_m, 1e-3)},
         {"map_max_distance_m", set(l.map.max_distance_m, 1.0)},
         {"point_sigma_m", set(l.registration.sigma_m, 1e-6)},

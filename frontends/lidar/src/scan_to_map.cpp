@@ -8,6 +8,17 @@ PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, doub
   return voxelDownsample(rangeFilter(points_sensor, min_range_m, max_range_m), voxel_m);
 }
 
+PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m, double voxel_m,
+                       std::size_t min_points, double min_voxel_m) {
+  const PointCloud in_range = rangeFilter(points_sensor, min_range_m, max_range_m);
+  PointCloud out = voxelDownsample(in_range, voxel_m);
+  while (out.size() < min_points && voxel_m * 0.5 >= min_voxel_m) {
+    voxel_m *= 0.5;
+    out = voxelDownsample(in_range, voxel_m);
+  }
+  return out;
+}
+
 void extendMap(VoxelMap& map, const PointCloud& points_sensor, const SE3& T_map_sensor) {
   PointCloud world(points_sensor.size());
   for (std::size_t i = 0; i < points_sensor.size(); ++i) world[i] = T_map_sensor * points_sensor[i];

@@ -40,19 +40,31 @@
 
 namespace strata::fusion {
 
+
+inline lidar::RegistrationParams withInliers() {
+  lidar::RegistrationParams p;
+  p.keep_correspondences = true;
+  return p;
+}
+
 struct LidarSourceParams {
   /// Pose of the LiDAR in the body (IMU) frame (lidar0/sensor.yaml T_BS).
   SE3 T_B_L;
   /// Points nearer than this (the platform itself) or farther are dropped before registration.
   double min_range_m = 0.5;
   double max_range_m = 100.0;
-  /// Voxel size of the registered sweep: smaller keeps more correspondences in narrow scenes (a
-  /// 2.5 m shaft) at the cost of time per iteration (linear in points).
-  double scan_voxel_m = 0.25;
+  /// Voxel size of the registered sweep: registration time is linear in its points ...
+  double scan_voxel_m = 0.5;
+  /// ... halved (down to min_scan_voxel_m) while fewer than min_scan_points remain
+  /// (lidar::prepareScan): 500 points keep a shaft's sweep registrable and its localizability
+  /// counts meaningful (X-ICP's thresholds are 150–300 aligned points).
+  std::size_t min_scan_points = 500;
+  double min_scan_voxel_m = 0.0625;
   /// The world-frame local map (voxel_map.hpp): 0.5 m voxels, at most 20 points each, spaced
   /// 0.1 m, kept within 100 m of the sensor; plane checks as LidarOdometry's.
   lidar::VoxelMapParams map{0.5, 20, 0.1, 100.0, 8, 5, 0.1, 0.1};
-  lidar::RegistrationParams registration;
+  /// keep_correspondences is on: the inliers feed the gate's localizability signal.
+  lidar::RegistrationParams registration = withInliers();
   /// Consecutive failed registrations (too few correspondences) after which the map is cleared
   /// and restarted from the sweep at the estimated pose (the old map no longer overlaps).
   int restart_map_after_failures = 10;
@@ -86,6 +98,10 @@ struct EstimatorParams {
   int max_iterations = 10;
   /// false: every successful registration enters with its full information (the gate only logs).
   bool gate_enabled = true;
+  /// GatePolicy's defaults (eigenvalue signal). The inliers' X-ICP localizability is always
+  /// added to the report, so Signal::kLocalizability / kEither work too (vlio-report: on the
+  /// simulated shaft the eigen test's κ along the vertical is 100–400, under its 1000, while
+  /// X-ICP flags it, and also the simulated room's vertical, roll and pitch).
   GatePolicy gate;
   LidarSourceParams lidar;
   StaticInitParams static_init;
