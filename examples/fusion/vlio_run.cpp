@@ -19,7 +19,7 @@
 #include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
-#include <strata/frontends/fusion/estimator.hpp>
+#include <strata/frontends/fusion/dataset_feed.hpp>
 #include <strata/frontends/fusion/estimator_config.hpp>
 
 using namespace strata;
@@ -32,25 +32,15 @@ double residentMb() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-// The ground-truth state nearest to t (the simulator and EuRoC write it at the IMU rate).
-const datasets::GroundTruthState* nearestTruth(const datasets::GroundTruth& gt, std::int64_t t) {
-  const auto& s = gt.states;
-  auto it = std::lower_bound(s.begin(), s.end(), t,
-                             [](const datasets::GroundTruthState& g, std::int64_t x) { return g.t_ns < x; });
-  if (it == s.end()) return s.empty() ? nullptr : &s.back();
-  if (it != s.begin() && t - (it - 1)->t_ns < it->t_ns - t) --it;
-  return &*it;
-}
-
 struct Drift {
   double final_m = 0.0, final_horizontal_m = 0.0, max_horizontal_m = 0.0, max_vertical_m = 0.0;
 };
 // The first estimated pose put on the ground truth at its time, no fitting: position errors.
 Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory& est) {
   Drift d;
-  const SE3 align = nearestTruth(gt, est.front().t_ns)->T_W_B() * est.front().T_W_B.inverse();
+  const SE3 align = fusion::nearestTruth(gt, est.front().t_ns)->T_W_B() * est.front().T_W_B.inverse();
   for (const datasets::StampedPose& p : est) {
-    const Vector3 e = align * p.T_W_B.translation() - nearestTruth(gt, p.t_ns)->T_W_B().translation();
+    const Vector3 e = align * p.T_W_B.translation() - fusion::nearestTruth(gt, p.t_ns)->T_W_B().translation();
     d.max_horizontal_m = std::max(d.max_horizontal_m, e.head<2>().norm());
     d.max_vertical_m = std::max(d.max_vertical_m, std::abs(e.z()));
     d.final_m = e.norm();
@@ -59,18 +49,6 @@ Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory
   return d;
 }
 
-fusion::EstimatorParams datasetParams(const datasets::EurocDataset& data, const std::string& root) {
-  fusion::EstimatorParams p;
-  if (!data.imu_calibration) throw examples::BadInput("no imu0/sensor.yaml (noise densities)", root);
-  const ImuParams& cal = data.imu_calibration->params;
-  p.imu.gyro_noise_density = cal.gyro_noise_density;
-  p.imu.accel_noise_density = cal.accel_noise_density;
-  p.imu.gyro_random_walk = cal.gyro_random_walk;
-  p.imu.accel_random_walk = cal.accel_random_walk;
-  p.imu.T_B_S = cal.T_B_S;
-  if (data.lidar0_calibration) p.lidar.T_B_L = data.lidar0_calibration->T_B_L;
-  return p;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,23 +80,18 @@ int main(int argc, char** argv) {
       throw examples::BadInput("the dataset has no state_groundtruth_estimate0/", "--init groundtruth");
     if (data.lidar0.empty()) std::cerr << "warning: no lidar0/ sweeps: the states run on the IMU alone\n";
 
-    fusion::EstimatorParams params = datasetParams(data, root);
+    fusion::EstimatorParams params = fusion::datasetParams(data, root);
     if (!config_path.empty()) fusion::applyConfig(config_path, params);
     if (gate == "off") params.gate_enabled = false;
     fs::create_directories(out_dir);
-    const std::string imu_file = (fs::path(root) / "mav0" / "imu0" / "data.csv").string();
     fusion::Estimator estimator(params);
 
     // The initial state: the ground truth at the first sweep's start (or the first IMU sample).
-    const std::int64_t t_first = data.lidar0.empty()
-                                     ? data.imu.front().t_ns
-                                     : std::max(data.imu.front().t_ns, data.lidar0.front().t_ns);
     if (init == "groundtruth") {
-      const datasets::GroundTruthState* g = nearestTruth(data.ground_truth, t_first);
-      std::int64_t t0 = std::max(g->t_ns, data.imu.front().t_ns);
-      estimator.initialize({t0, g->state, g->bias});
+      const fusion::EstimatorState start = fusion::groundTruthStart(data);
+      estimator.initialize(start);
       std::cout << "init: groundtruth (pose, velocity" << (data.ground_truth.has_bias ? ", biases" : "")
-                << " at " << t0 << " ns)\n";
+                << " at " << start.t_ns << " ns)\n";
     } else {
       std::cout << "init: static (gravity and gyro bias from the first " << params.static_init.duration_s
                 << " s at rest)\n";
@@ -129,49 +102,27 @@ int main(int argc, char** argv) {
             << "t_s,state,outcome,withheld,correspondences,registration_ms,update_ms,"
                "map_points,window_factors,rss_mb,note\n";
     const auto wall0 = std::chrono::steady_clock::now();
-    double estimator_s = 0.0;
-    std::size_t next_imu = 0, log_seen = 0, scans_done = 0;
-    auto timed = [&](const auto& f) {
-      const auto t0 = std::chrono::steady_clock::now();
-      f();
-      estimator_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    auto pushImuUntil = [&](std::int64_t t) {
-      for (; next_imu < data.imu.size() && data.imu[next_imu].t_ns <= t; ++next_imu) {
-        try {
-          timed([&] { estimator.addImu(data.imu[next_imu]); });
-        } catch (const InputError& e) {
-          throw examples::BadInput(e.what(), imu_file);
-        }
-      }
-    };
-    const std::int64_t t_stop = duration_s > 0.0 ? t_first + static_cast<std::int64_t>(duration_s * 1e9)
-                                                 : std::numeric_limits<std::int64_t>::max();
-    for (const datasets::LidarScanRef& ref : data.lidar0) {
-      if (ref.t_ns > t_stop) break;
-      datasets::LidarScan scan = datasets::readScan(ref);
-      pushImuUntil(scan.t_ns + scan.endOffsetNs());
-      try {
-        timed([&] { estimator.addLidarScan(std::move(scan)); });
-      } catch (const InputError& e) {
-        throw examples::BadInput(e.what(), ref.scan_path);
-      }
-      ++scans_done;
+    std::size_t log_seen = 0;
+    fusion::FeedOptions feed;
+    if (duration_s > 0.0 && !data.lidar0.empty())
+      feed.t_stop_ns = data.lidar0.front().t_ns + static_cast<std::int64_t>(duration_s * 1e9);
+    feed.after_sweep = [&](std::size_t sweeps) {
       for (; log_seen < estimator.lidarLog().size(); ++log_seen) {
         const fusion::LidarRecord& r = estimator.lidarLog()[log_seen];
-        updates << std::fixed << std::setprecision(6) << 1e-9 * static_cast<double>(r.t_ns) << std::defaultfloat
-                << std::setprecision(10) << ',' << r.state << ',' << (r.gated ? toString(r.outcome) : "none") << ','
-                << r.withheld << ',' << r.correspondences << ',' << r.registration_ms << ',' << r.update_ms
-                << ',' << estimator.map().numPoints() << ',' << estimator.smoother().factors().size() << ','
-                << residentMb() << ",\"" << r.note << "\"\n";
+        updates << std::fixed << std::setprecision(6) << 1e-9 * static_cast<double>(r.t_ns)
+                << std::defaultfloat << std::setprecision(10) << ',' << r.state << ','
+                << (r.gated ? toString(r.outcome) : "none") << ',' << r.withheld << ',' << r.correspondences
+                << ',' << r.registration_ms << ',' << r.update_ms << ',' << estimator.map().numPoints() << ','
+                << estimator.smoother().factors().size() << ',' << residentMb() << ",\"" << r.note << "\"\n";
       }
-      if (scans_done % 50 == 0)
-        std::cerr << "sweep " << scans_done << "/" << data.lidar0.size() << ", states "
-                  << estimator.numStates() << ", " << std::fixed << std::setprecision(1) << residentMb()
-                  << " MB\n"
+      if (sweeps % 50 == 0)
+        std::cerr << "sweep " << sweeps << "/" << data.lidar0.size() << ", states " << estimator.numStates()
+                  << ", " << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
                   << std::defaultfloat;
-    }
-    pushImuUntil(std::min(t_stop, data.imu.back().t_ns));
+    };
+    const fusion::FeedResult fed = fusion::feedDataset(data, root, estimator, feed);
+    const double estimator_s = fed.estimator_s;
+    const std::size_t scans_done = fed.sweeps;
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (!estimator.initialized())
       throw std::runtime_error("the estimator never initialised (too little IMU)");

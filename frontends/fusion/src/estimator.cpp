@@ -163,6 +163,12 @@ void Estimator::addImu(const ImuSample& sample) {
     message("imu: no sample for " + std::to_string(seconds(sample.t_ns - last_imu_ns_)) + " s (" +
             stampText(last_imu_ns_) + " to " + stampText(sample.t_ns) +
             "): the IMU factor across the gap holds the last sample, LiDAR carries the pose");
+  // A first sample after the given initial state is held back to it (zero-order hold), so that
+  // the first interval is covered.
+  if (initialized_ && imu_.empty() && sample.t_ns > last_.t_ns) {
+    imu_.push_back(sample);
+    imu_.back().t_ns = last_.t_ns;
+  }
   imu_.push_back(sample);
   last_imu_ns_ = sample.t_ns;
   if (!initialized_) {
@@ -293,9 +299,8 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
   rec.points = static_cast<int>(scan.points.size());
   const lidar::PointCloud deskewed =
       lidar::deskew(scan, [&](std::int64_t t) { return p.track.poseAt(t) * lp.T_B_L; });
-  const lidar::PointCloud source =
-      lidar::prepareScan(deskewed, lp.min_range_m, lp.max_range_m, lp.scan_voxel_m,
-                                                          lp.min_scan_points, lp.min_scan_voxel_m);
+  const lidar::PointCloud source = lidar::prepareScan(
+      deskewed, lp.min_range_m, lp.max_range_m, lp.scan_voxel_m, lp.min_scan_points, lp.min_scan_voxel_m);
 
   // 3–4. Register from the prediction and gate.
   FactorGraph factors;

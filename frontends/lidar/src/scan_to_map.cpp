@@ -8,8 +8,8 @@ PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, doub
   return voxelDownsample(rangeFilter(points_sensor, min_range_m, max_range_m), voxel_m);
 }
 
-PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m, double voxel_m,
-                       std::size_t min_points, double min_voxel_m) {
+PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m,
+                       double voxel_m, std::size_t min_points, double min_voxel_m) {
   const PointCloud in_range = rangeFilter(points_sensor, min_range_m, max_range_m);
   PointCloud out = voxelDownsample(in_range, voxel_m);
   while (out.size() < min_points && voxel_m * 0.5 >= min_voxel_m) {

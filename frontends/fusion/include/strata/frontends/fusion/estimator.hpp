@@ -40,7 +40,6 @@
 
 namespace strata::fusion {
 
-
 inline lidar::RegistrationParams withInliers() {
   lidar::RegistrationParams p;
   p.keep_correspondences = true;

@@ -20,8 +20,8 @@ PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, doub
 /// prepareScan with the voxel halved (down to min_voxel_m) until at least min_points remain: a
 /// narrow scene (a 2.5 m shaft: ~150 points at 0.25 m from a 16-beam sweep) keeps enough points
 /// for plane correspondences and for the localizability counts, a wide one keeps the cheap voxel.
-PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m, double voxel_m,
-                       std::size_t min_points, double min_voxel_m);
+PointCloud prepareScan(const PointCloud& points_sensor, double min_range_m, double max_range_m,
+                       double voxel_m, std::size_t min_points, double min_voxel_m);
 
 /// Inserts the sensor-frame points at T_map_sensor and drops voxels beyond the map's
 /// max_distance_m from the sensor position.

@@ -1,0 +1,5 @@
+if(NOT TARGET strata_frontends_fusion)
+  return()
+endif()
+strata_add_test(test_estimator test_estimator.cpp LIBS strata_frontends_fusion)
+strata_add_test(test_estimator_sim test_estimator_sim.cpp LIBS strata_frontends_fusion)

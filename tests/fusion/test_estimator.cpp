@@ -1,0 +1,196 @@
+// The estimator on synthetic streams: initialisation (given state, static start), bad input
+// refused without a trace, sensor outages reported while the estimator carries on, configuration.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <strata/core/errors.hpp>
+#include <strata/frontends/fusion/estimator.hpp>
+#include <strata/frontends/fusion/estimator_config.hpp>
+#include <temp_files.hpp>
+
+using namespace strata;
+using namespace strata::fusion;
+
+namespace {
+constexpr std::int64_t kT0 = 1'000'000'000'000LL;
+constexpr std::int64_t kImuPeriod = 5'000'000;  // 200 Hz
+
+struct Recorder {
+  std::vector<std::string> lines;
+  bool contains(const std::string& s) const {
+    for (const auto& l : lines)
+      if (l.find(s) != std::string::npos) return true;
+    return false;
+  }
+};
+
+EstimatorParams testParams(Recorder& rec) {
+  EstimatorParams p;
+  p.imu.gyro_noise_density = 1.2e-4;
+  p.imu.accel_noise_density = 1.2e-3;
+  p.imu.gyro_random_walk = 2e-5;
+  p.imu.accel_random_walk = 2e-4;
+  p.on_message = [&rec](const std::string& m) { rec.lines.push_back(m); };
+  return p;
+}
+
+// A body at rest with attitude R_W_B: the accelerometer measures R_W_Bᵀ·(−g) + b_a.
+ImuSample restingSample(std::int64_t t, const SO3& R_W_B, const ImuBias& bias, std::mt19937& rng,
+                        double noise) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  ImuSample s;
+  s.t_ns = t;
+  s.gyro = gyroBias(bias) + noise * 0.0017 * Vector3(n(rng), n(rng), n(rng));
+  s.accel = R_W_B.inverse() * Vector3(0, 0, 9.81) + accelBias(bias) +
+            noise * 0.017 * Vector3(n(rng), n(rng), n(rng));
+  return s;
+}
+
+EstimatorState restingState(std::int64_t t) {
+  EstimatorState s;
+  s.t_ns = t;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("a static start recovers gravity's direction and the gyro bias from the first second") {
+  Recorder rec;
+  Estimator est(testParams(rec));
+  const SO3 R_true = SO3::exp(Vector3(0.05, -0.08, 0.3));  // roll/pitch of a few degrees
+  const ImuBias bias = makeImuBias(Vector3(0.004, -0.003, 0.002), Vector3::Zero());
+  std::mt19937 rng(1);
+  for (int i = 0; i <= 200; ++i) est.addImu(restingSample(kT0 + i * kImuPeriod, R_true, bias, rng, 1.0));
+  REQUIRE(est.initialized());
+  CHECK(rec.contains("initialised from a static start"));
+  const EstimatorState s = est.estimate();
+  // Gravity direction in the body: 200 samples of 0.017 m/s² noise give 1.2e-3 m/s² on the mean,
+  // 1.2e-4 rad of tilt; the gyro bias mean is good to 0.0017/√200 = 1.2e-4 rad/s.
+  const Vector3 up_est = s.nav.pose.rotation().inverse() * Vector3::UnitZ();
+  const Vector3 up_true = R_true.inverse() * Vector3::UnitZ();
+  CHECK(std::acos(std::min(1.0, up_est.dot(up_true))) < 5 * 1.2e-4);
+  CHECK((gyroBias(s.bias) - gyroBias(bias)).norm() < 5 * 1.2e-4 * std::sqrt(3.0));
+}
+
+TEST_CASE("a static start refuses an IMU that moves, naming what it measured") {
+  Recorder rec;
+  Estimator est(testParams(rec));
+  std::mt19937 rng(2);
+  std::string what;
+  try {
+    for (int i = 0; i <= 200; ++i) {
+      ImuSample s = restingSample(kT0 + i * kImuPeriod, SO3(), ImuBias::Zero(), rng, 1.0);
+      s.gyro.z() += 0.5 * std::sin(0.1 * i);  // turning back and forth
+      est.addImu(s);
+    }
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  CHECK(what.find("not at rest") != std::string::npos);
+  CHECK(what.find("gyro std") != std::string::npos);
+}
+
+TEST_CASE("bad IMU input is refused with its stamp and leaves the estimator as it was") {
+  Recorder rec;
+  Estimator a(testParams(rec)), b(testParams(rec));
+  a.initialize(restingState(kT0));
+  b.initialize(restingState(kT0));
+  std::mt19937 rng_a(3), rng_b(3), rng_bad(4);
+  for (int i = 0; i <= 300; ++i) {
+    const std::int64_t t = kT0 + i * kImuPeriod;
+    a.addImu(restingSample(t, SO3(), ImuBias::Zero(), rng_a, 1.0));
+    b.addImu(restingSample(t, SO3(), ImuBias::Zero(), rng_b, 1.0));
+    if (i == 150) {
+      ImuSample nan = restingSample(t + 1, SO3(), ImuBias::Zero(), rng_bad, 0.0);
+      nan.accel.y() = std::nan("");
+      CHECK_THROWS_WITH(b.addImu(nan),
+                        Catch::Contains("non-finite") && Catch::Contains(std::to_string(t + 1)));
+      ImuSample back = restingSample(t - kImuPeriod, SO3(), ImuBias::Zero(), rng_bad, 0.0);
+      CHECK_THROWS_WITH(b.addImu(back),
+                        Catch::Contains(std::to_string(t - kImuPeriod)) && Catch::Contains("not after"));
+    }
+  }
+  // Both made the same IMU-only states (every max_state_interval_s) with the same estimates.
+  REQUIRE(a.numStates() == b.numStates());
+  CHECK(a.numStates() == 3);  // the start and one IMU-only state per 0.5 s of samples (1.5 s)
+  CHECK(a.estimate().nav.pose.translation().isApprox(b.estimate().nav.pose.translation(), 1e-12));
+}
+
+TEST_CASE(
+    "bad sweeps are refused with their stamp, an empty sweep is reported and the run goes on on the IMU") {
+  Recorder rec;
+  Estimator est(testParams(rec));
+  est.initialize(restingState(kT0));
+  std::mt19937 rng(4);
+  int next = 1;
+  auto imuUntil = [&](std::int64_t t) {
+    for (; kT0 + next * kImuPeriod <= t; ++next)
+      est.addImu(restingSample(kT0 + next * kImuPeriod, SO3(), ImuBias::Zero(), rng, 1.0));
+  };
+  datasets::LidarScan empty;
+  empty.t_ns = kT0 + 100'000'000;
+  imuUntil(empty.t_ns);
+  est.addLidarScan(empty);
+  CHECK(rec.contains("lidar: empty sweep"));
+  CHECK(est.numStates() == 2);
+  CHECK(est.lidarLog().back().note == "empty sweep");
+
+  datasets::LidarScan nan;
+  nan.t_ns = kT0 + 200'000'000;
+  nan.points = {Vector3(1, 2, 3), Vector3(std::nan(""), 0, 0)};
+  CHECK_THROWS_WITH(est.addLidarScan(nan),
+                    Catch::Contains("non-finite point 1") && Catch::Contains(std::to_string(nan.t_ns)));
+  datasets::LidarScan old;
+  old.t_ns = kT0 + 50'000'000;
+  CHECK_THROWS_WITH(est.addLidarScan(old),
+                    Catch::Contains(std::to_string(old.t_ns)) && Catch::Contains("does not end after"));
+  CHECK(est.pendingScans() == 0);
+
+  // No sweep for over sensor_timeout_s: reported once, and the IMU keeps making states.
+  imuUntil(kT0 + 2'500'000'000LL);
+  CHECK(rec.contains("lidar: no sweep since"));
+  CHECK(est.numStates() >= 5);
+  // At rest on a noise-free model the IMU-only states stay where they were (0.5 s of 0.017 m/s²
+  // white noise: millimetres).
+  CHECK(est.estimate().nav.pose.translation().norm() < 0.05);
+}
+
+TEST_CASE("an IMU gap is reported and bridged") {
+  Recorder rec;
+  Estimator est(testParams(rec));
+  est.initialize(restingState(kT0));
+  std::mt19937 rng(5);
+  for (int i = 1; i <= 60; ++i)
+    est.addImu(restingSample(kT0 + i * kImuPeriod, SO3(), ImuBias::Zero(), rng, 1.0));
+  for (int i = 120; i <= 260; ++i)
+    est.addImu(restingSample(kT0 + i * kImuPeriod, SO3(), ImuBias::Zero(), rng, 1.0));
+  CHECK(rec.contains("imu: no sample for 0.3"));
+  CHECK(est.numStates() >= 3);
+  CHECK(est.estimate().nav.pose.translation().norm() < 0.05);
+}
+
+TEST_CASE("the configuration file overrides parameters and names an unknown key's file and line") {
+  EstimatorParams p;
+  applyConfig(defaultConfigPath(), p);  // the documented defaults are the code's defaults
+  EstimatorParams d;
+  CHECK(p.window_states == d.window_states);
+  CHECK(p.lidar.scan_voxel_m == d.lidar.scan_voxel_m);
+  CHECK(p.lidar.min_scan_points == d.lidar.min_scan_points);
+  CHECK(p.gate.condition_enter == d.gate.condition_enter);
+  CHECK(p.gate.signal == d.gate.signal);
+  CHECK(p.prior_accel_bias_sigma == d.prior_accel_bias_sigma);
+
+  const std::string good = testing::writeTempFile(
+      "good.yaml", "gate:\n  enabled: false\n  signal: either\nestimator:\n  window_states: 7\n");
+  applyConfig(good, p);
+  CHECK_FALSE(p.gate_enabled);
+  CHECK(p.gate.signal == GatePolicy::Signal::kEither);
+  CHECK(p.window_states == 7);
+
+  const std::string bad = testing::writeTempFile("bad.yaml", "gate:\n  enabled: true\n  condition_entr: 3\n");
+  CHECK_THROWS_WITH(applyConfig(bad, p),
+                    Catch::Contains(bad + ":3") && Catch::Contains("gate.condition_entr"));
+  const std::string range = testing::writeTempFile("range.yaml", "estimator:\n  window_states: 1\n");
+  CHECK_THROWS_WITH(applyConfig(range, p), Catch::Contains(range + ":2") && Catch::Contains("at least 2"));
+}
