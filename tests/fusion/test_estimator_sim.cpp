@@ -114,12 +114,22 @@ TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the g
   CHECK(ungated.accepted == ungated.gated - ungated.failed);
 }
 
-// Issue 21's acceptance, not met yet (fusion-report.md): along the shaft's vertical the eigen
-// test's condition number is ~100, as in the room, so the gate accepts the sweeps, whose
-// registration holds the height to the map (the IMU-predicted climb is undone) and the vertical
-// runs away; X-ICP's absolute counts flag every direction of these 500-point sweeps. Hidden from
-// ctest until the gate's signal finds the vertical: run with test_estimator_sim "[known_failure]".
-TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors with the vertical withheld",
+// The gate's localizability signal (X-ICP, relative to the sweep) sees what the eigen-analysis
+// does not: along the shaft's vertical the eigen test's condition number is ~100, as in the room.
+TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors with the vertical withheld") {
+  std::string root;
+  const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
+  const Run gated = run(data, root, datasetParams(data, root));
+  print("shaft, gate on", gated);
+  CHECK(gated.partial >= 0.8 * gated.gated);
+  CHECK(gated.vertical_withheld >= 0.8 * gated.gated);
+}
+
+// Issue 21's acceptance, not met on this fast 15 s climb (2.5 m/s; fusion-report.md): the
+// withheld direction is the sweep's weakest translation eigenvector, a few degrees off the world
+// vertical, and the ring-locked height information that leaks through drags the estimate (vertical
+// 12 m, horizontal 0.23 m). Hidden from ctest: run test_estimator_sim "[known_failure]".
+TEST_CASE("in a simulated elevator shaft the horizontal error stays within the LiDAR's range noise",
           "[.][known_failure]") {
   std::string root;
   const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
@@ -128,6 +138,4 @@ TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors wi
   const Run gated = run(data, root, datasetParams(data, root));
   print("shaft, gate on", gated);
   CHECK(gated.errors.max_horizontal_m < tolerance);
-  CHECK(gated.partial >= 0.8 * gated.gated);
-  CHECK(gated.vertical_withheld >= 0.8 * gated.gated);
 }

@@ -27,13 +27,14 @@ lidar:
   max_correspondence_m: 2.0   # correspondence gate, first iteration ...
   min_correspondence_m: 0.5   # ... shrinking to this
   min_correspondences: 20     # fewer: the registration fails (the sweep is rejected)
+  min_aligned_fraction: 0.005 # X-ICP: a direction with less of the inlier weight within 45 deg is not localizable
   restart_map_after_failures: 10  # consecutive failures before the map restarts at the estimate
   max_correction_m: 1.0       # a registration farther from the IMU prediction is refused
   max_correction_rad: 0.2
 
 gate:
   enabled: true               # false: every registration enters with its full information
-  signal: eigenvalues         # eigenvalues | localizability (X-ICP, from the inliers) | either
+  signal: either              # eigenvalues | localizability (X-ICP, lidar.min_aligned_fraction) | either
   condition_enter: 1000.0     # a direction is degenerate when lambda_max/lambda > this ...
   condition_leave: 300.0      # ... and released below this (for min_dwell sweeps)
   min_eigenvalue_enter: 100.0 # or when its information lambda < this (sigma > 0.1 m) ...

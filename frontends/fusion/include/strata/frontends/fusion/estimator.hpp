@@ -46,6 +46,14 @@ inline lidar::RegistrationParams withInliers() {
   return p;
 }
 
+/// GatePolicy's defaults with Signal::kEither: the eigenvalue tests or X-ICP localizability
+/// (with LidarSourceParams::min_aligned_fraction). Why: along a 2.5 m shaft's vertical a 16-beam
+/// sweep's eigen-analysis is as well conditioned as in a room (κ ≈ 100, fusion-report.md), yet
+/// the registration holds the height to the map and the vertical runs away; almost no inlier
+/// normal lies within 45° of it (≤ 0.1 % of the weight in 90 % of the sweeps, against ≥ 0.9 % in
+/// 90 % of the room's).
+GatePolicy lidarGatePolicy();
+
 struct LidarSourceParams {
   /// Pose of the LiDAR in the body (IMU) frame (lidar0/sensor.yaml T_BS).
   SE3 T_B_L;
@@ -62,6 +70,11 @@ struct LidarSourceParams {
   /// The world-frame local map (voxel_map.hpp): 0.5 m voxels, at most 20 points each, spaced
   /// 0.1 m, kept within 100 m of the sensor; plane checks as LidarOdometry's.
   lidar::VoxelMapParams map{0.5, 20, 0.1, 100.0, 8, 5, 0.1, 0.1};
+  /// X-ICP localizability (core/degeneracy.hpp) relative to the sweep: a direction is not
+  /// localizable when less than this share of the inliers' weight has its normal (or p × n) within
+  /// 45° of it. 0.005 lies between the simulated shaft's vertical (≤ 0.001 in 90 % of sweeps) and
+  /// the room's weakest direction (≥ 0.009 in 90 %); it is chosen on those scenes (report).
+  double min_aligned_fraction = 0.005;
   /// keep_correspondences is on: the inliers feed the gate's localizability signal.
   lidar::RegistrationParams registration = withInliers();
   /// Consecutive failed registrations (too few correspondences) after which the map is cleared
@@ -97,11 +110,7 @@ struct EstimatorParams {
   int max_iterations = 10;
   /// false: every successful registration enters with its full information (the gate only logs).
   bool gate_enabled = true;
-  /// GatePolicy's defaults (eigenvalue signal). The inliers' X-ICP localizability is always
-  /// added to the report, so Signal::kLocalizability / kEither work too (vlio-report: on the
-  /// simulated shaft the eigen test's κ along the vertical is 100–400, under its 1000, while
-  /// X-ICP flags it, and also the simulated room's vertical, roll and pitch).
-  GatePolicy gate;
+  GatePolicy gate = lidarGatePolicy();
   LidarSourceParams lidar;
   StaticInitParams static_init;
   /// Without a sweep the IMU alone makes a state this often (bounds the IMU factors' length).
