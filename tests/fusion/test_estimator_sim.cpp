@@ -119,10 +119,16 @@ TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the g
 TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors with the vertical withheld") {
   std::string root;
   const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
-  const Run gated = run(data, root, datasetParams(data, root));
+  const EstimatorParams params = datasetParams(data, root);
+  const Run gated = run(data, root, params);
   print("shaft, gate on", gated);
   CHECK(gated.partial >= 0.8 * gated.gated);
   CHECK(gated.vertical_withheld >= 0.8 * gated.gated);
+  // With the vertical withheld the height is the IMU's: double-integrated white noise and bias
+  // random walk, σ² = σ_a²·t³/3 + σ_ba²·t⁵/20 (m) after t seconds from a known start.
+  const double t = 15.0, sa = params.imu.accel_noise_density, sba = params.imu.accel_random_walk;
+  const double sigma_z = std::sqrt(sa * sa * t * t * t / 3.0 + sba * sba * std::pow(t, 5) / 20.0);
+  CHECK(gated.errors.max_vertical_m < 3.0 * sigma_z);
 }
 
 // Issue 21's acceptance, not met on this fast 15 s climb (2.5 m/s; fusion-report.md): the

@@ -28,6 +28,7 @@ lidar:
   min_correspondence_m: 0.5   # ... shrinking to this
   min_correspondences: 20     # fewer: the registration fails (the sweep is rejected)
   min_aligned_fraction: 0.005 # X-ICP: a direction with less of the inlier weight within 45 deg is not localizable
+  snap_vertical_deg: 15.0     # a withheld translation this close to the world vertical is withheld exactly along it
   restart_map_after_failures: 10  # consecutive failures before the map restarts at the estimate
   max_correction_m: 1.0       # a registration farther from the IMU prediction is refused
   max_correction_rad: 0.2

@@ -62,6 +62,7 @@ std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) 
         {"max_correspondence_m", set(l.registration.max_correspondence_m, 1e-3)},
         {"min_correspondence_m", set(l.registration.min_correspondence_m, 1e-3)},
         {"min_correspondences", set(l.registration.min_correspondences, 6)},
+        {"snap_vertical_deg", set(l.snap_vertical_deg, 0.0)},
         {"min_aligned_fraction", set(l.min_aligned_fraction, 0.0)},
         {"restart_map_after_failures", set(l.restart_map_after_failures, 1)},
         {"max_correction_m", set(l.max_correction_m, 0.0)},
