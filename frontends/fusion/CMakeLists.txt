@@ -10,7 +10,9 @@ target_include_directories(strata_frontends_fusion PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strata_frontends_fusion PUBLIC strata::core strata::factors strata_frontends_datasets
   strata_frontends_lidar PRIVATE yaml-cpp)
-target_compile_definitions(strata_frontends_fusion PUBLIC
+target_compile_definitions(strata_frontends_fusion PRIVATE
   STRATA_VLIO_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/config/vlio_default.yaml")
 strata_set_warnings(strata_frontends_fusion)
 target_link_libraries(strata_frontends INTERFACE strata_frontends_fusion)
+strata_export_frontend(strata_frontends_fusion PACKAGES "yaml-cpp")
+install(FILES config/vlio_default.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/strata)
