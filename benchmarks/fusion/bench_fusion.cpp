@@ -1,0 +1,228 @@
+// bench_fusion [--scenario NAME]... [--duration S] [--seed N] [--json]
+// Per-sweep time of the IMU-centric estimator (frontends/fusion) against LidarOdometry alone
+// (frontends/lidar) on the same simulated sweeps, in one run, thread CPU time:
+//  - each scenario is simulated in-process (camera off) into a temporary folder and read back once;
+//    both sides then get the same in-memory LidarScan objects, the estimator also the IMU samples;
+//  - estimator: every addLidarScan timed whole (deskew, registration, gate, smoother update, map),
+//    the IMU samples before it timed too (propagation); its own split registration / update from
+//    lidarLog() (wall time inside the call);
+//  - LidarOdometry: every process() timed whole (deskew, downsampling, registration, map), with the
+//    estimator's range limits, scan voxel, map and registration parameters (constant-velocity
+//    prediction: no IMU, which is what "alone" means);
+//  - each side's final position error against the ground truth, its first pose put on the truth.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <bench_timing.hpp>
+#include <cli.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/fusion/dataset_feed.hpp>
+#include <strata/frontends/lidar/lidar_odometry.hpp>
+
+using namespace strata;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Times {
+  std::vector<double> ms;
+  double mean() const {
+    double s = 0.0;
+    for (double v : ms) s += v;
+    return ms.empty() ? 0.0 : s / static_cast<double>(ms.size());
+  }
+  double p95() const {
+    if (ms.empty()) return 0.0;
+    std::vector<double> v = ms;
+    const std::size_t k =
+        std::min(v.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(v.size())));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  }
+  double max() const { return ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()); }
+};
+
+double cpuMs() { return 1e3 * benchmarks::threadCpuSeconds(); }
+
+// The scenario's sweeps and IMU, read from disk once.
+struct Input {
+  datasets::EurocDataset data;
+  std::string root;
+  std::vector<datasets::LidarScan> scans;
+};
+
+Input simulate(const std::string& scenario, double duration_s, std::uint64_t seed, const fs::path& dir) {
+  datasets::sim::SimConfig c;
+  c.camera.enabled = false;
+  Input in;
+  in.root = (dir / scenario).string();
+  datasets::sim::runSimulation(datasets::sim::makeScenario(scenario), c, seed, duration_s, in.root);
+  in.data = datasets::loadEuroc(in.root);
+  if (in.data.lidar0.empty() || in.data.imu.empty() || in.data.ground_truth.states.empty())
+    throw std::runtime_error("the simulation wrote no sweeps, IMU or ground truth, " + in.root);
+  for (const datasets::LidarScanRef& ref : in.data.lidar0) in.scans.push_back(datasets::readScan(ref));
+  return in;
+}
+
+struct EstimatorRun {
+  Times scan, imu, registration, update;
+  int accepted = 0, partial = 0, rejected = 0, failed = 0;
+  double final_error_m = 0.0;
+};
+
+// The feed of dataset_feed.cpp (per sweep: the IMU up to its end, then the sweep) on the in-memory
+// scans, each call timed.
+EstimatorRun runEstimator(const Input& in) {
+  fusion::EstimatorParams params = fusion::datasetParams(in.data, in.root);
+  params.on_message = [](const std::string&) {};
+  fusion::Estimator est(params);
+  est.initialize(fusion::groundTruthStart(in.data));
+  EstimatorRun r;
+  std::size_t next_imu = 0;
+  for (const datasets::LidarScan& s : in.scans) {
+    datasets::LidarScan scan = s;  // copied outside the timing: addLidarScan takes it by value
+    const double c0 = cpuMs();
+    const std::int64_t end = scan.t_ns + scan.endOffsetNs();
+    for (; next_imu < in.data.imu.size() && in.data.imu[next_imu].t_ns <= end; ++next_imu)
+      est.addImu(in.data.imu[next_imu]);
+    const double c1 = cpuMs();
+    est.addLidarScan(std::move(scan));
+    const double c2 = cpuMs();
+    r.imu.ms.push_back(c1 - c0);
+    r.scan.ms.push_back(c2 - c1);
+  }
+  for (const fusion::LidarRecord& l : est.lidarLog()) {
+    if (!l.gated) continue;
+    r.registration.ms.push_back(l.registration_ms);
+    r.update.ms.push_back(l.update_ms);
+    r.accepted += l.outcome == GateOutcome::kAccept;
+    r.partial += l.outcome == GateOutcome::kPartial;
+    r.rejected += l.outcome == GateOutcome::kReject;
+    r.failed += !l.registered;
+  }
+  const datasets::Trajectory& traj = est.trajectory();
+  const datasets::GroundTruth& gt = in.data.ground_truth;
+  const SE3 align = fusion::nearestTruth(gt, traj.front().t_ns)->T_W_B() * traj.front().T_W_B.inverse();
+  r.final_error_m = (align * traj.back().T_W_B.translation() -
+                     fusion::nearestTruth(gt, traj.back().t_ns)->T_W_B().translation())
+                        .norm();
+  return r;
+}
+
+struct OdometryRun {
+  Times scan;
+  int failed = 0;
+  double final_error_m = 0.0;
+};
+
+OdometryRun runOdometry(const Input& in) {
+  const fusion::EstimatorParams e = fusion::datasetParams(in.data, in.root);
+  lidar::LidarOdometryParams p;
+  p.min_range_m = e.lidar.min_range_m;
+  p.max_range_m = e.lidar.max_range_m;
+  p.scan_voxel_m = e.lidar.scan_voxel_m;
+  p.map = e.lidar.map;
+  p.registration = e.lidar.registration;
+  lidar::LidarOdometry odo(p);
+  OdometryRun r;
+  SE3 T_W_map;  // the first sweep's sensor pose on the ground truth
+  bool have_first = false, have_last = false;
+  lidar::LidarOdometryResult last;
+  for (const datasets::LidarScan& scan : in.scans) {
+    const double c0 = cpuMs();
+    try {
+      last = odo.process(scan);
+      have_last = true;
+    } catch (const std::runtime_error&) {  // too few correspondences: the sweep is lost
+      ++r.failed;
+    }
+    r.scan.ms.push_back(cpuMs() - c0);
+    if (have_last && !have_first) {
+      T_W_map = fusion::nearestTruth(in.data.ground_truth, last.t_ns)->T_W_B() * e.lidar.T_B_L;
+      have_first = true;
+    }
+  }
+  if (!have_last) throw std::runtime_error("LidarOdometry registered no sweep, " + in.root);
+  const SE3 T_W_B = T_W_map * last.T_map_sensor * e.lidar.T_B_L.inverse();
+  r.final_error_m =
+      (T_W_B.translation() - fusion::nearestTruth(in.data.ground_truth, last.t_ns)->T_W_B().translation())
+          .norm();
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Per-sweep time of the fusion estimator against LidarOdometry alone on the same simulated sweeps"};
+  std::vector<std::string> scenarios{"room", "elevator_shaft"};
+  double duration_s = 20.0;
+  std::uint64_t seed = 7;
+  bool json = false;
+  app.add_option("--scenario", scenarios, "simulated scenarios (repeatable)")->capture_default_str();
+  app.add_option("--duration", duration_s, "simulated seconds per scenario")->capture_default_str();
+  app.add_option("--seed", seed, "simulator seed")->capture_default_str();
+  app.add_flag("--json", json, "print one JSON object as the last line");
+  return examples::runProgram(app, argc, argv, [&]() {
+    if (!(duration_s > 0.0)) throw examples::BadInput("must be > 0", "--duration");
+    const auto names = datasets::sim::scenarioNames();
+    for (const std::string& s : scenarios)
+      if (std::find(names.begin(), names.end(), s) == names.end())
+        throw examples::BadInput("unknown scenario '" + s + "'", "--scenario");
+    const fs::path dir = fs::temp_directory_path() / ("bench_fusion_" + std::to_string(getpid()));
+    struct Cleanup {
+      fs::path d;
+      ~Cleanup() {
+        std::error_code ec;
+        fs::remove_all(d, ec);
+      }
+    } cleanup{dir};
+    examples::JsonObject out;
+    std::printf("thread CPU time per sweep (ms); estimator = addLidarScan whole, split from its lidarLog\n");
+    std::printf("%-15s %5s | %-20s | %-13s | %-20s | %6s | %-15s\n", "scenario", "sweeps",
+                "estimator mean/p95/max", "reg / update", "odometry mean/p95/max", "ratio",
+                "final err est/odo");
+    for (const std::string& name : scenarios) {
+      const Input in = simulate(name, duration_s, seed, dir);
+      const EstimatorRun e = runEstimator(in);
+      const OdometryRun o = runOdometry(in);
+      const double ratio = e.scan.mean() / o.scan.mean();
+      std::printf(
+          "%-15s %6zu | %6.2f %6.2f %6.2f | %5.2f / %5.2f | %6.2f %6.2f %6.2f | %6.2f | %6.3f / %6.3f m\n",
+          name.c_str(), in.scans.size(), e.scan.mean(), e.scan.p95(), e.scan.max(), e.registration.mean(),
+          e.update.mean(), o.scan.mean(), o.scan.p95(), o.scan.max(), ratio, e.final_error_m,
+          o.final_error_m);
+      std::printf(
+          "  estimator: IMU %.3f ms per sweep; gate accept %d, partial %d, reject %d, failed %d;"
+          " odometry: %d sweeps lost\n",
+          e.imu.mean(), e.accepted, e.partial, e.rejected, e.failed, o.failed);
+      examples::JsonObject j;
+      j.add("sweeps", in.scans.size())
+          .add("estimator_mean_ms", e.scan.mean())
+          .add("estimator_p95_ms", e.scan.p95())
+          .add("estimator_max_ms", e.scan.max())
+          .add("estimator_imu_mean_ms", e.imu.mean())
+          .add("registration_mean_ms", e.registration.mean())
+          .add("update_mean_ms", e.update.mean())
+          .add("odometry_mean_ms", o.scan.mean())
+          .add("odometry_p95_ms", o.scan.p95())
+          .add("odometry_max_ms", o.scan.max())
+          .add("ratio_estimator_odometry", ratio)
+          .add("estimator_final_error_m", e.final_error_m)
+          .add("odometry_final_error_m", o.final_error_m)
+          .add("odometry_lost_sweeps", o.failed);
+      out.add(name, j.json());
+      std::fflush(stdout);
+    }
+    if (json) std::cout << out.str() << "\n";
+    return 0;
+  });
+}
