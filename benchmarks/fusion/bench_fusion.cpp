@@ -3,12 +3,16 @@
 // (frontends/lidar) on the same simulated sweeps, in one run, thread CPU time:
 //  - each scenario is simulated in-process (camera off) into a temporary folder and read back once;
 //    both sides then get the same in-memory LidarScan objects, the estimator also the IMU samples;
-//  - estimator: every addLidarScan timed whole (deskew, registration, gate, smoother update, map),
-//    the IMU samples before it timed too (propagation); its own split registration / update from
-//    lidarLog() (wall time inside the call);
+//  - estimator: per sweep, all its calls timed: the IMU samples up to the sweep's end and
+//    addLidarScan. A sweep is processed (deskew, registration, gate, smoother update, map) when the
+//    IMU covers its end, i.e. inside the next interval's first addImu, so each interval holds one
+//    sweep's processing plus one sweep period of IMU propagation. Its own split, from lidarLog()
+//    (wall time inside the call): registration vs the rest of the processing (deskew, gate,
+//    smoother update, map insertion);
 //  - LidarOdometry: every process() timed whole (deskew, downsampling, registration, map), with the
-//    estimator's range limits, scan voxel, map and registration parameters (constant-velocity
-//    prediction: no IMU, which is what "alone" means);
+//    estimator's range limits, map and registration parameters and the scan voxel its adaptive rule
+//    (min_scan_points) picks on the scenario's first sweep; constant-velocity prediction, no IMU
+//    (what "alone" means). A sweep it fails to register counts its time and is reported lost;
 //  - each side's final position error against the ground truth, its first pose put on the truth.
 #include <unistd.h>
 
@@ -26,6 +30,7 @@
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
+#include <strata/frontends/lidar/scan_to_map.hpp>
 
 using namespace strata;
 namespace fs = std::filesystem;
@@ -73,7 +78,7 @@ Input simulate(const std::string& scenario, double duration_s, std::uint64_t see
 }
 
 struct EstimatorRun {
-  Times scan, imu, registration, update;
+  Times scan, registration, update;
   int accepted = 0, partial = 0, rejected = 0, failed = 0;
   double final_error_m = 0.0;
 };
@@ -93,16 +98,14 @@ EstimatorRun runEstimator(const Input& in) {
     const std::int64_t end = scan.t_ns + scan.endOffsetNs();
     for (; next_imu < in.data.imu.size() && in.data.imu[next_imu].t_ns <= end; ++next_imu)
       est.addImu(in.data.imu[next_imu]);
-    const double c1 = cpuMs();
     est.addLidarScan(std::move(scan));
-    const double c2 = cpuMs();
-    r.imu.ms.push_back(c1 - c0);
-    r.scan.ms.push_back(c2 - c1);
+    r.scan.ms.push_back(cpuMs() - c0);
   }
   for (const fusion::LidarRecord& l : est.lidarLog()) {
     if (!l.gated) continue;
     r.registration.ms.push_back(l.registration_ms);
-    r.update.ms.push_back(l.update_ms);
+    // update_ms is the whole processing of the sweep (it includes the registration).
+    r.update.ms.push_back(l.update_ms - l.registration_ms);
     r.accepted += l.outcome == GateOutcome::kAccept;
     r.partial += l.outcome == GateOutcome::kPartial;
     r.rejected += l.outcome == GateOutcome::kReject;
@@ -120,7 +123,7 @@ EstimatorRun runEstimator(const Input& in) {
 struct OdometryRun {
   Times scan;
   int failed = 0;
-  double final_error_m = 0.0;
+  double final_error_m = 0.0, voxel_m = 0.0;
 };
 
 OdometryRun runOdometry(const Input& in) {
@@ -128,11 +131,18 @@ OdometryRun runOdometry(const Input& in) {
   lidar::LidarOdometryParams p;
   p.min_range_m = e.lidar.min_range_m;
   p.max_range_m = e.lidar.max_range_m;
+  // The estimator halves its voxel per sweep while fewer than min_scan_points remain; LidarOdometry
+  // has one voxel: the one that rule picks on the first sweep (the scenes do not change in kind).
   p.scan_voxel_m = e.lidar.scan_voxel_m;
+  while (p.scan_voxel_m / 2 >= e.lidar.min_scan_voxel_m &&
+         lidar::prepareScan(in.scans.front().points, p.min_range_m, p.max_range_m, p.scan_voxel_m).size() <
+             e.lidar.min_scan_points)
+    p.scan_voxel_m /= 2;
   p.map = e.lidar.map;
   p.registration = e.lidar.registration;
   lidar::LidarOdometry odo(p);
   OdometryRun r;
+  r.voxel_m = p.scan_voxel_m;
   SE3 T_W_map;  // the first sweep's sensor pose on the ground truth
   bool have_first = false, have_last = false;
   lidar::LidarOdometryResult last;
@@ -186,9 +196,11 @@ int main(int argc, char** argv) {
       }
     } cleanup{dir};
     examples::JsonObject out;
-    std::printf("thread CPU time per sweep (ms); estimator = addLidarScan whole, split from its lidarLog\n");
+    std::printf(
+        "thread CPU time per sweep (ms); estimator = all its calls per sweep (IMU + sweep), split from its "
+        "lidarLog\n");
     std::printf("%-15s %5s | %-20s | %-13s | %-20s | %6s | %-15s\n", "scenario", "sweeps",
-                "estimator mean/p95/max", "reg / update", "odometry mean/p95/max", "ratio",
+                "estimator mean/p95/max", "reg / rest", "odometry mean/p95/max", "ratio",
                 "final err est/odo");
     for (const std::string& name : scenarios) {
       const Input in = simulate(name, duration_s, seed, dir);
@@ -201,24 +213,24 @@ int main(int argc, char** argv) {
           e.update.mean(), o.scan.mean(), o.scan.p95(), o.scan.max(), ratio, e.final_error_m,
           o.final_error_m);
       std::printf(
-          "  estimator: IMU %.3f ms per sweep; gate accept %d, partial %d, reject %d, failed %d;"
-          " odometry: %d sweeps lost\n",
-          e.imu.mean(), e.accepted, e.partial, e.rejected, e.failed, o.failed);
+          "  estimator: gate accept %d, partial %d, reject %d, registration failed %d;"
+          " odometry: %.3f m scan voxel, %d sweeps lost\n",
+          e.accepted, e.partial, e.rejected, e.failed, o.voxel_m, o.failed);
       examples::JsonObject j;
       j.add("sweeps", in.scans.size())
           .add("estimator_mean_ms", e.scan.mean())
           .add("estimator_p95_ms", e.scan.p95())
           .add("estimator_max_ms", e.scan.max())
-          .add("estimator_imu_mean_ms", e.imu.mean())
           .add("registration_mean_ms", e.registration.mean())
-          .add("update_mean_ms", e.update.mean())
+          .add("rest_of_processing_mean_ms", e.update.mean())
           .add("odometry_mean_ms", o.scan.mean())
           .add("odometry_p95_ms", o.scan.p95())
           .add("odometry_max_ms", o.scan.max())
           .add("ratio_estimator_odometry", ratio)
           .add("estimator_final_error_m", e.final_error_m)
           .add("odometry_final_error_m", o.final_error_m)
-          .add("odometry_lost_sweeps", o.failed);
+          .add("odometry_lost_sweeps", o.failed)
+          .add("odometry_scan_voxel_m", o.voxel_m);
       out.add(name, j.json());
       std::fflush(stdout);
     }
