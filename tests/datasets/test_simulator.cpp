@@ -126,7 +126,8 @@ TEST_CASE("Ground-truth velocity and attitude agree with the spline's position",
     const Vector3 fd = (traj.pose(t + h).translation() - traj.pose(t - h).translation()) / (2 * h);
     CHECK((fd - a.v_W).norm() < 1e-6);
     // Body z is along the thrust; the drone stays inside free space.
-    CHECK((a.T_W_B.rotation() * Vector3::UnitZ() - (a.a_W + Vector3(0, 0, kGravity)).normalized()).norm() < 1e-9);
+    CHECK((a.T_W_B.rotation() * Vector3::UnitZ() - (a.a_W + Vector3(0, 0, kGravity)).normalized()).norm() <
+          1e-9);
     INFO("t = " << t << " p = " << a.T_W_B.translation().transpose());
     CHECK(s.scene.inFreeSpace(a.T_W_B.translation()));
   }
@@ -144,7 +145,7 @@ TEST_CASE("Ground-truth velocity and attitude agree with the spline's position",
 }
 
 TEST_CASE("A LiDAR ray hits the wall it should", "[datasets][sim]") {
-  const Scenario s = makeScenario("corridor");  // free space [0, 60] × [−1, 1] × [0, 3]
+  const Scenario s = makeScenario("corridor");  // free space [−100, 160] × [−1, 1] × [0, 3]
   LidarConfig c;
   const Vector3 o(10, 0, 1.5);
   const int cols = lidarColumns(c);
@@ -157,24 +158,29 @@ TEST_CASE("A LiDAR ray hits the wall it should", "[datasets][sim]") {
   CHECK(h.range == Approx(1.0 / std::cos(M_PI / 180.0)).epsilon(1e-9));
   CHECK((h.normal - Vector3(0, -1, 0)).norm() < 1e-12);
   CHECK(h.point.y() == Approx(1.0));
-  // Column 0 runs along the corridor to the end wall x = 60: 50 m / cos 1°.
+  // Beam 7 along the corridor (column 0) meets the floor at 1.5 m / tan 1°; a level ray goes on to
+  // the end wall x = 160, 150 m away: beyond the 100 m range on purpose (the axis must be degenerate).
   h = s.scene.cast(o, lidarRay(c, 7, 0), 100.0);
   REQUIRE(h.hit);
-  CHECK(h.range == Approx(50.0 / std::cos(M_PI / 180.0)));
+  CHECK(h.range == Approx(1.5 / std::sin(M_PI / 180.0)));
+  h = s.scene.cast(o, Vector3(1, 0, 0), 200.0);
+  REQUIRE(h.hit);
+  CHECK(h.range == Approx(150.0));
   CHECK((h.normal - Vector3(-1, 0, 0)).norm() < 1e-12);
-  CHECK(!s.scene.cast(o, lidarRay(c, 7, 0), 40.0).hit);  // beyond max range
+  CHECK(!s.scene.cast(o, Vector3(1, 0, 0), 100.0).hit);  // beyond max range
   // The pillar in the room: from (2, 4, 1) towards +x it is hit at x = 4.5.
   const Scenario r = makeScenario("room");
   h = r.scene.cast(Vector3(2, 4, 1), Vector3(1, 0, 0), 100.0);
   REQUIRE(h.hit);
   CHECK(h.range == Approx(2.5));
   CHECK(h.box == static_cast<int>(r.scene.spaces.size()));
-  // subt_course: looking down the corridor from the room passes through the opening to x = 70... the
-  // shaft's far wall at x = 72.5.
+  // subt_course: looking down the corridor from the room passes through the opening, under the
+  // shaft's foot, to the corridor's far end x = 175 — out of the 100 m range.
   const Scenario sc = makeScenario("subt_course");
-  h = sc.scene.cast(Vector3(8, 0, 1.5), Vector3(1, 0, 0), 100.0);
+  CHECK(!sc.scene.cast(Vector3(8, 0, 1.5), Vector3(1, 0, 0), 100.0).hit);
+  h = sc.scene.cast(Vector3(8, 0, 1.5), Vector3(1, 0, 0), 200.0);
   REQUIRE(h.hit);
-  CHECK(h.point.x() == Approx(72.5));
+  CHECK(h.point.x() == Approx(175.0));
 }
 
 TEST_CASE("A moving LiDAR sweep lands on the walls when each point uses its own time", "[datasets][sim]") {
@@ -185,7 +191,10 @@ TEST_CASE("A moving LiDAR sweep lands on the walls when each point uses its own 
   std::mt19937_64 rng(3);
   const double t0 = 10.0;
   const LidarScan scan = simulateLidarScan(s.scene, traj, c, t0, 0, rng);
-  CHECK(scan.points.size() == static_cast<std::size_t>(16 * 1800));
+  // Every ray returns but the few near-level ones along the axis that run out of range (the end
+  // walls are > 100 m away): they are missing, not placed at max range.
+  CHECK(scan.points.size() <= static_cast<std::size_t>(16 * 1800));
+  CHECK(scan.points.size() > static_cast<std::size_t>(0.98 * 16 * 1800));
   REQUIRE(scan.t_offset_ns.size() == scan.points.size());
   const Box& b = s.scene.spaces[0];
   auto wallDistance = [&](const Vector3& p) {
@@ -198,12 +207,13 @@ TEST_CASE("A moving LiDAR sweep lands on the walls when each point uses its own 
     own = std::max(own, wallDistance(traj.pose(t0 + scan.offsetSeconds(i)) * c.T_B_L * pl));
     start = std::max(start, wallDistance(traj.pose(t0) * c.T_B_L * pl));
   }
-  CHECK(own < 1e-4);    // ns rounding of the firing times
-  CHECK(start > 0.1);   // ignoring the motion during the sweep is visibly wrong
+  CHECK(own < 1e-4);   // ns rounding of the firing times
+  CHECK(start > 0.1);  // ignoring the motion during the sweep is visibly wrong
   CHECK(scan.t_offset_ns.back() == static_cast<std::uint32_t>(std::llround(0.1 * 1799.0 / 1800.0 * 1e9)));
 }
 
-TEST_CASE("In the elevator shaft a horizontal LiDAR sees only walls (height is unobservable)", "[datasets][sim]") {
+TEST_CASE("In the elevator shaft a horizontal LiDAR sees only walls (height is unobservable)",
+          "[datasets][sim]") {
   const Scenario s = makeScenario("elevator_shaft");
   const SplineTrajectory traj(s.waypoints, 30.0);
   LidarConfig c;
@@ -220,7 +230,8 @@ TEST_CASE("In the elevator shaft a horizontal LiDAR sees only walls (height is u
   CHECK(z > 10.0);
 }
 
-TEST_CASE("Fisheye rendering: textured walls have corners, the dark room has almost none", "[datasets][sim]") {
+TEST_CASE("Fisheye rendering: textured walls have corners, the dark room has almost none",
+          "[datasets][sim]") {
   CameraConfig c;
   // The equidistant model: the centre pixel looks along +z, r = f·π/2 is 90° off axis.
   Vector3 ray;
@@ -259,7 +270,8 @@ TEST_CASE("Fisheye rendering: textured walls have corners, the dark room has alm
   CHECK(cv::mean(lit)[0] > 60.0);
 }
 
-TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config defaults match", "[datasets][sim]") {
+TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config defaults match",
+          "[datasets][sim]") {
   const fs::path dir = testing::testTempDir() / "sim";
   fs::remove_all(dir);
   SimConfig c = loadSimConfig(defaultSimConfigPath());
@@ -292,7 +304,9 @@ TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config 
   CHECK(mergedEvents(ds).size() == 401 + 31 + 20);
   // The simulator's output read by the loader of real data: the scan at its data.csv stamp.
   const LidarScan scan = readScan(ds.lidar0[5]);
-  CHECK(scan.points.size() == 16u * 1800u);
+  // All rays but the few near-level ones down the corridor, whose far end is beyond range.
+  CHECK(scan.points.size() <= 16u * 1800u);
+  CHECK(scan.points.size() > 0.98 * 16 * 1800);
   CHECK(scan.hasTimes());
   CHECK(scan.ring.size() == scan.points.size());
   CHECK(scan.t_ns == ds.lidar0[5].t_ns);  // the first column hits a wall in the course
@@ -311,11 +325,13 @@ TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config 
   c.lidar.enabled = false;
   runSimulation(makeScenario("subt_course"), c, 3, 2.0, dir2.string());
   std::ifstream f1(dir / "mav0/imu0/data.csv"), f2(dir2 / "mav0/imu0/data.csv");
-  const std::string s1((std::istreambuf_iterator<char>(f1)), {}), s2((std::istreambuf_iterator<char>(f2)), {});
+  const std::string s1((std::istreambuf_iterator<char>(f1)), {}),
+      s2((std::istreambuf_iterator<char>(f2)), {});
   CHECK(s1 == s2);
 
   const fs::path bad = dir / "bad.yaml";
   std::ofstream(bad) << "imu:\n  rate_hz: 200\n  gyro_noise: 1\n";
-  CHECK_THROWS_WITH(loadSimConfig(bad.string()), Catch::Contains("bad.yaml:3") && Catch::Contains("imu.gyro_noise"));
+  CHECK_THROWS_WITH(loadSimConfig(bad.string()),
+                    Catch::Contains("bad.yaml:3") && Catch::Contains("imu.gyro_noise"));
   CHECK_THROWS_AS(makeScenario("cave"), InputError);
 }

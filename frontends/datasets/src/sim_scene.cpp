@@ -95,9 +95,16 @@ RayHit Scene::cast(const Vector3& o, const Vector3& d, double max_range) const {
       for (int k = 0; k < 3; ++k) {
         if (d(k) == 0.0) continue;
         const double tk = ((d(k) > 0.0 ? s.hi(k) : s.lo(k)) - o(k)) / d(k);
-        if (tk < te) { te = tk; ax = k; }
+        if (tk < te) {
+          te = tk;
+          ax = k;
+        }
       }
-      if (te > best) { best = te; best_box = static_cast<int>(b); best_axis = ax; }
+      if (te > best) {
+        best = te;
+        best_box = static_cast<int>(b);
+        best_axis = ax;
+      }
     }
     if (best_box < 0) break;
     t = best;
@@ -125,7 +132,10 @@ RayHit Scene::cast(const Vector3& o, const Vector3& d, double max_range) const {
       }
       double a = (s.lo(k) - o(k)) / d(k), c = (s.hi(k) - o(k)) / d(k);
       if (a > c) std::swap(a, c);
-      if (a > t0) { t0 = a; ax = k; }
+      if (a > t0) {
+        t0 = a;
+        ax = k;
+      }
       t1 = std::min(t1, c);
       miss = t0 > t1;
     }
@@ -144,7 +154,8 @@ RayHit Scene::cast(const Vector3& o, const Vector3& d, double max_range) const {
 namespace {
 // Integer hash (Wang / Jenkins mix) to a uniform [0, 1).
 double hash01(std::int64_t a, std::int64_t b, std::int64_t c) {
-  std::uint64_t x = static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(b) * 0xC2B2AE3D27D4EB4FULL ^
+  std::uint64_t x = static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL ^
+                    static_cast<std::uint64_t>(b) * 0xC2B2AE3D27D4EB4FULL ^
                     static_cast<std::uint64_t>(c) * 0x165667B19E3779F9ULL;
   x ^= x >> 33;
   x *= 0xff51afd7ed558ccdULL;
@@ -165,8 +176,10 @@ double Scene::albedo(const RayHit& h) const {
   const std::int64_t face = h.box * 6 + axis * 2 + (h.normal(axis) > 0 ? 1 : 0);
   // Two octaves of random grey blocks: large ones carry the corners, small ones add detail.
   const double c = m.texture_cell_m;
-  const auto iu = static_cast<std::int64_t>(std::floor(h.point(u) / c)), iv = static_cast<std::int64_t>(std::floor(h.point(v) / c));
-  const auto ju = static_cast<std::int64_t>(std::floor(h.point(u) * 4.0 / c)), jv = static_cast<std::int64_t>(std::floor(h.point(v) * 4.0 / c));
+  const auto iu = static_cast<std::int64_t>(std::floor(h.point(u) / c)),
+             iv = static_cast<std::int64_t>(std::floor(h.point(v) / c));
+  const auto ju = static_cast<std::int64_t>(std::floor(h.point(u) * 4.0 / c)),
+             jv = static_cast<std::int64_t>(std::floor(h.point(v) * 4.0 / c));
   return 0.12 + 0.7 * hash01(face, iu, iv) + 0.12 * hash01(face + 1000003, ju, jv);
 }
 
@@ -185,11 +198,14 @@ Material plain() {
   return m;
 }
 
-// Roughly 2 × 3 × 60 m; the path weaves a little so the IMU is excited.
+// 2 × 3 × 260 m, x ∈ [−100, 160]; the path (x ∈ [1.5, 58.5]) weaves a little so the IMU is excited.
+// Both end walls stay ≥ 101.5 m from every point of the path, beyond the LiDAR's 100 m range
+// (LidarConfig::max_range_m), so translation along the axis is unobservable over the whole run.
 void corridor(Scenario& s, const Material& m) {
-  s.scene.spaces.push_back(box("corridor", {0, -1, 0}, {60, 1, 3}, m));
+  s.scene.spaces.push_back(box("corridor", {-100, -1, 0}, {160, 1, 3}, m));
   for (int i = 0; i <= 10; ++i)
-    s.waypoints.emplace_back(1.5 + 5.7 * i, (i % 2 ? 0.35 : -0.35) * (i > 0 && i < 10), 1.5 + (i % 3 - 1) * 0.3 * (i > 0 && i < 10));
+    s.waypoints.emplace_back(1.5 + 5.7 * i, (i % 2 ? 0.35 : -0.35) * (i > 0 && i < 10),
+                             1.5 + (i % 3 - 1) * 0.3 * (i > 0 && i < 10));
 }
 
 void room(Scenario& s, const Material& m) {
@@ -223,15 +239,19 @@ Scenario makeScenario(const std::string& name) {
     s.scene.spaces.push_back(box("shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 30}));
     s.waypoints = {{0, 0, 1.0}, {0.2, 0.1, 8}, {-0.2, -0.1, 16}, {0.2, 0.1, 23}, {0, 0, 29}};
   } else if (name == "subt_course") {
-    // room → corridor → elevator shaft (climbed) → dark room at the top.
+    // room → corridor → elevator shaft (climbed) → dark room at the top. The corridor runs on past
+    // the shaft's foot to x = 175, ≥ 106 m from every point of the flown corridor (x ≤ 69), beyond
+    // the LiDAR's 100 m range; its near end opens into the room, whose back wall x = 0 (9.5–69 m
+    // away) stays in line of sight through the 2 × 3 m opening, so the axis keeps that one constraint.
     s.scene.spaces.push_back(box("room", {0, -4, 0}, {10, 4, 4}));
-    s.scene.spaces.push_back(box("corridor", {9, -1, 0}, {70, 1, 3}));
+    s.scene.spaces.push_back(box("corridor", {9, -1, 0}, {175, 1, 3}));
     s.scene.spaces.push_back(box("shaft", {70, -1.25, 0}, {72.5, 1.25, 31}));
     s.scene.spaces.push_back(box("dark_room", {71, -3, 27}, {79, 3, 31}, dark()));
     s.scene.obstacles.push_back(box("pillar", {5, -1.6, 0}, {6, -0.9, 4}));
-    s.waypoints = {{2, 0, 1.5},  {2, -2.5, 1.5}, {8, -2.5, 2.0}, {8, 2.5, 1.5}, {2, 2.5, 2.0}, {2, 0, 1.5},
-                   {3, 0, 1.5},  {9.5, 0, 1.5},   {40, 0, 1.5},   {69, 0, 1.5},  {71.25, 0, 1.8}, {71.25, 0, 15},
-                   {71.25, 0, 28.5}, {74, 0, 29}, {77, -1.8, 29}, {77.5, 1.8, 29.5}, {74.5, 1.5, 28.8}, {74.5, -0.5, 29}};
+    s.waypoints = {{2, 0, 1.5},       {2, -2.5, 1.5},    {8, -2.5, 2.0},   {8, 2.5, 1.5}, {2, 2.5, 2.0},
+                   {2, 0, 1.5},       {3, 0, 1.5},       {9.5, 0, 1.5},    {40, 0, 1.5},  {69, 0, 1.5},
+                   {71.25, 0, 1.8},   {71.25, 0, 15},    {71.25, 0, 28.5}, {74, 0, 29},   {77, -1.8, 29},
+                   {77.5, 1.8, 29.5}, {74.5, 1.5, 28.8}, {74.5, -0.5, 29}};
   } else {
     std::string all;
     for (const auto& n : scenarioNames()) all += (all.empty() ? "" : ", ") + n;
