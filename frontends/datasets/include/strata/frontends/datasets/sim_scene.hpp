@@ -65,6 +65,10 @@ struct Scenario {
 };
 
 /// corridor, elevator_shaft, room, dark_room, textureless_corridor, subt_course; InputError otherwise.
+/// corridor / textureless_corridor: 260 m long, both end walls ≥ 101.5 m from the path (beyond the
+/// LiDAR's 100 m range), so the axis is unobservable all along. subt_course: the corridor's far end
+/// is ≥ 106 m past every corridor point; its near end opens into the room, whose back wall stays in
+/// range and in sight through the opening (see frontends/datasets/README.md, "Simulator scenes").
 Scenario makeScenario(const std::string& name);
 std::vector<std::string> scenarioNames();
 
