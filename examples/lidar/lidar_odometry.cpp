@@ -1,4 +1,4 @@
-// lidar_odometry INPUT [--trajectory FILE] [--csv FILE] [--period S] [--json]
+// lidar_odometry INPUT [--trajectory FILE] [--csv FILE] [--period S] [--min-scan-points N] [--json]
 // Scan-to-map LiDAR odometry over a sequence: INPUT is a dataset folder with mav0/lidar0/ (read by
 // loadEuroc: scans and stamps from lidar0/data.csv), or a folder of .bin / .pcd / .ply scans (name
 // order) whose stamps are the file names when they are stamps (ns, or decimal seconds), else
@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
       "--period", period,
       "scan period in s when file names are frame indices and there is no times.txt (default 0.1)");
   app.add_option("--scan-voxel", params.scan_voxel_m, "voxel size of the registered scan in m (default 0.5)");
+  app.add_option(
+      "--min-scan-points", params.min_scan_points,
+      "halve the scan voxel (down to 1/8 of it) while fewer points remain, 0 = fixed voxel (default 500)");
   app.add_option("--max-range", params.max_range_m, "maximum point range in m (default 100)");
   app.add_option("--map-voxel", params.map.voxel_m, "voxel size of the local map in m (default 1.0)");
   app.add_option("--min-plane-spread", params.map.min_spread,
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
   return examples::runProgram(app, argc, argv, [&]() {
     if (!(period > 0.0)) throw examples::BadInput("period must be positive", "--period");
     if (!(params.scan_voxel_m > 0.0)) throw examples::BadInput("voxel size must be positive", "--scan-voxel");
+    params.min_scan_voxel_m = params.scan_voxel_m / 8;
     if (!(params.map.voxel_m > 0.0)) throw examples::BadInput("voxel size must be positive", "--map-voxel");
     if (!(params.registration.degeneracy.max_condition > 1.0))
       throw examples::BadInput("must be greater than 1", "--max-condition");
@@ -74,7 +78,7 @@ int main(int argc, char** argv) {
 
     LidarOdometry odometry(params);
     double sum_ms = 0.0, max_ms = 0.0;
-    int degenerate_scans = 0;
+    int degenerate_scans = 0, vertical_degenerate_scans = 0;
     for (std::size_t k = 0; k < scans.size(); ++k) {
       const std::string& file = scans[k].scan_path;
       const LidarScan scan = datasets::readScan(scans[k]);
@@ -90,31 +94,36 @@ int main(int argc, char** argv) {
       sum_ms += r.time_ms;
       max_ms = std::max(max_ms, r.time_ms);
       const DegeneracyReport& d = r.registration.degeneracy;
-      degenerate_scans += d.degenerate();
+      const std::vector<Vector6> degenerate = degenerateDirections(r);
+      degenerate_scans += !degenerate.empty();
+      vertical_degenerate_scans += translationDegenerateAlong(r, Vector3::UnitZ());
       const double t = 1e-9 * static_cast<double>(r.t_ns);
       trajectory.push_back({r.t_ns, r.T_map_sensor});
       std::string dirs;
-      for (const Vector6& v : d.degenerate_directions) {
+      for (const Vector6& v : degenerate) {
         if (!dirs.empty()) dirs += ';';
         for (int i = 0; i < 6; ++i) dirs += (i ? " " : "") + nlohmann::json(v(i)).dump();
       }
-      csv << t << ',' << (r.first ? 0.0 : d.condition_number) << ',' << (r.first ? 0.0 : d.condition_number_rotation)
-          << ',' << (r.first ? 0.0 : d.condition_number_translation) << ',' << d.numDegenerate() << ",\"" << dirs
-          << "\"," << r.registration.correspondences << ',' << r.registration.iterations << ',' << r.time_ms << '\n';
+      csv << t << ',' << (r.first ? 0.0 : d.condition_number) << ','
+          << (r.first ? 0.0 : d.condition_number_rotation) << ','
+          << (r.first ? 0.0 : d.condition_number_translation) << ',' << degenerate.size() << ",\"" << dirs
+          << "\"," << r.registration.correspondences << ',' << r.registration.iterations << ',' << r.time_ms
+          << '\n';
       if ((k + 1) % 10 == 0 || k + 1 == scans.size())
         std::cerr << "scan " << k + 1 << "/" << scans.size() << ", " << r.time_ms << " ms\n";
     }
     datasets::writeTum(trajectory_path, trajectory);
     finish(csv, csv_path);
     std::cout << "scans " << scans.size() << ", mean " << sum_ms / scans.size() << " ms, max " << max_ms
-              << " ms, degenerate " << degenerate_scans << "\ntrajectory: " << trajectory_path
-              << "\nper scan: " << csv_path << "\n";
+              << " ms, degenerate " << degenerate_scans << " (vertical " << vertical_degenerate_scans
+              << ")\ntrajectory: " << trajectory_path << "\nper scan: " << csv_path << "\n";
     if (json) {
       examples::JsonObject o;
       o.add("scans", scans.size())
           .add("mean_ms", sum_ms / static_cast<double>(scans.size()))
           .add("max_ms", max_ms)
-          .add("degenerate_scans", degenerate_scans);
+          .add("degenerate_scans", degenerate_scans)
+          .add("vertical_degenerate_scans", vertical_degenerate_scans);
       std::cout << o.str() << "\n";
     }
     return 0;

@@ -29,7 +29,8 @@ double distanceToWalls(const scenes::Scene& scene, const Eigen::Vector3d& x) {
 }  // namespace
 
 TEST_CASE("Voxel downsampling averages the points of each voxel", "[lidar]") {
-  const PointCloud in = {{0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
+  const PointCloud in = {
+      {0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
   const PointCloud out = voxelDownsample(in, 0.5);
   REQUIRE(out.size() == 3);
   CHECK((out[0] - Eigen::Vector3d(0.2, 0.2, 0.2)).norm() < 1e-12);  // first voxel seen first
@@ -175,7 +176,8 @@ TEST_CASE("Odometry follows a moving sensor in a room and emits pose factors", "
   CHECK_THROWS_AS(odo.process(late), InputError);
 }
 
-TEST_CASE("Odometry runs on loadEuroc output: the simulator's room, scans and stamps from lidar0/", "[lidar][sim]") {
+TEST_CASE("Odometry runs on loadEuroc output: the simulator's room, scans and stamps from lidar0/",
+          "[lidar][sim]") {
   namespace sim = datasets::sim;
   sim::SimConfig c;
   c.camera.enabled = false;
@@ -214,4 +216,38 @@ TEST_CASE("Odometry runs on loadEuroc output: the simulator's room, scans and st
   INFO("worst " << worst_m << " m, " << worst_deg << " deg over 4 s");
   CHECK(worst_m < 0.1);
   CHECK(worst_deg < 1.0);
+}
+
+TEST_CASE(
+    "Odometry at its defaults registers every sweep of the simulator's elevator shaft, vertical flagged",
+    "[lidar][sim]") {
+  // A 2.5 m shaft seen by the default 16-beam sensor (±15°): every beam ends on a wall within
+  // ~2 m, so no sweep sees a floor or a ceiling and every wall normal is horizontal. The vertical
+  // translation is then the scene's analytic null direction in every sweep after the first: the
+  // expected share of sweeps flagged along it is all of them; "most" (≥ 90 %) leaves room for
+  // sweeps whose noisy normals tilt enough inlier weight towards the vertical.
+  namespace sim = datasets::sim;
+  sim::SimConfig c;
+  c.camera.enabled = false;
+  const std::string dir = testing::tempPath("shaft");
+  // A climbing pace (the 28 m of the scenario in 3 s would be ~9 m/s): 1.5 m up the first leg's
+  // direction in 3 s, peaking near 2 m/s as the path starts and stops.
+  sim::Scenario shaft = sim::makeScenario("elevator_shaft");
+  shaft.waypoints = {{0, 0, 1.0}, {0.04, 0.02, 2.5}};
+  REQUIRE(sim::runSimulation(shaft, c, 3, 3.0, dir).max_speed_mps < 2.5);
+  const datasets::EurocDataset ds = datasets::loadEuroc(dir);
+  REQUIRE(ds.lidar0.size() >= 20);
+  LidarOdometry odo;  // the defaults, as a new user runs it
+  int registered = 0, vertical = 0;
+  for (std::size_t k = 0; k < ds.lidar0.size(); ++k) {
+    LidarOdometryResult r;
+    REQUIRE_NOTHROW(r = odo.process(datasets::readScan(ds.lidar0[k])));
+    if (k == 0) continue;
+    registered += r.registration.correspondences >= LidarOdometryParams{}.registration.min_correspondences;
+    vertical += translationDegenerateAlong(r, Vector3::UnitZ());
+  }
+  const int after_first = static_cast<int>(ds.lidar0.size()) - 1;
+  INFO(vertical << " of " << after_first << " sweeps flagged vertical");
+  CHECK(registered == after_first);
+  CHECK(vertical >= 0.9 * after_first);
 }

@@ -1,4 +1,6 @@
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include <strata/core/errors.hpp>
@@ -7,6 +9,49 @@
 #include <strata/frontends/lidar/scan_to_map.hpp>
 
 namespace strata::lidar {
+namespace {
+
+// X-ICP localizability of the inliers in the sensor frame (the Hessian's tangent): points as
+// registered, normals R_map_sensorᵀ·n; "high" judged by the share of the inlier weight, the 80°
+// count unused (LidarOdometryParams::min_aligned_fraction).
+void addSweepLocalizability(RegistrationResult& reg, const PointCloud& source, double min_aligned_fraction) {
+  std::vector<Vector3> points, normals;
+  std::vector<double> weights;
+  const Matrix3 R_sensor_map = reg.T_map_source.rotation().matrix().transpose();
+  double total = 0.0;
+  for (const Correspondence& c : reg.inliers) {
+    points.push_back(source[c.source_index]);
+    normals.push_back((R_sensor_map * c.plane.normal).normalized());
+    weights.push_back(c.weight);
+    total += c.weight;
+  }
+  LocalizabilityParams lp;
+  lp.min_high = min_aligned_fraction * total;
+  lp.min_combined = std::numeric_limits<double>::infinity();
+  addLocalizability(reg.degeneracy, points, normals, weights, lp);
+}
+
+}  // namespace
+
+std::vector<Vector6> degenerateDirections(const LidarOdometryResult& result) {
+  const DegeneracyReport& d = result.registration.degeneracy;
+  std::vector<Vector6> out = d.degenerate_directions;
+  if (d.localizability)
+    out.insert(out.end(), d.localizability->non_localizable_directions.begin(),
+               d.localizability->non_localizable_directions.end());
+  return out;
+}
+
+bool translationDegenerateAlong(const LidarOdometryResult& result, const Vector3& axis_map,
+                                double max_angle_deg) {
+  const Vector3 axis_sensor = result.T_map_sensor.rotation().inverse() * axis_map.normalized();
+  const double min_cos = std::cos(max_angle_deg * M_PI / 180.0);
+  for (const Vector6& v : degenerateDirections(result)) {
+    if (v.tail<3>().norm() < 0.9) continue;  // mostly rotation
+    if (std::abs(axis_sensor.dot(v.tail<3>().normalized())) >= min_cos) return true;
+  }
+  return false;
+}
 
 LidarOdometry::LidarOdometry(const LidarOdometryParams& params) : params_(params), map_(params.map) {}
 
@@ -37,7 +82,8 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan,
     predicted = poses_.back() * SE3::exp(twist * (1e-9 * static_cast<double>(out.t_ns - stamps_.back())));
   const PointCloud deskewed = params_.deskew ? deskew(scan, twist) : scan.points;
   const PointCloud source =
-      prepareScan(deskewed, params_.min_range_m, params_.max_range_m, params_.scan_voxel_m);
+      prepareScan(deskewed, params_.min_range_m, params_.max_range_m, params_.scan_voxel_m,
+                  params_.min_scan_points, params_.min_scan_voxel_m);
   out.registered_points = static_cast<int>(source.size());
 
   if (map_.empty()) {
@@ -45,9 +91,12 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan,
     out.T_map_sensor = predicted;
   } else {
     RegistrationParams rp = params_.registration;
-    rp.keep_correspondences = rp.keep_correspondences || params_.point_factors;
+    rp.keep_correspondences =
+        rp.keep_correspondences || params_.point_factors || params_.min_aligned_fraction > 0.0;
     out.registration = registerToMap(source, map_, predicted, rp);
     out.T_map_sensor = out.registration.T_map_source;
+    if (params_.min_aligned_fraction > 0.0)
+      addSweepLocalizability(out.registration, source, params_.min_aligned_fraction);
     Matrix6 info = out.registration.hessian;
     info.diagonal().array() +=
         params_.information_ridge * std::max(1.0, out.registration.degeneracy.eigenvalues(5));
