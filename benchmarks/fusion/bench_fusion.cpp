@@ -10,8 +10,9 @@
 //    (wall time inside the call): registration vs the rest of the processing (deskew, gate,
 //    smoother update, map insertion);
 //  - LidarOdometry: every process() timed whole (deskew, downsampling, registration, map), with the
-//    estimator's range limits, map and registration parameters and the scan voxel its adaptive rule
-//    (min_scan_points) picks on the scenario's first sweep; constant-velocity prediction, no IMU
+//    estimator's range limits, map and registration parameters and its own default scan voxel rule
+//    (halved per sweep while fewer than min_scan_points remain, the estimator's rule and values);
+//    constant-velocity prediction, no IMU
 //    (what "alone" means). A sweep it fails to register counts its time and is reported lost;
 //  - each side's final position error against the ground truth, its first pose put on the truth.
 #include <unistd.h>
@@ -30,7 +31,6 @@
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
-#include <strata/frontends/lidar/scan_to_map.hpp>
 
 using namespace strata;
 namespace fs = std::filesystem;
@@ -123,7 +123,7 @@ EstimatorRun runEstimator(const Input& in) {
 struct OdometryRun {
   Times scan;
   int failed = 0;
-  double final_error_m = 0.0, voxel_m = 0.0;
+  double final_error_m = 0.0, mean_points = 0.0;
 };
 
 OdometryRun runOdometry(const Input& in) {
@@ -131,18 +131,10 @@ OdometryRun runOdometry(const Input& in) {
   lidar::LidarOdometryParams p;
   p.min_range_m = e.lidar.min_range_m;
   p.max_range_m = e.lidar.max_range_m;
-  // The estimator halves its voxel per sweep while fewer than min_scan_points remain; LidarOdometry
-  // has one voxel: the one that rule picks on the first sweep (the scenes do not change in kind).
-  p.scan_voxel_m = e.lidar.scan_voxel_m;
-  while (p.scan_voxel_m / 2 >= e.lidar.min_scan_voxel_m &&
-         lidar::prepareScan(in.scans.front().points, p.min_range_m, p.max_range_m, p.scan_voxel_m).size() <
-             e.lidar.min_scan_points)
-    p.scan_voxel_m /= 2;
   p.map = e.lidar.map;
   p.registration = e.lidar.registration;
   lidar::LidarOdometry odo(p);
   OdometryRun r;
-  r.voxel_m = p.scan_voxel_m;
   SE3 T_W_map;  // the first sweep's sensor pose on the ground truth
   bool have_first = false, have_last = false;
   lidar::LidarOdometryResult last;
@@ -151,6 +143,7 @@ OdometryRun runOdometry(const Input& in) {
     try {
       last = odo.process(scan);
       have_last = true;
+      r.mean_points += last.registered_points;
     } catch (const std::runtime_error&) {  // too few correspondences: the sweep is lost
       ++r.failed;
     }
@@ -161,6 +154,7 @@ OdometryRun runOdometry(const Input& in) {
     }
   }
   if (!have_last) throw std::runtime_error("LidarOdometry registered no sweep, " + in.root);
+  r.mean_points /= static_cast<double>(in.scans.size() - static_cast<std::size_t>(r.failed));
   const SE3 T_W_B = T_W_map * last.T_map_sensor * e.lidar.T_B_L.inverse();
   r.final_error_m =
       (T_W_B.translation() - fusion::nearestTruth(in.data.ground_truth, last.t_ns)->T_W_B().translation())
@@ -214,8 +208,8 @@ int main(int argc, char** argv) {
           o.final_error_m);
       std::printf(
           "  estimator: gate accept %d, partial %d, reject %d, registration failed %d;"
-          " odometry: %.3f m scan voxel, %d sweeps lost\n",
-          e.accepted, e.partial, e.rejected, e.failed, o.voxel_m, o.failed);
+          " odometry: %.0f points per sweep, %d sweeps lost\n",
+          e.accepted, e.partial, e.rejected, e.failed, o.mean_points, o.failed);
       examples::JsonObject j;
       j.add("sweeps", in.scans.size())
           .add("estimator_mean_ms", e.scan.mean())
@@ -230,7 +224,7 @@ int main(int argc, char** argv) {
           .add("estimator_final_error_m", e.final_error_m)
           .add("odometry_final_error_m", o.final_error_m)
           .add("odometry_lost_sweeps", o.failed)
-          .add("odometry_scan_voxel_m", o.voxel_m);
+          .add("odometry_mean_scan_points", o.mean_points);
       out.add(name, j.json());
       std::fflush(stdout);
     }
