@@ -22,31 +22,6 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// X-ICP localizability (degeneracy.hpp) of the inliers in the body frame, the tangent of H_B:
-// points T_B_L·p, normals R_W_Bᵀ·n.
-// X-ICP's thresholds are absolute counts (150 points within 45°, 300 within 80°) for dense
-// 64–128-beam sweeps; a 16-beam sweep of 300–1000 inliers is judged by the share of its inlier
-// weight within 45° of a direction instead (LidarSourceParams::min_aligned_fraction); the 80°
-// count is not used.
-void addBodyLocalizability(DegeneracyReport& report, const lidar::PointCloud& source,
-                           const lidar::RegistrationResult& reg, const SE3& T_B_L, const SO3& R_W_B,
-                           double min_aligned_fraction) {
-  std::vector<Vector3> points, normals;
-  std::vector<double> weights;
-  const Matrix3 R_B_W = R_W_B.matrix().transpose();
-  for (const lidar::Correspondence& c : reg.inliers) {
-    points.push_back(T_B_L * source[c.source_index]);
-    normals.push_back((R_B_W * c.plane.normal).normalized());
-    weights.push_back(c.weight);
-  }
-  LocalizabilityParams lp;
-  double total = 0.0;
-  for (double w : weights) total += w;
-  lp.min_high = min_aligned_fraction * total;
-  lp.min_combined = std::numeric_limits<double>::infinity();
-  addLocalizability(report, points, normals, weights, lp);
-}
-
 // A withheld translation within `max_deg` of the world vertical (in the body frame: R_W_Bᵀe_z)
 // becomes exactly the vertical. The eigen-direction the scene leaves free is tilted off the
 // vertical by the sweep's own false height information (beam rings locking to the map's), which
@@ -388,8 +363,8 @@ FactorGraph Estimator::gateRegistration(const lidar::PointCloud& source, const P
     H_B = 0.5 * (H_B + H_B.transpose()).eval();
     in.degeneracy = analyzeDegeneracy(H_B, lp.registration.degeneracy);
     in.pose = reg.T_map_source * lp.T_B_L.inverse();
-    addBodyLocalizability(*in.degeneracy, source, reg, lp.T_B_L, in.pose->rotation(),
-                          lp.min_aligned_fraction);
+    lidar::addInlierLocalizability(*in.degeneracy, source, reg, lp.T_B_L, in.pose->rotation(),
+                                   lp.min_aligned_fraction);
     // The correction from the prediction: a registration that jumps far beyond what the IMU can
     // have drifted in one sweep has converged elsewhere.
     const Vector6 c = (T_W_B_pred.inverse() * *in.pose).log();

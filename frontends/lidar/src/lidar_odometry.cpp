@@ -9,29 +9,6 @@
 #include <strata/frontends/lidar/scan_to_map.hpp>
 
 namespace strata::lidar {
-namespace {
-
-// X-ICP localizability of the inliers in the sensor frame (the Hessian's tangent): points as
-// registered, normals R_map_sensorᵀ·n; "high" judged by the share of the inlier weight, the 80°
-// count unused (LidarOdometryParams::min_aligned_fraction).
-void addSweepLocalizability(RegistrationResult& reg, const PointCloud& source, double min_aligned_fraction) {
-  std::vector<Vector3> points, normals;
-  std::vector<double> weights;
-  const Matrix3 R_sensor_map = reg.T_map_source.rotation().matrix().transpose();
-  double total = 0.0;
-  for (const Correspondence& c : reg.inliers) {
-    points.push_back(source[c.source_index]);
-    normals.push_back((R_sensor_map * c.plane.normal).normalized());
-    weights.push_back(c.weight);
-    total += c.weight;
-  }
-  LocalizabilityParams lp;
-  lp.min_high = min_aligned_fraction * total;
-  lp.min_combined = std::numeric_limits<double>::infinity();
-  addLocalizability(reg.degeneracy, points, normals, weights, lp);
-}
-
-}  // namespace
 
 std::vector<Vector6> degenerateDirections(const LidarOdometryResult& result) {
   const DegeneracyReport& d = result.registration.degeneracy;
@@ -96,7 +73,8 @@ LidarOdometryResult LidarOdometry::process(const LidarScan& scan,
     out.registration = registerToMap(source, map_, predicted, rp);
     out.T_map_sensor = out.registration.T_map_source;
     if (params_.min_aligned_fraction > 0.0)
-      addSweepLocalizability(out.registration, source, params_.min_aligned_fraction);
+      addInlierLocalizability(out.registration.degeneracy, source, out.registration, SE3(),
+                              out.registration.T_map_source.rotation(), params_.min_aligned_fraction);
     Matrix6 info = out.registration.hessian;
     info.diagonal().array() +=
         params_.information_ridge * std::max(1.0, out.registration.degeneracy.eigenvalues(5));
