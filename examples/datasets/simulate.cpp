@@ -1,5 +1,5 @@
-// simulate --scenario NAME --seed N --duration S --out DIR: a SubT-like dataset (IMU, 16-beam LiDAR,
-// fisheye camera, ground truth) in the EuRoC / ASL layout, deterministic for a seed.
+// simulate --scenario NAME --seed N --duration S [--rest S] --out DIR: a SubT-like dataset (IMU, 16-beam
+// LiDAR, fisheye camera, ground truth) in the EuRoC / ASL layout, deterministic for a seed.
 #include <chrono>
 #include <cli.hpp>
 #include <cstdio>
@@ -12,22 +12,33 @@ int main(int argc, char** argv) {
   CLI::App app{"Simulate a SubT-like drone flight and write it in the EuRoC / ASL layout"};
   std::string scenario_name, out, config_path;
   std::uint64_t seed = 0;
-  double duration = 60.0;
+  double duration = 60.0, rest = 0.0;
   bool json = false, no_camera = false, no_lidar = false;
   std::string names;
   for (const auto& n : sim::scenarioNames()) names += (names.empty() ? "" : ", ") + n;
   app.add_option("--scenario", scenario_name, names)->required();
   app.add_option("--seed", seed, "random seed (noise, biases)")->capture_default_str();
-  app.add_option("--duration", duration, "flight duration [s]")->capture_default_str();
+  app.add_option("--duration", duration, "flight duration [s], after the rest")->capture_default_str();
+  auto* rest_opt =
+      app.add_option("--rest", rest,
+                     "seconds still at the first pose before the flight (the run lasts rest + duration; "
+                     "overrides the config's rest_s, default 0)");
   app.add_option("--out", out, "output folder (DIR/mav0/...)")->required();
-  app.add_option("--config", config_path, "YAML parameters overriding the defaults (" + sim::defaultSimConfigPath() + ")");
+  app.add_option("--config", config_path,
+                 "YAML parameters overriding the defaults (" + sim::defaultSimConfigPath() + ")");
   app.add_flag("--no-camera", no_camera, "skip the camera");
   app.add_flag("--no-lidar", no_lidar, "skip the LiDAR");
   app.add_flag("--json", json, "print one JSON object as the last line");
   return strata::examples::runProgram(app, argc, argv, [&] {
-    if (!(duration > 0.0 && duration <= 3600.0)) throw strata::examples::BadInput("duration must be in (0, 3600] s", "--duration");
+    if (!(duration > 0.0 && duration <= 3600.0))
+      throw strata::examples::BadInput("duration must be in (0, 3600] s", "--duration");
     const sim::Scenario scenario = sim::makeScenario(scenario_name);
     sim::SimConfig config = config_path.empty() ? sim::SimConfig{} : sim::loadSimConfig(config_path);
+    if (rest_opt->count() > 0) {
+      if (!(rest >= 0.0 && rest <= 3600.0))
+        throw strata::examples::BadInput("rest must be in [0, 3600] s", "--rest");
+      config.rest_s = rest;
+    }
     if (no_camera) config.camera.enabled = false;
     if (no_lidar) config.lidar.enabled = false;
     const auto t0 = std::chrono::steady_clock::now();
@@ -36,17 +47,23 @@ int main(int argc, char** argv) {
     });
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "\rsimulating 100 %%\n");
-    std::printf("%s, seed %llu, %.1f s: path %.1f m, max speed %.2f m/s\n", scenario_name.c_str(),
-                static_cast<unsigned long long>(seed), duration, s.path_length_m, s.max_speed_mps);
-    std::printf("imu %zu samples, lidar %zu scans (%zu points), camera %zu frames -> %s/mav0\n", s.imu_samples, s.lidar_scans,
-                s.lidar_points, s.camera_frames, out.c_str());
-    std::printf("time: imu %.2f s, lidar %.2f s, camera %.2f s, writing %.2f s, total %.2f s\n", s.imu_s, s.lidar_s,
-                s.camera_s, s.write_s, wall);
+    std::printf("%s, seed %llu, %.1f s rest + %.1f s: path %.1f m, max speed %.2f m/s\n",
+                scenario_name.c_str(), static_cast<unsigned long long>(seed), config.rest_s, duration,
+                s.path_length_m, s.max_speed_mps);
+    std::printf("imu %zu samples, lidar %zu scans (%zu points), camera %zu frames -> %s/mav0\n",
+                s.imu_samples, s.lidar_scans, s.lidar_points, s.camera_frames, out.c_str());
+    std::printf("time: imu %.2f s, lidar %.2f s, camera %.2f s, writing %.2f s, total %.2f s\n", s.imu_s,
+                s.lidar_s, s.camera_s, s.write_s, wall);
     if (json) {
       strata::examples::JsonObject j;
       j.add("scenario", scenario_name).add("seed", static_cast<long>(seed)).add("duration_s", duration);
-      j.add("imu_samples", s.imu_samples).add("lidar_scans", s.lidar_scans).add("lidar_points", s.lidar_points);
-      j.add("camera_frames", s.camera_frames).add("path_length_m", s.path_length_m).add("max_speed_mps", s.max_speed_mps);
+      j.add("rest_s", config.rest_s);
+      j.add("imu_samples", s.imu_samples)
+          .add("lidar_scans", s.lidar_scans)
+          .add("lidar_points", s.lidar_points);
+      j.add("camera_frames", s.camera_frames)
+          .add("path_length_m", s.path_length_m)
+          .add("max_speed_mps", s.max_speed_mps);
       j.add("imu_time_s", s.imu_s).add("lidar_time_s", s.lidar_s).add("camera_time_s", s.camera_s);
       j.add("write_time_s", s.write_s).add("total_time_s", wall);
       std::cout << j.str() << std::endl;

@@ -284,6 +284,7 @@ TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config 
   CHECK(c.camera.T_B_C.isApprox(d.camera.T_B_C, 1e-12));
   CHECK(c.camera.width == d.camera.width);
   CHECK(c.start_time_ns == d.start_time_ns);
+  CHECK(c.rest_s == d.rest_s);
   c.camera.width = 64;
   c.camera.height = 48;
   c.camera.focal_px = 18;
@@ -334,4 +335,64 @@ TEST_CASE("simulate writes a readable EuRoC-layout dataset, PNGs decode, config 
   CHECK_THROWS_WITH(loadSimConfig(bad.string()),
                     Catch::Contains("bad.yaml:3") && Catch::Contains("imu.gyro_noise"));
   CHECK_THROWS_AS(makeScenario("cave"), InputError);
+}
+
+TEST_CASE("A static start: still at the first pose, the IMU reads gravity and bias, then the same path",
+          "[datasets][sim]") {
+  const Scenario s = makeScenario("room");
+  const double rest = 1.0, flight = 20.0;
+  const SplineTrajectory still(s.waypoints, flight, 2.0, rest), plain(s.waypoints, flight);
+  CHECK(still.duration() == Approx(rest + flight));
+  // The spline itself starts at rest, so leaving the static start is continuous.
+  const KinematicState k0 = plain.state(0.0);
+  CHECK(k0.v_W.norm() < 1e-12);
+  CHECK(k0.a_W.norm() < 1e-12);
+  CHECK(k0.omega_B.norm() < 1e-9);
+  // After the rest the flight is the unchanged path, shifted by rest.
+  for (double t : {0.0, 0.5, 3.0, 12.0, flight}) {
+    CHECK(still.pose(rest + t).isApprox(plain.pose(t), 1e-12));
+    CHECK((still.state(rest + t).v_W - plain.state(t).v_W).norm() < 1e-12);
+  }
+  ImuConfig c;
+  std::mt19937_64 rng(11);
+  const ImuSimulation imu = simulateImu(still, c, 0, rng, true);
+  const auto N = static_cast<std::size_t>(rest * c.rate_hz);  // samples with t < rest
+  const SE3 T0 = imu.ground_truth[0].T_W_B();
+  Vector3 mean_a = Vector3::Zero(), mean_g = Vector3::Zero(), mean_ba = Vector3::Zero(), mean_bg = Vector3::Zero();
+  for (std::size_t k = 0; k <= N; ++k) {  // ground truth constant up to and including t = rest
+    const auto& gt = imu.ground_truth[k];
+    CHECK(gt.T_W_B().matrix() == T0.matrix());
+    CHECK(gt.v_W().norm() < 1e-15);  // the spline's start: rounding of a sum of equal control points
+  }
+  for (std::size_t k = 0; k < N; ++k) {
+    mean_a += imu.samples[k].accel / static_cast<double>(N);
+    mean_g += imu.samples[k].gyro / static_cast<double>(N);
+    mean_ba += accelBias(imu.ground_truth[k].bias) / static_cast<double>(N);
+    mean_bg += gyroBias(imu.ground_truth[k].bias) / static_cast<double>(N);
+  }
+  // Accelerometer at rest: R_W_Bᵀ·(0, 0, g) (world gravity −g e_z) + bias. The mean of N white
+  // samples of σ_d = density / √Δt has σ_d / √N per axis; 4 of those bound it (p ≈ 6e-5 per axis).
+  const double dt = 1.0 / c.rate_hz, n = static_cast<double>(N);
+  const double tol_a = 4.0 * c.accelerometer_noise_density / std::sqrt(dt) / std::sqrt(n);
+  const double tol_g = 4.0 * c.gyroscope_noise_density / std::sqrt(dt) / std::sqrt(n);
+  const Vector3 f = T0.rotation().inverse() * Vector3(0, 0, kGravity);
+  CHECK((mean_a - f - mean_ba).cwiseAbs().maxCoeff() < tol_a);
+  CHECK((mean_g - mean_bg).cwiseAbs().maxCoeff() < tol_g);
+  // The bias is visible above that noise (it is what the static initialisation estimates).
+  CHECK(mean_bg.norm() > tol_g);
+
+  // Config round trip keeps rest_s; a run lasts rest + flight; a negative rest names file and line.
+  const fs::path dir = testing::testTempDir() / "sim_rest";
+  fs::remove_all(dir);
+  SimConfig sc;
+  sc.rest_s = 1.5;
+  sc.camera.enabled = false;
+  sc.lidar.enabled = false;
+  const auto sum = runSimulation(s, sc, 3, 1.0, dir.string());
+  CHECK(sum.imu_samples == 501);
+  CHECK(loadSimConfig((dir / "sim_config.yaml").string()).rest_s == 1.5);
+  const fs::path bad = dir / "bad_rest.yaml";
+  std::ofstream(bad) << "control_spacing_m: 2\nrest_s: -1\n";
+  CHECK_THROWS_AS(loadSimConfig(bad.string()), InputError);
+  CHECK_THROWS_WITH(loadSimConfig(bad.string()), Catch::Contains("bad_rest.yaml:2") && Catch::Contains("rest_s"));
 }

@@ -2,6 +2,7 @@
 # These equal the built-in defaults of sim::SimConfig; test_simulator checks that they stay equal.
 start_time_ns: 1600000000000000000
 control_spacing_m: 2   # B-spline control-point spacing along the path
+rest_s: 0   # seconds still at the first pose before the flight (static IMU initialisation)
 imu:   # Xsens MTi-class; continuous-time densities (Kalibr)
   rate_hz: 200
   gyroscope_noise_density: 0.00012      # rad/s/sqrt(Hz)

@@ -1,10 +1,10 @@
+#include <yaml-cpp/yaml.h>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
-#include <yaml-cpp/yaml.h>
 
 namespace strata::datasets::sim {
 namespace {
@@ -12,7 +12,8 @@ namespace {
 // One YAML map whose keys are read into fields; keys nobody asked for are errors (typos).
 class Section {
  public:
-  Section(const YAML::Node& n, std::string path, std::string prefix) : node_(n), path_(std::move(path)), prefix_(std::move(prefix)) {
+  Section(const YAML::Node& n, std::string path, std::string prefix)
+      : node_(n), path_(std::move(path)), prefix_(std::move(prefix)) {
     if (n && !n.IsMap()) throwInput("'" + prefix_ + "' is not a map", at(n));
   }
   template <typename T>
@@ -96,6 +97,7 @@ SimConfig loadSimConfig(const std::string& path) {
   top.read("start_time_ns", start);
   c.start_time_ns = start;
   top.positive("control_spacing_m", c.control_spacing_m);
+  top.nonNegative("rest_s", c.rest_s);
   {
     Section s = top.sub("imu");
     s.positive("rate_hz", c.imu.rate_hz);
@@ -146,6 +148,7 @@ void writeSimConfig(const std::string& path, const SimConfig& c) {
   o << "# strata simulator parameters (examples/simulate --config). Every key is optional.\n"
     << "start_time_ns: " << c.start_time_ns << "\n"
     << "control_spacing_m: " << c.control_spacing_m << "   # B-spline control-point spacing along the path\n"
+    << "rest_s: " << c.rest_s << "   # seconds still at the first pose before the flight\n"
     << "imu:   # Xsens MTi-class; continuous-time densities (Kalibr)\n"
     << "  rate_hz: " << c.imu.rate_hz << "\n"
     << "  gyroscope_noise_density: " << c.imu.gyroscope_noise_density << "      # rad/s/sqrt(Hz)\n"
@@ -157,14 +160,16 @@ void writeSimConfig(const std::string& path, const SimConfig& c) {
     << "lidar:   # Velodyne Puck Lite pattern, mounted horizontally\n"
     << "  enabled: " << (c.lidar.enabled ? "true" : "false") << "\n"
     << "  rate_hz: " << c.lidar.rate_hz << "\n  beams: " << c.lidar.beams << "\n"
-    << "  min_elevation_deg: " << c.lidar.min_elevation_deg << "\n  max_elevation_deg: " << c.lidar.max_elevation_deg << "\n"
+    << "  min_elevation_deg: " << c.lidar.min_elevation_deg
+    << "\n  max_elevation_deg: " << c.lidar.max_elevation_deg << "\n"
     << "  horizontal_resolution_deg: " << c.lidar.horizontal_resolution_deg << "\n"
     << "  min_range_m: " << c.lidar.min_range_m << "\n  max_range_m: " << c.lidar.max_range_m << "\n"
     << "  range_noise_sigma_m: " << c.lidar.range_noise_sigma_m << "\n"
     << "  T_B_L: " << matrixList(c.lidar.T_B_L) << "\n"
     << "camera:   # global shutter, equidistant fisheye r = f*theta, grey\n"
     << "  enabled: " << (c.camera.enabled ? "true" : "false") << "\n"
-    << "  rate_hz: " << c.camera.rate_hz << "\n  width: " << c.camera.width << "\n  height: " << c.camera.height << "\n"
+    << "  rate_hz: " << c.camera.rate_hz << "\n  width: " << c.camera.width
+    << "\n  height: " << c.camera.height << "\n"
     << "  focal_px: " << c.camera.focal_px << "\n  fov_deg: " << c.camera.fov_deg << "\n"
     << "  exposure: " << c.camera.exposure << "\n  read_noise_dn: " << c.camera.read_noise_dn << "\n"
     << "  T_B_C: " << matrixList(c.camera.T_B_C) << "   # camera z = body x (forward)\n";

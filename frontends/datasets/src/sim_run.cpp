@@ -12,10 +12,12 @@ double seconds(std::chrono::steady_clock::time_point a) {
 }
 }  // namespace
 
-SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, std::uint64_t seed, double duration_s,
-                                const std::string& out_dir, const std::function<void(double)>& progress) {
+SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, std::uint64_t seed,
+                                double duration_s, const std::string& out_dir,
+                                const std::function<void(double)>& progress) {
   SimulationSummary sum;
-  const SplineTrajectory traj(scenario.waypoints, duration_s, c.control_spacing_m);
+  const SplineTrajectory traj(scenario.waypoints, duration_s, c.control_spacing_m, c.rest_s);
+  const double run_s = traj.duration();  // rest + flight
   for (std::size_t i = 1; i < scenario.waypoints.size(); ++i)
     sum.path_length_m += (scenario.waypoints[i] - scenario.waypoints[i - 1]).norm();
   sum.max_speed_mps = traj.maxSpeed();
@@ -42,9 +44,13 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
   writeSimConfig((fs::path(out_dir) / "sim_config.yaml").string(), c);
   sum.write_s += seconds(t0);
 
-  const auto stamp = [&](double t) { return c.start_time_ns + static_cast<std::int64_t>(std::llround(t * 1e9)); };
-  const std::size_t scans = c.lidar.enabled ? static_cast<std::size_t>(std::floor(duration_s * c.lidar.rate_hz)) : 0;
-  const std::size_t frames = c.camera.enabled ? static_cast<std::size_t>(std::floor(duration_s * c.camera.rate_hz)) + 1 : 0;
+  const auto stamp = [&](double t) {
+    return c.start_time_ns + static_cast<std::int64_t>(std::llround(t * 1e9));
+  };
+  const std::size_t scans =
+      c.lidar.enabled ? static_cast<std::size_t>(std::floor(run_s * c.lidar.rate_hz)) : 0;
+  const std::size_t frames =
+      c.camera.enabled ? static_cast<std::size_t>(std::floor(run_s * c.camera.rate_hz)) + 1 : 0;
   const double total = static_cast<double>(scans + frames) + 1.0;
   if (scans > 0) {
     fs::create_directories(mav0 / "lidar0" / "data");
@@ -65,8 +71,7 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
     LidarCalibration lc;
     lc.T_B_L = c.lidar.T_B_L;
     lc.rate_hz = c.lidar.rate_hz;
-    for (int b = 0; b < c.lidar.beams; ++b)
-      lc.beam_elevations_deg.push_back(lidarElevationDeg(c.lidar, b));
+    for (int b = 0; b < c.lidar.beams; ++b) lc.beam_elevations_deg.push_back(lidarElevationDeg(c.lidar, b));
     lc.horizontal_resolution_deg = c.lidar.horizontal_resolution_deg;
     lc.min_range_m = c.lidar.min_range_m;
     lc.max_range_m = c.lidar.max_range_m;
@@ -78,14 +83,14 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
     fs::create_directories(mav0 / "cam0" / "data");
     std::vector<std::int64_t> stamps;
     for (std::size_t k = 0; k < frames; ++k) {
-      const double t = std::min(duration_s, static_cast<double>(k) / c.camera.rate_hz);
+      const double t = std::min(run_s, static_cast<double>(k) / c.camera.rate_hz);
       t0 = std::chrono::steady_clock::now();
       const auto img = renderFisheye(scenario.scene, c.camera, traj.pose(t) * c.camera.T_B_C, rng_cam);
       sum.camera_s += seconds(t0);
       t0 = std::chrono::steady_clock::now();
       stamps.push_back(stamp(t));
-      writePngGray((mav0 / "cam0" / "data" / (std::to_string(stamps.back()) + ".png")).string(), c.camera.width,
-                   c.camera.height, img);
+      writePngGray((mav0 / "cam0" / "data" / (std::to_string(stamps.back()) + ".png")).string(),
+                   c.camera.width, c.camera.height, img);
       sum.write_s += seconds(t0);
       if (progress && k % 20 == 0) progress(static_cast<double>(scans + k) / total);
     }

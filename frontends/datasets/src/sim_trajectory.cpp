@@ -24,9 +24,13 @@ double cardinal(double x, int p, int m) {
 
 }  // namespace
 
-SplineTrajectory::SplineTrajectory(const std::vector<Vector3>& wp, double duration_s, double spacing) : duration_(duration_s) {
+SplineTrajectory::SplineTrajectory(const std::vector<Vector3>& wp, double duration_s, double spacing,
+                                   double rest_s)
+    : duration_(duration_s), rest_(rest_s) {
   if (wp.size() < 2) throw std::invalid_argument("a trajectory needs at least 2 waypoints");
-  if (!(duration_s > 0.0) || !(spacing > 0.0)) throw std::invalid_argument("duration and control spacing must be > 0");
+  if (!(duration_s > 0.0) || !(spacing > 0.0))
+    throw std::invalid_argument("duration and control spacing must be > 0");
+  if (!(rest_s >= 0.0)) throw std::invalid_argument("rest must be >= 0");
   // Resample the polyline at equal arc length; the heading of each sample is its segment's
   // horizontal direction (held through vertical segments), unwrapped.
   std::vector<Vector3> pts;
@@ -70,7 +74,7 @@ SplineTrajectory::SplineTrajectory(const std::vector<Vector3>& wp, double durati
 
 template <typename V>
 void SplineTrajectory::evaluate(const std::vector<V>& c, double t, int order, V* out) const {
-  t = std::clamp(t, 0.0, duration_);
+  t = std::clamp(t - rest_, 0.0, duration_);  // flight time: the pose of t = 0 during the rest
   const double u = kDegree + t / dt_;
   const int last = std::min(static_cast<int>(c.size()) - 1, static_cast<int>(std::floor(u)));
   for (int m = 0; m <= order; ++m) out[m] = c[0] * 0.0;
@@ -113,7 +117,7 @@ KinematicState SplineTrajectory::state(double t) const {
   // ω_B = Log(R(t−h)ᵀ R(t+h)) / 2h: the attitude map is smooth, central differences are accurate to
   // O(h²) ≈ 1e-10 rad/s here. Near the ends, one-sided inside the valid range.
   const double h = 1e-5;
-  const double t0 = std::clamp(t - h, 0.0, duration_), t1 = std::clamp(t + h, 0.0, duration_);
+  const double t0 = std::clamp(t - h, 0.0, duration()), t1 = std::clamp(t + h, 0.0, duration());
   auto R_at = [&](double tt) {
     Vector3 q[3];
     double yy[1];
@@ -127,7 +131,7 @@ KinematicState SplineTrajectory::state(double t) const {
 
 double SplineTrajectory::maxSpeed() const {
   double v = 0.0;
-  for (double t = 0.0; t <= duration_; t += 0.05) {
+  for (double t = rest_; t <= duration(); t += 0.05) {
     Vector3 p[2];
     evaluate(position_, t, 1, p);
     v = std::max(v, p[1].norm());

@@ -2,7 +2,9 @@
 // resampled along a waypoint polyline (position and yaw), so position is C⁴ and acceleration, jerk
 // and hence attitude and angular rate are continuous. The attitude follows from differential
 // flatness (Mellinger & Kumar, ICRA 2011): body z along the thrust a + g·e_z, body x towards the yaw
-// heading. The spline starts and ends at rest (first and last control points repeated).
+// heading. The spline starts and ends at rest (first and last control points repeated kDegree + 1
+// times, so velocity, acceleration and angular rate are exactly zero at both ends); an optional
+// static start of `rest_s` holds that first pose before the flight, so leaving rest is continuous.
 #pragma once
 
 #include <vector>
@@ -17,17 +19,20 @@ struct KinematicState {
   SE3 T_W_B;
   Vector3 v_W = Vector3::Zero();
   Vector3 a_W = Vector3::Zero();
-  Vector3 omega_B = Vector3::Zero();          ///< body angular rate (what a gyro reads)
-  Vector3 specific_force_B = Vector3::Zero(); ///< R_W_Bᵀ (a_W + g e_z) (what an accelerometer reads)
+  Vector3 omega_B = Vector3::Zero();           ///< body angular rate (what a gyro reads)
+  Vector3 specific_force_B = Vector3::Zero();  ///< R_W_Bᵀ (a_W + g e_z) (what an accelerometer reads)
 };
 
 class SplineTrajectory {
  public:
-  /// `control_spacing_m` between resampled control points; the spline lasts `duration_s`.
-  SplineTrajectory(const std::vector<Vector3>& waypoints, double duration_s, double control_spacing_m = 2.0);
+  /// `control_spacing_m` between resampled control points; the flight lasts `duration_s` after
+  /// `rest_s` seconds still at the first pose (gravity only on the accelerometer, zero rate).
+  SplineTrajectory(const std::vector<Vector3>& waypoints, double duration_s, double control_spacing_m = 2.0,
+                   double rest_s = 0.0);
 
-  double duration() const { return duration_; }
-  /// t in seconds from the start, clamped to [0, duration].
+  double duration() const { return rest_ + duration_; }  ///< rest + flight
+  double rest() const { return rest_; }
+  /// t in seconds from the start (of the rest), clamped to [0, duration()].
   KinematicState state(double t) const;
   SE3 pose(double t) const;
   double maxSpeed() const;
@@ -41,7 +46,8 @@ class SplineTrajectory {
 
   std::vector<Vector3> position_;
   std::vector<double> yaw_;
-  double duration_ = 0.0, dt_ = 0.0;
+  double duration_ = 0.0, dt_ = 0.0;  // flight duration, knot spacing
+  double rest_ = 0.0;
 };
 
 }  // namespace strata::datasets::sim

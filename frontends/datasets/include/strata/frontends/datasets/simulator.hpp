@@ -42,19 +42,23 @@ struct CameraConfig {
   bool enabled = true;
   double rate_hz = 15.0;
   int width = 320, height = 256;
-  double focal_px = 90.0;   ///< equidistant: r = f·θ
-  double fov_deg = 190.0;   ///< pixels beyond fov/2 from the axis are black
+  double focal_px = 90.0;  ///< equidistant: r = f·θ
+  double fov_deg = 190.0;  ///< pixels beyond fov/2 from the axis are black
   double exposure = 1.0;
   double read_noise_dn = 1.5;
   /// Forward-looking: camera z = body x, camera x = −body y, camera y = −body z.
-  SE3 T_B_C = SE3(SO3(Matrix3((Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished())), Vector3(0.08, 0.0, 0.02));
+  SE3 T_B_C =
+      SE3(SO3(Matrix3((Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished())), Vector3(0.08, 0.0, 0.02));
 };
 
 struct SimConfig {
   ImuConfig imu;
   LidarConfig lidar;
   CameraConfig camera;
-  double control_spacing_m = 2.0;               ///< B-spline control-point spacing
+  double control_spacing_m = 2.0;  ///< B-spline control-point spacing
+  /// Seconds still at the first pose before the flight (for static IMU initialisation); a run
+  /// lasts rest_s + its flight duration.
+  double rest_s = 0.0;
   std::int64_t start_time_ns = 1600000000000000000LL;
 };
 
@@ -69,8 +73,8 @@ struct ImuSimulation {
   std::vector<ImuSample> samples;
   std::vector<GroundTruthState> ground_truth;  ///< at every IMU sample, with the true biases
 };
-ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std::int64_t start_ns, std::mt19937_64& rng,
-                          bool noise = true);
+ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std::int64_t start_ns,
+                          std::mt19937_64& rng, bool noise = true);
 
 /// Unit ray of each LiDAR firing in the LiDAR frame; column-major (all beams of column 0 first).
 Vector3 lidarRay(const LidarConfig& c, int beam, int column);
@@ -90,7 +94,8 @@ LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, co
 bool fisheyeRay(const CameraConfig& c, double u, double v, Vector3& ray);
 CameraCalibration cameraCalibration(const CameraConfig& c);
 /// Grey image (row-major width × height) seen from camera pose T_W_C.
-std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C, std::mt19937_64& rng);
+std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C,
+                                        std::mt19937_64& rng);
 
 /// Writes 8-bit greyscale PNG (zlib, filter 0).
 void writePngGray(const std::string& path, int width, int height, const std::vector<std::uint8_t>& pixels);
@@ -101,9 +106,11 @@ struct SimulationSummary {
   double imu_s = 0.0, lidar_s = 0.0, camera_s = 0.0, write_s = 0.0;  ///< wall-clock time per stage
 };
 
-/// Writes DIR/mav0/{imu0,cam0,lidar0,state_groundtruth_estimate0}/ and DIR/sim_config.yaml.
-/// `progress(fraction)` is called now and then (may be empty).
-SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& config, std::uint64_t seed, double duration_s,
-                                const std::string& out_dir, const std::function<void(double)>& progress = {});
+/// Writes DIR/mav0/ (covering config.rest_s of rest then `duration_s` of
+/// flight){imu0,cam0,lidar0,state_groundtruth_estimate0}/ and DIR/sim_config.yaml. `progress(fraction)` is
+/// called now and then (may be empty).
+SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& config, std::uint64_t seed,
+                                double duration_s, const std::string& out_dir,
+                                const std::function<void(double)>& progress = {});
 
 }  // namespace strata::datasets::sim
