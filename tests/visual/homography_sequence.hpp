@@ -102,8 +102,8 @@ inline MotionResult trackSequence(const HomographySequence& seq, const visual::C
   r.rms_px = std::sqrt(sum2 / std::max(1, r.steps));
   std::vector<double> lengths;
   for (int l : hist.lengths()) lengths.push_back(l);
-  r.median_length = visual::quantile(lengths, 0.5);
-  r.median_observed_length = visual::quantile(hist.observationLengths(), 0.5);
+  r.median_length = strata::quantile(lengths, 0.5);
+  r.median_observed_length = strata::quantile(hist.observationLengths(), 0.5);
   return r;
 }
 }  // namespace strata::testing

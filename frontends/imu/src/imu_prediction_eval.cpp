@@ -1,18 +1,10 @@
 #include <algorithm>
 #include <cmath>
 #include <strata/core/errors.hpp>
+#include <strata/core/statistics.hpp>
 #include <strata/frontends/imu/imu_prediction_eval.hpp>
 
 namespace strata::imu {
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, const datasets::GroundTruth& gt,
                                            const ImuParams& params, std::int64_t horizon_ns,

@@ -26,7 +26,4 @@ PredictionErrorStats evaluateImuPrediction(const std::vector<ImuSample>& imu, co
                                            const ImuParams& params, std::int64_t horizon_ns = 1'000'000'000,
                                            ImuInterpolation mode = ImuInterpolation::kZeroOrderHold);
 
-/// q-quantile (0 ≤ q ≤ 1) with linear interpolation between order statistics.
-double quantile(std::vector<double> v, double q);
-
 }  // namespace strata::imu

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <strata/core/se3.hpp>
+#include <strata/core/statistics.hpp>
 #include <strata/factors/triangulation.hpp>
 #include <strata/frontends/visual/camera.hpp>
 #include <strata/frontends/visual/feature_tracker.hpp>
@@ -49,8 +50,5 @@ struct ReprojectionStats {
 ReprojectionStats reprojectionFromPoses(const TrackHistory& history,
                                         const std::vector<std::optional<SE3>>& T_W_C, const Camera& camera,
                                         const TriangulationParams& params = {});
-
-/// q-quantile (0..1) of the values, by linear interpolation; NaN for none.
-double quantile(std::vector<double> values, double q);
 
 }  // namespace strata::visual
