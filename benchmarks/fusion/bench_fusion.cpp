@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include <strata/core/statistics.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
@@ -44,14 +45,7 @@ struct Times {
     for (double v : ms) s += v;
     return ms.empty() ? 0.0 : s / static_cast<double>(ms.size());
   }
-  double p95() const {
-    if (ms.empty()) return 0.0;
-    std::vector<double> v = ms;
-    const std::size_t k =
-        std::min(v.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(v.size())));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-    return v[k];
-  }
+  double p95() const { return ms.empty() ? 0.0 : quantile(ms, 0.95); }
   double max() const { return ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()); }
 };
 
@@ -191,8 +185,9 @@ int main(int argc, char** argv) {
     } cleanup{dir};
     examples::JsonObject out;
     std::printf(
-        "thread CPU time per sweep (ms); estimator = all its calls per sweep (IMU + sweep), split from its "
-        "lidarLog\n");
+        "thread CPU time per sweep (ms); estimator = all its calls per sweep (IMU + sweep), split (wall "
+        "time) "
+        "from its lidarLog\n");
     std::printf("%-15s %5s | %-20s | %-13s | %-20s | %6s | %-15s\n", "scenario", "sweeps",
                 "estimator mean/p95/max", "reg / rest", "odometry mean/p95/max", "ratio",
                 "final err est/odo");

@@ -188,7 +188,10 @@ int main(int argc, char** argv) {
                 repeat);
     ours.print("  strata (LUT per frame)");
     vins.print("  VINS-Mono-style reference");
-    std::printf("  ratio (reference / strata, total CPU): %.2f\n", vins.total_cpu / ours.total_cpu);
+    // Like for like: the reference does no brightness equalisation (VINS-Mono's EQUALIZE 0 here), so
+    // the ratio leaves our LUT out; the totals above include it.
+    std::printf("  ratio (reference / strata without its LUT, total CPU): %.2f\n",
+                vins.total_cpu / (ours.total_cpu - ours.lut));
 
     // 2. Simulated fisheye + LiDAR.
     namespace sim = datasets::sim;
@@ -208,7 +211,8 @@ int main(int argc, char** argv) {
       std::vector<Vector3> cloud;
       const datasets::LidarScan scan = sim::simulateLidarScan(room.scene, traj, cfg.lidar, t - 0.05, 0, rng);
       for (std::size_t i = 0; i < scan.points.size(); ++i)
-        cloud.push_back(T_L_W * traj.pose(t - 0.05 + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L * scan.points[i]);
+        cloud.push_back(T_L_W * traj.pose(t - 0.05 + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L *
+                        scan.points[i]);
       clouds.push_back(std::move(cloud));
     }
     Stages fish;

@@ -61,9 +61,8 @@ DegeneracyReport analyzeDegeneracy(const Matrix6& information, const DegeneracyP
     const Vector6 v = rep.eigenvectors.col(i);
     const bool weak = !(l >= used.min_eigenvalue) || conditionNumber(l, lmax) > used.max_condition;
     if (weak) {
-      // Back to [ω; ρ]: a scaled-coordinate direction v is the tangent D⁻¹ v.
       rep.degenerate_indices.push_back(i);
-      rep.degenerate_directions.push_back((dinv.asDiagonal() * v).normalized());
+      rep.degenerate_directions.push_back(rep.direction(i));
     } else {
       Vw_VwT += v * v.transpose();
     }

@@ -128,7 +128,7 @@ GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& s
     return d;
   };
   if (kept == 0) return reject("all directions degenerate");
-  if (sqrtInformation(rep.information).rows() == 0) return reject("no information");
+  if (!(rep.eigenvalues(5) > 0.0)) return reject("no information");
   if (kept < policy_.min_kept_directions)
     return reject("only " + std::to_string(kept) + " directions kept (min " +
                   std::to_string(policy_.min_kept_directions) + ")");

@@ -284,7 +284,7 @@ TEST_CASE("IMU chain: the partial factor leaves the marginal covariance along z 
   REQUIRE(d.factors.size() == 1);
   CHECK(d.record.directions_kept == 5);
   // An exact null space, lever arm ≠ 1: still the report's projector.
-  CHECK(in.degeneracy->params.rotation_scale_m != Approx(1.0));
+  REQUIRE(in.degeneracy->params.rotation_scale_m != Approx(1.0));  // precondition of the case
   CHECK((d.projector - in.degeneracy->projector).norm() < 1e-9);
 
   FactorGraph with = c.graph;

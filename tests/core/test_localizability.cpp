@@ -128,7 +128,7 @@ TEST_CASE("Localizability: a shaft leaves the vertical unlocalizable, also seen 
     CHECK(translationAlignment(loc.non_localizable_directions[0], vertical) > 1 - 1e-6);
     REQUIRE(rep.numDegenerate() == 1);
     CHECK(translationAlignment(rep.degenerate_directions[0], vertical) > 1 - 1e-6);
-    if (tilt > 0) CHECK(std::abs(vertical.z()) < std::cos(5.0 * kPi / 180.0));  // not a body axis
+    if (tilt > 0) REQUIRE(std::abs(vertical.z()) < std::cos(5.0 * kPi / 180.0));  // precondition: not a body axis
   }
 }
 

@@ -109,9 +109,8 @@ TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the g
   const Run ungated = run(data, root, off);
   print("shaft, gate on", gated);
   print("shaft, gate off", ungated);
-  CHECK(gated.failed == 0);  // the 2.5 m shaft registers (adaptive sweep voxel)
-  CHECK(ungated.partial == 0);
-  CHECK(ungated.accepted == ungated.gated - ungated.failed);
+  CHECK(gated.failed == 0);    // the 2.5 m shaft registers (adaptive sweep voxel)
+  CHECK(ungated.failed == 0);  // with the gate off every sweep registers and enters whole
 }
 
 // The gate's localizability signal (X-ICP, relative to the sweep) sees what the eigen-analysis

@@ -80,8 +80,7 @@ std::vector<LidarScanRef> scanFolder(const std::string& folder, std::optional<do
   if (named) {
     for (const auto& f : files) {
       const std::string stem = fs::path(f).stem().string();
-      stamps.push_back(stem.find('.') == std::string::npos ? parseInt64(stem, "stamp", f)
-                                                           : parseSecondsToNs(stem, f));
+      stamps.push_back(parseStampNs(stem, f));
     }
   } else if (const fs::path t = dir / "times.txt"; fs::is_regular_file(t)) {
     stamps = readTimesTxt(t, files.size());

@@ -195,7 +195,10 @@ void Estimator::addImu(const ImuSample& sample) {
 }
 
 void Estimator::addLidarScan(datasets::LidarScan scan) {
-  const std::int64_t t_end = scan.t_ns + scan.endOffsetNs();
+  // Resolved once: endOffsetNs() scans every point time when the sweep does not carry it, and the
+  // queued sweep's end is read on every IMU sample until the IMU covers it.
+  scan.end_offset_ns = scan.endOffsetNs();
+  const std::int64_t t_end = scan.t_ns + scan.end_offset_ns;
   for (std::size_t i = 0; i < scan.points.size(); ++i)
     if (!scan.points[i].allFinite())
       throw InputError("lidar: non-finite point " + std::to_string(i) + " in the sweep at " +

@@ -9,10 +9,8 @@ SE3 ImuTrack::poseAt(std::int64_t t) const {
   if (t >= t_ns.back()) return states.back().pose;
   const std::size_t j =
       static_cast<std::size_t>(std::upper_bound(t_ns.begin(), t_ns.end(), t) - t_ns.begin());
-  const SE3& a = states[j - 1].pose;
-  const SE3& b = states[j].pose;
   const double u = static_cast<double>(t - t_ns[j - 1]) / static_cast<double>(t_ns[j] - t_ns[j - 1]);
-  return a * SE3::exp(u * (a.inverse() * b).log());
+  return interpolate(states[j - 1].pose, states[j].pose, u);
 }
 
 ImuTrack propagateImu(const std::vector<ImuSample>& samples, std::int64_t t_from, std::int64_t t_to,

@@ -65,7 +65,7 @@ const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns
   std::vector<Feature> features;
   if (has_previous_ && !prev_features_.empty()) {
     t0 = Clock::now();
-    std::vector<Feature> previous = prev_features_;
+    std::vector<Feature> previous = std::move(prev_features_);
     trackFromPrevious(previous, features);
     out_.timing.tracking_ms = msSince(t0);
     t0 = Clock::now();

@@ -40,7 +40,8 @@ LidarDepth::LidarDepth(const Camera& camera, const LidarDepthOptions& o) : camer
 void LidarDepth::setCloud(const std::vector<Vector3>& points_L, const SE3& T_C_L) {
   points_C_.clear();
   pixels_.clear();
-  grid_.assign(static_cast<std::size_t>(cols_ * rows_), {});
+  grid_.resize(static_cast<std::size_t>(cols_ * rows_));
+  for (auto& cell : grid_) cell.clear();  // keeps each cell's capacity from cloud to cloud
   for (const auto& p : points_L) {
     const Vector3 p_C = T_C_L * p;
     Vector2 uv;
