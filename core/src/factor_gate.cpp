@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -102,16 +103,39 @@ std::vector<Vector6> FactorGate::flaggedDirections(const GateInput& in, const De
   return out;
 }
 
+bool FactorGate::snapToReference(const GateInput& in, std::vector<Vector6>& withheld) const {
+  const GatePolicy& p = policy_;
+  if (!p.reference_translation || !(p.reference_snap_deg > 0.0) || !in.pose) return false;
+  const double n = p.reference_translation->norm();
+  if (!(n > 0.0) || !std::isfinite(n)) return false;
+  // Right perturbation X·Exp(δ): a tangent translation ρ moves the pose by R·ρ, so the reference
+  // r is the tangent translation Rᵀr.
+  const Vector3 ref = in.pose->rotation().inverse() * (*p.reference_translation / n);
+  const double cos_max = std::cos(p.reference_snap_deg * 3.14159265358979323846 / 180.0);
+  bool snapped = false;
+  for (Vector6& u : withheld) {
+    const double t = u.tail<3>().norm();
+    if (u.head<3>().norm() > 1e-6 * std::max(1.0, t) || !(t > 0.0)) continue;
+    if (std::abs(ref.dot(u.tail<3>()) / t) < cos_max) continue;
+    u << Vector3::Zero(), ref;
+    snapped = true;
+  }
+  return snapped;
+}
+
 GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& st, GateDecision d) const {
   GateRecord& rec = d.record;
   DegeneracyReport rep;
+  // The batch's Gauss-Newton model at the pose, computed once: the analysis (without a report)
+  // and the restriction (partial) both use it.
+  Matrix6 H_factors = Matrix6::Zero();
+  Vector6 g_factors = Vector6::Zero();
+  const bool linearized = !in.factors.empty() && in.pose;
+  if (linearized) linearizeOnPose(in.factors, in.key, *in.pose, H_factors, g_factors);
   if (in.degeneracy) {
     rep = *in.degeneracy;
   } else {
-    Matrix6 H;
-    Vector6 g;
-    linearizeOnPose(in.factors, in.key, *in.pose, H, g);
-    rep = analyzeDegeneracy(H, policy_.degeneracy);
+    rep = analyzeDegeneracy(H_factors, policy_.degeneracy);
   }
   rec.condition_number = rep.condition_number;
   rec.condition_number_rotation = rep.condition_number_rotation;
@@ -119,6 +143,7 @@ GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& s
   rec.min_eigenvalue = rep.eigenvalues(0);
 
   rec.withheld = flaggedDirections(in, rep, st);
+  const bool snapped = snapToReference(in, rec.withheld);
   const SubspaceInformation sub =
       withholdDirections(rep.information, Vector6::Zero(), rec.withheld, rep.params.rotation_scale_m);
   const int kept = sub.kept();
@@ -143,12 +168,12 @@ GateDecision FactorGate::decideOnInformation(const GateInput& in, SourceState& s
       d.factors.push_back(std::make_shared<PartialPoseFactor>(in.key, *in.pose, rep.information));
   } else {
     d.outcome = GateOutcome::kPartial;
-    rec.reason = "partial: " + std::to_string(kept) + " of 6 kept";
+    rec.reason = "partial: " + std::to_string(kept) + " of 6 kept" + (snapped ? " (reference snapped)" : "");
     d.projector = sub.projector;
     if (!in.factors.empty()) {
       if (!in.pose)
         throw InputError("FactorGate: restricting the factors of " + where(in) + " needs its pose");
-      auto f = restrictFactors(in.factors, in.key, *in.pose, rec.withheld);
+      auto f = restrictLinearization(in.key, *in.pose, H_factors, g_factors, rec.withheld);
       if (!f) return reject("the factors carry no information outside the withheld directions");
       d.factors.push_back(f);
     } else if (in.pose) {

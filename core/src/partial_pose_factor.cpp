@@ -26,18 +26,29 @@ Eigen::MatrixXd orthonormalSpan(const std::vector<Vector6>& U) {
   return svd.matrixU().leftCols(r);
 }
 
-}  // namespace
-
-SqrtInformation6 sqrtInformation(const Matrix6& H) {
+// H = RᵀR from the eigenpairs with λ > 1e-12·λmax (rows √λ vᵀ), and, given g, r₀ with Rᵀr₀ = g
+// (rows vᵀg/√λ; the part of g outside range(H) carries no Gauss-Newton information and is
+// dropped, as in LinearizedPriorFactor). One eigen-solve serves both.
+SqrtInformation6 squareRoot(const Matrix6& H, const Vector6* g, Eigen::VectorXd* r0) {
   const Eigen::SelfAdjointEigenSolver<Matrix6> es(Matrix6(H.selfadjointView<Eigen::Lower>()));
   const Vector6& l = es.eigenvalues();
   const double threshold = std::max(1e-12 * l(5), 1e-300);
   int first = 0;
   while (first < 6 && !(l(first) > threshold)) ++first;
-  SqrtInformation6 W(6 - first, 6);
-  for (int i = first; i < 6; ++i) W.row(i - first) = std::sqrt(l(i)) * es.eigenvectors().col(i).transpose();
-  return W;
+  SqrtInformation6 R(6 - first, 6);
+  if (r0) r0->resize(6 - first);
+  for (int i = first; i < 6; ++i) {
+    const Vector6 v = es.eigenvectors().col(i);
+    const double s = std::sqrt(l(i));
+    R.row(i - first) = s * v.transpose();
+    if (r0) (*r0)(i - first) = v.dot(*g) / s;
+  }
+  return R;
 }
+
+}  // namespace
+
+SqrtInformation6 sqrtInformation(const Matrix6& H) { return squareRoot(H, nullptr, nullptr); }
 
 SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
                                        const std::vector<Vector6>& withheld, double rotation_scale_m) {
@@ -54,22 +65,10 @@ SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
     out.gradient = g;
     return out;
   }
-  // Step 1: square root H = RᵀR and r₀ with Rᵀr₀ = g (the part of g outside range(H) carries no
-  // Gauss-Newton information and is dropped, as in LinearizedPriorFactor).
-  const Eigen::SelfAdjointEigenSolver<Matrix6> es(H);
-  const double lmax = std::max(0.0, es.eigenvalues()(5));
-  const double threshold = std::max(1e-12 * lmax, 1e-300);
-  Eigen::MatrixXd R(0, 6);
-  Eigen::VectorXd r0(0);
-  for (int i = 0; i < 6; ++i) {
-    const double l = es.eigenvalues()(i);
-    if (!(l > threshold)) continue;
-    const Vector6 v = es.eigenvectors().col(i);
-    R.conservativeResize(R.rows() + 1, Eigen::NoChange);
-    r0.conservativeResize(r0.size() + 1);
-    R.row(R.rows() - 1) = std::sqrt(l) * v.transpose();
-    r0(r0.size() - 1) = v.dot(g) / std::sqrt(l);
-  }
+  // Step 1: square root H = RᵀR and r₀ with Rᵀr₀ = g.
+  Eigen::VectorXd r0;
+  const SqrtInformation6 R = squareRoot(H, &g, &r0);
+  const double lmax = R.rows() > 0 ? R.row(R.rows() - 1).squaredNorm() : 0.0;
   // Step 2: remove from the residual space what the withheld directions can change:
   // Π = QQᵀ, Q an orthonormal basis of range(R U).
   if (R.rows() > 0) {
@@ -88,9 +87,10 @@ SubspaceInformation withholdDirections(const Matrix6& H_in, const Vector6& g,
   Vector6 dinv;
   dinv << Eigen::Vector3d::Constant(1.0 / rotation_scale_m), Eigen::Vector3d::Ones();
   const Matrix6 Hs = dinv.asDiagonal() * H * dinv.asDiagonal();
-  const double lmax_s = Eigen::SelfAdjointEigenSolver<Matrix6>(Hs, Eigen::EigenvaluesOnly).eigenvalues()(5);
+  // μ only keeps the metric definite along an exact null space: tr(H_s) (between λmax and 6·λmax
+  // of H_s) sets its scale without a second eigen-solve.
   const Vector6 d2 = dinv.cwiseInverse().cwiseAbs2();
-  const Eigen::MatrixXd K = (H + std::max(1e-9 * lmax_s, 1e-300) * Matrix6(d2.asDiagonal())) * U;
+  const Eigen::MatrixXd K = (H + std::max(1e-9 * Hs.trace(), 1e-300) * Matrix6(d2.asDiagonal())) * U;
   out.projector = Matrix6::Identity() - U * (K.transpose() * U).ldlt().solve(K.transpose());
   return out;
 }
@@ -155,19 +155,26 @@ void linearizeOnPose(const std::vector<FactorPtr>& factors, Key key, const SE3& 
   }
 }
 
+std::shared_ptr<LinearizedPriorFactor> restrictLinearization(Key key, const SE3& pose, const Matrix6& H,
+                                                             const Vector6& g,
+                                                             const std::vector<Vector6>& withheld) {
+  const SubspaceInformation sub = withholdDirections(H, g, withheld);
+  // Symmetrised: R_wᵀR_w is symmetric only to rounding, and LinearizedPriorFactor checks it.
+  const Matrix6 Hw = 0.5 * (sub.information + sub.information.transpose());
+  const double scale = std::max(H.cwiseAbs().maxCoeff(), 1e-300);
+  if (!(Hw.cwiseAbs().maxCoeff() > 1e-12 * scale)) return nullptr;
+  Values at;
+  at.insert(key, pose);
+  return std::make_shared<LinearizedPriorFactor>(std::vector<Key>{key}, at, Hw, sub.gradient);
+}
+
 std::shared_ptr<LinearizedPriorFactor> restrictFactors(const std::vector<FactorPtr>& factors, Key key,
                                                        const SE3& pose,
                                                        const std::vector<Vector6>& withheld) {
   Matrix6 H;
   Vector6 g;
   linearizeOnPose(factors, key, pose, H, g);
-  const SubspaceInformation sub = withholdDirections(H, g, withheld);
-  if (sqrtInformation(sub.information).rows() == 0) return nullptr;
-  Values at;
-  at.insert(key, pose);
-  // Symmetrised: R_wᵀR_w is symmetric only to rounding, and LinearizedPriorFactor checks it.
-  const Matrix6 Hw = 0.5 * (sub.information + sub.information.transpose());
-  return std::make_shared<LinearizedPriorFactor>(std::vector<Key>{key}, at, Hw, sub.gradient);
+  return restrictLinearization(key, pose, H, g, withheld);
 }
 
 }  // namespace strata

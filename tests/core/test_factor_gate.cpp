@@ -494,6 +494,47 @@ TEST_CASE("A gated batch of factors: accepted as is, or restricted when degenera
   CHECK(whole.factors == in.factors);
 }
 
+TEST_CASE("A withheld translation near the reference direction is withheld exactly along it, and logged so",
+          "[gate]") {
+  // The weakest direction of the report is the body z translation; the pose is tilted `tilt_deg`
+  // about x, so the world vertical in the tangent, Rᵀe_z, is tilt_deg off it.
+  const auto decide = [](double tilt_deg, bool with_reference) {
+    Vector6 d;
+    d << 5e5, 6e5, 7e5, 8e5, 9e5, 1e2;
+    DegeneracyParams dp;
+    dp.rotation_scale_m = 1.0;
+    GatePolicy policy;
+    if (with_reference) policy.reference_translation = 3.0 * Vector3::UnitZ();  // any length
+    GateInput in = lidarBatch(1, analyzeDegeneracy(Matrix6(d.asDiagonal()), dp));
+    const SO3 R = SO3::exp(Vector3(tilt_deg * M_PI / 180.0, 0.0, 0.0));
+    in.pose = SE3(R, Vector3(1.0, 2.0, 3.0));
+    return std::make_pair(FactorGate(policy).submit(in), Vector3(R.inverse() * Vector3::UnitZ()));
+  };
+  Values at;
+  at.insert(X(1), SE3(SO3::exp(Vector3(8.0 * M_PI / 180.0, 0.0, 0.0)), Vector3(1.0, 2.0, 3.0)));
+
+  const auto [snapped, up] = decide(8.0, true);
+  REQUIRE(snapped.outcome == GateOutcome::kPartial);
+  REQUIRE(snapped.record.withheld.size() == 1);
+  CHECK(snapped.record.withheld[0].head<3>().norm() == 0.0);
+  CHECK((snapped.record.withheld[0].tail<3>() - up).norm() < 1e-12);
+  CHECK_THAT(snapped.record.reason, Catch::Contains("reference snapped"));
+  // The factor says nothing along the vertical, and along the body z it replaced it keeps about
+  // what the report had there (λ = 1e2; withholding z itself would leave nothing).
+  const auto [along_up, largest] =
+      informationAlong(*snapped.factors[0], at, (Vector6() << 0, 0, 0, up).finished());
+  CHECK(along_up < 1e-6 * largest);
+  CHECK(informationAlong(*snapped.factors[0], at, Vector6::Unit(5)).first > 0.5 * 1e2);
+
+  // Without the hint, or beyond reference_snap_deg (15°), the eigen-direction itself is withheld.
+  for (const auto& [tilt, ref] : {std::make_pair(8.0, false), std::make_pair(30.0, true)}) {
+    const GateDecision d = decide(tilt, ref).first;
+    REQUIRE(d.record.withheld.size() == 1);
+    CHECK(std::abs(d.record.withheld[0](5)) > 1 - 1e-12);
+    CHECK_THAT(d.record.reason, !Catch::Contains("snapped"));
+  }
+}
+
 TEST_CASE("The decision log round-trips through CSV", "[gate]") {
   FactorGate gate;
   gate.submit(lidarBatch(100, reportWithCondition(10)));

@@ -28,7 +28,6 @@ lidar:
   min_correspondence_m: 0.5   # ... shrinking to this
   min_correspondences: 20     # fewer: the registration fails (the sweep is rejected)
   min_aligned_fraction: 0.005 # X-ICP: a direction with less of the inlier weight within 45 deg is not localizable
-  snap_vertical_deg: 15.0     # a withheld translation this close to the world vertical is withheld exactly along it
   restart_map_after_failures: 10  # consecutive failures before the map restarts at the estimate
   max_correction_m: 1.0       # a registration farther from the IMU prediction is refused
   max_correction_rad: 0.2
@@ -43,6 +42,7 @@ gate:
   min_dwell: 5                # sweeps past the leave threshold before a direction is released
   partial: true               # enter degenerate sweeps as partial factors (false: reject them)
   min_kept_directions: 1
+  reference_snap_deg: 15.0    # a withheld translation this close to the world vertical is withheld exactly along it (0: off)
 
 estimator:
   window_states: 20           # fixed-lag window (2 s at 10 Hz); older states are marginalised

@@ -22,23 +22,6 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// A withheld translation within `max_deg` of the world vertical (in the body frame: R_W_Bᵀe_z)
-// becomes exactly the vertical. The eigen-direction the scene leaves free is tilted off the
-// vertical by the sweep's own false height information (beam rings locking to the map's), which
-// then leaks into the kept directions; gravity's direction is the one the IMU observes.
-bool snapToVertical(std::vector<Vector6>& withheld, const SO3& R_W_B, double max_deg) {
-  const Vector3 up_B = R_W_B.inverse() * Vector3::UnitZ();
-  bool snapped = false;
-  for (Vector6& u : withheld) {
-    if (u.head<3>().norm() > 1e-6 || u.tail<3>().norm() < 1e-6) continue;
-    const double c = up_B.dot(u.tail<3>().normalized());
-    if (std::abs(c) < std::cos(max_deg * M_PI / 180.0)) continue;
-    u.tail<3>() = up_B;
-    snapped = true;
-  }
-  return snapped;
-}
-
 FixedLagSmootherParams smootherParams(const EstimatorParams& p) {
   if (p.window_states < 2) throw std::invalid_argument("EstimatorParams: window_states must be at least 2");
   FixedLagSmootherParams s;
@@ -56,6 +39,9 @@ FixedLagSmootherParams smootherParams(const EstimatorParams& p) {
 GatePolicy lidarGatePolicy() {
   GatePolicy p;
   p.signal = GatePolicy::Signal::kEither;
+  // Gravity's axis is what the IMU observes: a withheld translation near the world vertical is
+  // withheld exactly along it (GatePolicy::reference_translation).
+  p.reference_translation = Vector3::UnitZ();
   return p;
 }
 
@@ -392,14 +378,6 @@ FactorGraph Estimator::gateRegistration(const lidar::PointCloud& source, const P
   rec.outcome = d.outcome;
   if (d.outcome == GateOutcome::kPartial) rec.withheld = 6 - d.record.directions_kept;
   if (d.outcome == GateOutcome::kReject && rec.note.empty()) rec.note = d.record.reason;
-  if (d.outcome == GateOutcome::kPartial && lp.snap_vertical_deg > 0.0) {
-    std::vector<Vector6> withheld = d.record.withheld;
-    if (snapToVertical(withheld, in.pose->rotation(), lp.snap_vertical_deg)) {
-      factors.emplace<PartialPoseFactor>(X(p.k), *in.pose,
-                                         withholdDirections(H_B, Vector6::Zero(), withheld).information);
-      return factors;
-    }
-  }
   for (const FactorPtr& f : d.factors) factors.add(f);
   return factors;
 }

@@ -89,6 +89,16 @@ struct GatePolicy {
   /// A degraded verdict is accepted (true) or rejected (false, the default: a frontend that
   /// reports itself degraded is not trusted until healthy again).
   bool accept_degraded = false;
+  /// Reference direction hint (optional, generic): a translation direction, in the frame the
+  /// batches' poses map into (e.g. world), that the estimator observes well by other means (for an
+  /// IMU-centric estimator, gravity's axis). A withheld pure translation within
+  /// reference_snap_deg of it — compared in the batch's tangent, R_poseᵀ·reference — is withheld
+  /// exactly along it instead. Why: a direction the scene leaves free is tilted off it by the
+  /// batch's own spurious information (a shaft's vertical by beam rings locking to the map's), and
+  /// what the tilt keeps leaks into the kept directions. Needs GateInput::pose; the log records the
+  /// direction actually withheld. Unset or reference_snap_deg ≤ 0: no snapping.
+  std::optional<Vector3> reference_translation;
+  double reference_snap_deg = 15.0;
   /// Used when a batch has factors and a pose but no report: the gate analyses the factors' own
   /// Hessian at the pose with these parameters (automatic lever arm).
   DegeneracyParams degeneracy{0.0, 1e-6, 1000.0};
@@ -179,6 +189,8 @@ class FactorGate {
   /// The directions to withhold (tangent, unit), after hysteresis.
   std::vector<Vector6> flaggedDirections(const GateInput& in, const DegeneracyReport& rep,
                                          SourceState& st) const;
+  /// Snaps withheld translations onto the reference (GatePolicy::reference_translation).
+  bool snapToReference(const GateInput& in, std::vector<Vector6>& withheld) const;
   GateDecision decideOnInformation(const GateInput& in, SourceState& st, GateDecision d) const;
 
   GatePolicy policy_;

@@ -28,7 +28,7 @@ using SqrtInformation6 = Eigen::Matrix<double, Eigen::Dynamic, 6>;
 struct SubspaceInformation {
   Matrix6 information = Matrix6::Zero();  // H_w: H_w u = 0 for every withheld u
   Vector6 gradient = Vector6::Zero();     // g_w: uᵀg_w = 0
-  /// P = I − U(KᵀU)⁻¹Kᵀ, K = (H + μD²)U, D = diag(L·I₃, I₃), μ = 1e-9·λmax(D⁻¹HD⁻¹): P² = P,
+  /// P = I − U(KᵀU)⁻¹Kᵀ, K = (H + μD²)U, D = diag(L·I₃, I₃), μ = 1e-9·tr(D⁻¹HD⁻¹): P² = P,
   /// P u = 0, and its range is {x : Uᵀ(H + μD²)x = 0}, the H-orthogonal complement of U (μ keeps
   /// it defined when U is an exact null space of H, choosing there the complement orthogonal in
   /// the scaled coordinates). For U the degenerate eigen-directions of a DegeneracyReport with
@@ -86,6 +86,12 @@ class PartialPoseFactor final : public Factor {
 /// factors whose only variable is the SE3 `key`, linearised at `pose`. Throws
 /// std::invalid_argument naming the factor when one touches another variable.
 void linearizeOnPose(const std::vector<FactorPtr>& factors, Key key, const SE3& pose, Matrix6& H, Vector6& g);
+
+/// restrictFactors on a batch already linearised at `pose` (H, g from linearizeOnPose), so that a
+/// caller that analysed the batch does not linearise it again.
+std::shared_ptr<LinearizedPriorFactor> restrictLinearization(Key key, const SE3& pose, const Matrix6& H,
+                                                             const Vector6& g,
+                                                             const std::vector<Vector6>& withheld);
 
 /// A batch of arbitrary factors on one pose summarised by its linearisation at `pose` with the
 /// directions `withheld` marginalised out: a LinearizedPriorFactor frozen at `pose` whose

@@ -51,7 +51,9 @@ inline lidar::RegistrationParams withInliers() {
 /// sweep's eigen-analysis is as well conditioned as in a room (κ ≈ 100, fusion-report.md), yet
 /// the registration holds the height to the map and the vertical runs away; almost no inlier
 /// normal lies within 45° of it (≤ 0.1 % of the weight in 90 % of the sweeps, against ≥ 0.9 % in
-/// 90 % of the room's).
+/// 90 % of the room's). reference_translation = world Z (gravity's axis, which the IMU observes):
+/// a withheld translation within reference_snap_deg (15°) of the vertical is withheld exactly
+/// along it (shaft: vertical drift 32 m in 60 s without, fusion-report.md).
 GatePolicy lidarGatePolicy();
 
 struct LidarSourceParams {
@@ -75,11 +77,6 @@ struct LidarSourceParams {
   /// 45° of it. 0.005 lies between the simulated shaft's vertical (≤ 0.001 in 90 % of sweeps) and
   /// the room's weakest direction (≥ 0.009 in 90 %); it is chosen on those scenes (report).
   double min_aligned_fraction = 0.005;
-  /// A withheld translation within this angle (deg) of the world vertical is withheld exactly
-  /// along the vertical (R_W_Bᵀe_z): the scene's free direction is tilted off it by the sweep's
-  /// false height information, which would otherwise leak into what is kept (shaft: vertical
-  /// drift 32 m in 60 s without, fusion-report.md). 0 disables.
-  double snap_vertical_deg = 15.0;
   /// keep_correspondences is on: the inliers feed the gate's localizability signal.
   lidar::RegistrationParams registration = withInliers();
   /// Consecutive failed registrations (too few correspondences) after which the map is cleared
