@@ -35,7 +35,7 @@ Estimator makeEstimator(EstimatorParams p, const datasets::EurocDataset& data) {
 }  // namespace
 
 TEST_CASE(
-    "in a simulated shaft the vertical's marginal variance is the IMU's alone; whole sweeps shrink it") {
+    "in a simulated shaft the vertical's marginal variance is the IMU's alone, and whole sweeps shrink it") {
   datasets::sim::SimConfig c;
   c.camera.enabled = false;
   const std::string root = (testing::testTempDir() / "elevator_shaft_covariance").string();
