@@ -1,7 +1,9 @@
-// simulate --scenario NAME --seed N --duration S [--rest S] --out DIR: a SubT-like dataset (IMU, 16-beam
+// simulate --scenario NAME --seed N --duration S [--rest S] [--lidar-tilt DEG] [--beams N]
+// [--horizontal-resolution DEG] [--range-noise M] --out DIR: a SubT-like dataset (IMU, 16-beam
 // LiDAR, fisheye camera, ground truth) in the EuRoC / ASL layout, deterministic for a seed.
 #include <chrono>
 #include <cli.hpp>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <strata/frontends/datasets/simulator.hpp>
@@ -26,6 +28,17 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output folder (DIR/mav0/...)")->required();
   app.add_option("--config", config_path,
                  "YAML parameters overriding the defaults (" + sim::defaultSimConfigPath() + ")");
+  double tilt_deg = 0.0;
+  app.add_option("--lidar-tilt", tilt_deg,
+                 "tilt the LiDAR mount by this pitch [deg] about the body y axis (after --config's T_B_L)")
+      ->capture_default_str();
+  int beams = 0;
+  double resolution_deg = 0.0, range_noise = -1.0;
+  auto* beams_opt = app.add_option("--beams", beams, "LiDAR beams (overrides the config; default 16)");
+  auto* res_opt = app.add_option("--horizontal-resolution", resolution_deg,
+                                 "LiDAR azimuth step [deg], i.e. points per ring = 360 / it (default 0.2)");
+  auto* noise_opt =
+      app.add_option("--range-noise", range_noise, "LiDAR range noise sigma [m] (default 0.03)");
   app.add_flag("--no-camera", no_camera, "skip the camera");
   app.add_flag("--no-lidar", no_lidar, "skip the LiDAR");
   app.add_flag("--json", json, "print one JSON object as the last line");
@@ -38,6 +51,23 @@ int main(int argc, char** argv) {
       if (!(rest >= 0.0 && rest <= 3600.0))
         throw strata::examples::BadInput("rest must be in [0, 3600] s", "--rest");
       config.rest_s = rest;
+    }
+    if (!(std::abs(tilt_deg) <= 90.0))
+      throw strata::examples::BadInput("tilt must be in [-90, 90] deg", "--lidar-tilt");
+    if (tilt_deg != 0.0) sim::tiltLidar(config.lidar, tilt_deg);
+    if (beams_opt->count() > 0) {
+      if (beams < 1 || beams > 512) throw strata::examples::BadInput("beams must be in [1, 512]", "--beams");
+      config.lidar.beams = beams;
+    }
+    if (res_opt->count() > 0) {
+      if (!(resolution_deg >= 0.01 && resolution_deg <= 10.0))
+        throw strata::examples::BadInput("resolution must be in [0.01, 10] deg", "--horizontal-resolution");
+      config.lidar.horizontal_resolution_deg = resolution_deg;
+    }
+    if (noise_opt->count() > 0) {
+      if (!(range_noise >= 0.0 && range_noise <= 1.0))
+        throw strata::examples::BadInput("range noise must be in [0, 1] m", "--range-noise");
+      config.lidar.range_noise_sigma_m = range_noise;
     }
     if (no_camera) config.camera.enabled = false;
     if (no_lidar) config.lidar.enabled = false;

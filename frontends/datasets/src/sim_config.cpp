@@ -142,6 +142,21 @@ SimConfig loadSimConfig(const std::string& path) {
   return c;
 }
 
+std::string readScenarioName(const std::string& dir) {
+  const std::string path = dir + "/sim_scenario.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throwInput("cannot open file (not a simulated dataset?)", path);
+  } catch (const YAML::Exception& e) {
+    throwInput("YAML syntax error: " + e.msg, path + ":" + std::to_string(e.mark.line + 1));
+  }
+  if (!root.IsMap() || !root["scenario"] || !root["scenario"].IsScalar())
+    throwInput("no 'scenario' key", path);
+  return root["scenario"].as<std::string>();
+}
+
 void writeSimConfig(const std::string& path, const SimConfig& c) {
   std::ostringstream o;
   o.precision(10);

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <filesystem>
 #include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
 
 namespace strata::datasets::sim {
 namespace fs = std::filesystem;
@@ -42,6 +43,10 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
   writeImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), ic);
   writeEurocGroundTruth((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), imu.ground_truth);
   writeSimConfig((fs::path(out_dir) / "sim_config.yaml").string(), c);
+  writeTextFile((fs::path(out_dir) / "sim_scenario.yaml").string(),
+                "# the simulated scenario (sim::makeScenario); its analytic null space scores the gate\n"
+                "scenario: " +
+                    scenario.name + "\ndescription: \"" + scenario.description + "\"\n");
   sum.write_s += seconds(t0);
 
   const auto stamp = [&](double t) {

@@ -3,8 +3,8 @@
 
 namespace strata::datasets::sim {
 
-ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std::int64_t start_ns, std::mt19937_64& rng,
-                          bool noise) {
+ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std::int64_t start_ns,
+                          std::mt19937_64& rng, bool noise) {
   ImuSimulation out;
   std::normal_distribution<double> n01(0.0, 1.0);
   auto gauss3 = [&] {
@@ -17,7 +17,8 @@ ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std:
   const double dt = 1.0 / c.rate_hz;
   // Discrete-time equivalents of the continuous densities: white noise σ_d = σ / √Δt, bias random
   // walk step σ_b = σ_rw · √Δt (Kalibr wiki, "IMU Noise Model").
-  const double sg = c.gyroscope_noise_density / std::sqrt(dt), sa = c.accelerometer_noise_density / std::sqrt(dt);
+  const double sg = c.gyroscope_noise_density / std::sqrt(dt),
+               sa = c.accelerometer_noise_density / std::sqrt(dt);
   const double wg = c.gyroscope_random_walk * std::sqrt(dt), wa = c.accelerometer_random_walk * std::sqrt(dt);
   Vector3 bg = Vector3::Zero(), ba = Vector3::Zero();
   if (noise) {
@@ -52,10 +53,23 @@ ImuSimulation simulateImu(const SplineTrajectory& traj, const ImuConfig& c, std:
   return out;
 }
 
-int lidarColumns(const LidarConfig& c) { return static_cast<int>(std::lround(360.0 / c.horizontal_resolution_deg)); }
+void tiltLidar(LidarConfig& c, double pitch_deg) {
+  const SO3 tilt = SO3::exp(Vector3(0.0, pitch_deg * M_PI / 180.0, 0.0));
+  c.T_B_L = SE3(tilt * c.T_B_L.rotation(), c.T_B_L.translation());
+}
+
+SensorReach sensorReach(const LidarConfig& c) {
+  return {std::max(std::abs(c.min_elevation_deg), std::abs(c.max_elevation_deg)), c.max_range_m};
+}
+
+int lidarColumns(const LidarConfig& c) {
+  return static_cast<int>(std::lround(360.0 / c.horizontal_resolution_deg));
+}
 
 double lidarElevationDeg(const LidarConfig& c, int beam) {
-  return c.beams > 1 ? c.min_elevation_deg + (c.max_elevation_deg - c.min_elevation_deg) * beam / (c.beams - 1) : 0.0;
+  return c.beams > 1
+             ? c.min_elevation_deg + (c.max_elevation_deg - c.min_elevation_deg) * beam / (c.beams - 1)
+             : 0.0;
 }
 
 Vector3 lidarRay(const LidarConfig& c, int beam, int column) {
@@ -125,7 +139,8 @@ CameraCalibration cameraCalibration(const CameraConfig& c) {
   return k;
 }
 
-std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C, std::mt19937_64& rng) {
+std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C,
+                                        std::mt19937_64& rng) {
   // The camera-frame rays depend on the intrinsics only; cache them for the last configuration.
   thread_local std::vector<Vector3> rays;
   thread_local std::vector<char> valid;

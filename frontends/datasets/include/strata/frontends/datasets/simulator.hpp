@@ -62,6 +62,13 @@ struct SimConfig {
   std::int64_t start_time_ns = 1600000000000000000LL;
 };
 
+/// Tilts the LiDAR's mount: T_B_L rotated by `pitch_deg` about the body's y axis (nose down for
+/// positive angles), keeping its position. A tilted sensor's scan planes are no longer level, so
+/// a test of the gate must find a scene's free direction from the data, not as a sensor axis.
+void tiltLidar(LidarConfig& c, double pitch_deg);
+/// How far the LiDAR sees, for Scenario::unobservable.
+SensorReach sensorReach(const LidarConfig& c);
+
 /// Defaults overridden by the keys present in a YAML file (same layout as config/sim_default.yaml);
 /// an unknown key is an InputError naming file and line.
 SimConfig loadSimConfig(const std::string& yaml_path);
@@ -107,10 +114,15 @@ struct SimulationSummary {
 };
 
 /// Writes DIR/mav0/ (covering config.rest_s of rest then `duration_s` of
-/// flight){imu0,cam0,lidar0,state_groundtruth_estimate0}/ and DIR/sim_config.yaml. `progress(fraction)` is
-/// called now and then (may be empty).
+/// flight){imu0,cam0,lidar0,state_groundtruth_estimate0}/, DIR/sim_config.yaml and
+/// DIR/sim_scenario.yaml (the scenario's name and description, read by readScenarioName).
+/// `progress(fraction)` is called now and then (may be empty).
 SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& config, std::uint64_t seed,
                                 double duration_s, const std::string& out_dir,
                                 const std::function<void(double)>& progress = {});
+
+/// The scenario name runSimulation wrote into DIR/sim_scenario.yaml; InputError naming the file
+/// when it is missing or has no name.
+std::string readScenarioName(const std::string& dataset_dir);
 
 }  // namespace strata::datasets::sim
