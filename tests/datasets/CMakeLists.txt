@@ -9,3 +9,4 @@ strata_add_test(test_time_alignment test_time_alignment.cpp LIBS strata_frontend
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 strata_add_test(test_simulator test_simulator.cpp LIBS strata_frontends_datasets ${OpenCV_LIBS})
 target_include_directories(test_simulator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+strata_add_test(test_sim_null_space test_sim_null_space.cpp LIBS strata_frontends_datasets)

@@ -381,6 +381,21 @@ NullFn shaftNullSpace(const Box& shaft, double floor_z, double ceiling_z) {
     return u;
   };
 }
+
+// subt_course: the shaft between the corridor (z < 3) and the dark room (z > 27), and the dark
+// room itself, 4 m high: its ±15° beams meet the walls (≤ 5.7 m away, the shaft's top included)
+// before floor or ceiling in its middle. `reach_box` bounds the horizontal extent seen from there.
+NullFn subtNullSpace(const Box& shaft, const Box& dark_room) {
+  Box reach_box = dark_room;
+  reach_box.lo.x() = shaft.lo.x();
+  return [shaft, dark_room, reach_box](const SE3& T_W_L, const SensorReach& r) {
+    const Vector3 p = T_W_L.translation();
+    const bool free =
+        shaftHidesFloorAndCeiling(shaft, 3.0, dark_room.lo.z(), T_W_L, r) ||
+        (dark_room.contains(p, 0.0) && shaftHidesFloorAndCeiling(reach_box, dark_room.lo.z(), dark_room.hi.z(), T_W_L, r));
+    return free ? std::vector<NullDirection>{vertical()} : std::vector<NullDirection>{};
+  };
+}
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
@@ -443,8 +458,9 @@ Scenario makeScenario(const std::string& name) {
         "corridor's "
         "far end is >= 106 m away but the room's back wall stays in sight: the corridor axis is (weakly) "
         "observable; unobservable: vertical translation in the shaft while no beam reaches the corridor "
-        "below (z < 3) or the dark room above (z > 27)";
-    s.unobservable = shaftNullSpace(s.scene.spaces[2], 3.0, 27.0);
+        "below (z < 3) or the dark room above (z > 27), and in the 4 m high dark room while no beam "
+        "reaches its floor or ceiling (its middle)";
+    s.unobservable = subtNullSpace(s.scene.spaces[2], s.scene.spaces[3]);
   } else {
     std::string all;
     for (const auto& n : scenarioNames()) all += (all.empty() ? "" : ", ") + n;
