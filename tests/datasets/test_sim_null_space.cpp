@@ -4,8 +4,8 @@
 // must carry no information at all; every other direction some, except that the declaration is
 // conservative (a bound on the beams' reach, not a ray cast): near the limit of that bound a
 // direction the sensor does not see may be declared observable, on at most a tenth of the poses.
-#include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
+#include <catch2/catch.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
 
 using namespace strata;
@@ -110,7 +110,8 @@ TEST_CASE("A round shaft is a cylinder: rays from its axis hit the wall at the r
            std::abs(p.z() - b.hi.z()) < 1e-9));
 }
 
-TEST_CASE("Door frames face along the corridor: a ray down the axis stops at the next frame", "[datasets][sim]") {
+TEST_CASE("Door frames face along the corridor: a ray down the axis stops at the next frame",
+          "[datasets][sim]") {
   const Scenario s = makeScenario("corridor_doors");
   // Beside the axis, within the jambs' reach (|y| > 0.7): the frame at x = 10 stops it.
   const RayHit h = s.scene.cast(Vector3(2.0, 0.85, 1.5), Vector3::UnitX(), 100.0);
