@@ -18,7 +18,7 @@ NOISES=${NOISES:-"0.01 0.02 0.03"}
 THRESHOLDS=${THRESHOLDS:-"1000 3000"}
 printf "| scene | beams x columns | points/sweep | range noise m | kappa p50 | kappa > enter | lambda_min p50 | lambda_min < 100 |"
 for t in $THRESHOLDS; do printf " lambda_min < %s |" "$t"; done
-printf " free dir TP/FN | FP (any class) |\n"
+printf " free dir TP/FN | FP (any class) | scored / skipped |\n"
 for scene in $SCENES; do
   for pat in $PATTERNS; do
     beams=${pat%%:*}; res=${pat##*:}
@@ -33,7 +33,7 @@ for scene in $SCENES; do
       python3 - "$json" "$scene" "$beams" "$res" "$noise" <<'PY'
 import json, sys
 j = json.loads(sys.argv[1]); scene, beams, res, noise = sys.argv[2:]
-n = j["decisions"]; cols = round(360 / float(res))
+n = j["eigen_decisions"]; cols = round(360 / float(res))  # decisions with an eigen-analysis
 pct = lambda k: f"{100.0 * k / n:.0f} %" if n else "-"
 free = {"elevator_shaft": "vertical", "corridor": "horizontal"}.get(scene)
 c = j["classes"]
@@ -42,7 +42,7 @@ fp = sum(v["fp"] for v in c.values())
 row = [scene, f"{beams} x {cols}", str(int(beams) * cols), noise, f'{j["condition_p50"]:.0f}',
        pct(j["condition_flagged"]), f'{j["min_eigenvalue_p50"]:.0f}']
 row += [pct(f["decisions"]) for f in j["min_eigenvalue_flagged"]]
-row += [tpfn, str(fp)]
+row += [tpfn, str(fp), f'{j["decisions"]} / {j["skipped"]}']
 print("| " + " | ".join(row) + " |")
 PY
       rm -rf "$d"

@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
       j.add("vertical_angle_median_deg", qv[0]).add("vertical_angle_p90_deg", qv[1]);
       j.add("lidar_axis_angle_median_deg", ql[0]);
       j.add("condition_p10", qk[0]).add("condition_p50", qk[1]).add("condition_p90", qk[2]);
-      j.add("condition_flagged", over_kappa);
+      j.add("eigen_decisions", n_eig).add("condition_flagged", over_kappa);
       j.add("min_eigenvalue_p10", ql2[0]).add("min_eigenvalue_p50", ql2[1]).add("min_eigenvalue_p90", ql2[2]);
       j.add("min_eigenvalue_flagged", lmin_flags);
       std::cout << j.str() << std::endl;

@@ -197,3 +197,17 @@ TEST_CASE("scoreGate: a withheld direction is scored against the free one in the
   CHECK(s.decisions.tp == 3);
   CHECK(s.decisions.fn == 1);
 }
+
+// Known failure (hidden; run with "[known_failure]"): in the shaft the condition number is not
+// scale-free in the way that matters: the range noise tilts the map's plane normals and so adds
+// false information along the free vertical, ∝ the noise (scripts/gate_sweep.sh: κ p50 ≈ 1600 at
+// 1 cm, ≈ 110 at 3 cm; flagged on 80–90 % of the decisions at 1 cm, none at 3 cm).
+TEST_CASE("shaft, 1 cm and 3 cm range noise: the condition-number flags stay put", "[.][known_failure]") {
+  const Flight precise =
+      fly("elevator_shaft", 8.0, [](sim::SimConfig& c) { c.lidar.range_noise_sigma_m = 0.01; });
+  const Flight noisy =
+      fly("elevator_shaft", 8.0, [](sim::SimConfig& c) { c.lidar.range_noise_sigma_m = 0.03; });
+  std::cout << "shaft sweep: condition flags " << precise.condition_flag_rate << " (1 cm) vs "
+            << noisy.condition_flag_rate << " (3 cm)\n";
+  CHECK(std::abs(precise.condition_flag_rate - noisy.condition_flag_rate) <= 0.05);
+}
