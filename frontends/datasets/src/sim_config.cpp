@@ -82,15 +82,20 @@ std::string matrixList(const SE3& T) {
 
 std::string defaultSimConfigPath() { return STRATA_SIM_DEFAULT_CONFIG; }
 
-SimConfig loadSimConfig(const std::string& path) {
-  YAML::Node root;
+namespace {
+YAML::Node loadYaml(const std::string& path, const std::string& cannot_open) {
   try {
-    root = YAML::LoadFile(path);
+    return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    throwInput("cannot open file", path);
+    throwInput(cannot_open, path);
   } catch (const YAML::Exception& e) {
     throwInput("YAML syntax error: " + e.msg, path + ":" + std::to_string(e.mark.line + 1));
   }
+}
+}  // namespace
+
+SimConfig loadSimConfig(const std::string& path) {
+  const YAML::Node root = loadYaml(path, "cannot open file");
   SimConfig c;
   Section top(root, path, "");
   long long start = c.start_time_ns;
@@ -144,14 +149,7 @@ SimConfig loadSimConfig(const std::string& path) {
 
 std::string readScenarioName(const std::string& dir) {
   const std::string path = dir + "/sim_scenario.yaml";
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwInput("cannot open file (not a simulated dataset?)", path);
-  } catch (const YAML::Exception& e) {
-    throwInput("YAML syntax error: " + e.msg, path + ":" + std::to_string(e.mark.line + 1));
-  }
+  const YAML::Node root = loadYaml(path, "cannot open file (not a simulated dataset?)");
   if (!root.IsMap() || !root["scenario"] || !root["scenario"].IsScalar())
     throwInput("no 'scenario' key", path);
   return root["scenario"].as<std::string>();

@@ -382,6 +382,13 @@ NullFn shaftNullSpace(const Box& shaft, double floor_z, double ceiling_z) {
   };
 }
 
+// A shaft climbed from z_start to z_end near its axis, weaving ±0.2 m so the IMU is excited.
+void shaft(Scenario& s, const Box& b, double z_start, double z_end) {
+  s.scene.spaces.push_back(b);
+  s.waypoints = {{0, 0, z_start}, {0.2, 0.1, 8}, {-0.2, -0.1, 16}, {0.2, 0.1, 23}, {0, 0, z_end}};
+  s.unobservable = shaftNullSpace(b, b.lo.z(), b.hi.z());
+}
+
 // subt_course: the shaft between the corridor (z < 3) and the dark room (z > 27), and the dark
 // room itself, 4 m high: its ±15° beams meet the walls (≤ 5.7 m away, the shaft's top included)
 // before floor or ceiling in its middle. `reach_box` bounds the horizontal extent seen from there.
@@ -390,9 +397,9 @@ NullFn subtNullSpace(const Box& shaft, const Box& dark_room) {
   reach_box.lo.x() = shaft.lo.x();
   return [shaft, dark_room, reach_box](const SE3& T_W_L, const SensorReach& r) {
     const Vector3 p = T_W_L.translation();
-    const bool free =
-        shaftHidesFloorAndCeiling(shaft, 3.0, dark_room.lo.z(), T_W_L, r) ||
-        (dark_room.contains(p, 0.0) && shaftHidesFloorAndCeiling(reach_box, dark_room.lo.z(), dark_room.hi.z(), T_W_L, r));
+    const bool free = shaftHidesFloorAndCeiling(shaft, 3.0, dark_room.lo.z(), T_W_L, r) ||
+                      (dark_room.contains(p, 0.0) &&
+                       shaftHidesFloorAndCeiling(reach_box, dark_room.lo.z(), dark_room.hi.z(), T_W_L, r));
     return free ? std::vector<NullDirection>{vertical()} : std::vector<NullDirection>{};
   };
 }
@@ -420,25 +427,21 @@ Scenario makeScenario(const std::string& name) {
     s.description = "dark room (as 'room', illumination 0.02): nothing is unobservable";
   } else if (name == "elevator_shaft") {
     // ≈ 2.5 × 2.5 × 30 m, climbed vertically: with a horizontal LiDAR, height is unobservable.
-    s.scene.spaces.push_back(box("shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 30}));
-    s.waypoints = {{0, 0, 1.0}, {0.2, 0.1, 8}, {-0.2, -0.1, 16}, {0.2, 0.1, 23}, {0, 0, 29}};
+    shaft(s, box("shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 30}), 1.0, 29.0);
     s.description =
         "square shaft 2.5 x 2.5 x 30 m climbed from z = 1 to 29: unobservable: vertical translation while "
         "no beam reaches floor or ceiling (on the path every beam meets a wall within 2 m horizontally, "
         "within +-0.53 m of the sensor's height with +-15 deg beams, +-0.92 m with the LiDAR tilted 10 deg)";
-    s.unobservable = shaftNullSpace(s.scene.spaces[0], 0.0, 30.0);
   } else if (name == "round_shaft") {
     // A cylinder, diameter 2.5 m, 32 m high: its walls' normals all point at the axis, so
     // neither the height nor the rotation about the axis changes what the LiDAR sees.
-    Box shaft = box("round shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 32});
-    shaft.round = true;
-    s.scene.spaces.push_back(shaft);
-    s.waypoints = {{0, 0, 1.5}, {0.2, 0.1, 8}, {-0.2, -0.1, 16}, {0.2, 0.1, 23}, {0, 0, 30}};
+    Box b = box("round shaft", {-1.25, -1.25, 0}, {1.25, 1.25, 32});
+    b.round = true;
+    shaft(s, b, 1.5, 30.0);
     s.description =
         "round shaft, diameter 2.5 m, 32 m high, axis x = y = 0, climbed from z = 1.5 to 30: unobservable: "
         "vertical translation and the rotation about the shaft's axis (yaw), while no beam reaches floor "
         "or ceiling";
-    s.unobservable = shaftNullSpace(s.scene.spaces[0], 0.0, 32.0);
   } else if (name == "subt_course") {
     // room → corridor → elevator shaft (climbed) → dark room at the top. The corridor runs on past
     // the shaft's foot to x = 175, ≥ 106 m from every point of the flown corridor (x ≤ 69), beyond
