@@ -198,10 +198,10 @@ TEST_CASE("scoreGate: a withheld direction is scored against the free one in the
   CHECK(s.decisions.fn == 1);
 }
 
-// Known failure (hidden; run with "[known_failure]"): in the shaft the condition number is not
-// scale-free in the way that matters: the range noise tilts the map's plane normals and so adds
-// false information along the free vertical, ∝ the noise (scripts/gate_sweep.sh: κ p50 ≈ 1600 at
-// 1 cm, ≈ 110 at 3 cm; flagged on 80–90 % of the decisions at 1 cm, none at 3 cm).
+// Known failure (hidden; run with "[known_failure]"): in the shaft the condition number moves
+// with the range noise: the noise adds information along the free vertical (likely through the
+// map's plane normals; not verified), so κ p50 ≈ 1600 at 1 cm and ≈ 110 at 3 cm
+// (scripts/gate_sweep.sh: flagged on 76–88 % of the decisions at 1 cm, none at 3 cm).
 TEST_CASE("shaft, 1 cm and 3 cm range noise: the condition-number flags stay put", "[.][known_failure]") {
   const Flight precise =
       fly("elevator_shaft", 8.0, [](sim::SimConfig& c) { c.lidar.range_noise_sigma_m = 0.01; });
