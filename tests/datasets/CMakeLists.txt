@@ -2,6 +2,7 @@ if(NOT TARGET strata_frontends_datasets)
   return()  # a folder's own CMakeLists.txt: returns to tests/ only
 endif()
 strata_add_test(test_dataset_readers test_dataset_readers.cpp LIBS strata_frontends_datasets)
+strata_add_test(test_repeated_stamps test_repeated_stamps.cpp LIBS strata_frontends_datasets)
 strata_add_test(test_scan_io test_scan_io.cpp LIBS strata_frontends_datasets)
 strata_add_test(test_trajectory_eval test_trajectory_eval.cpp LIBS strata_frontends_datasets)
 strata_add_test(test_time_alignment test_time_alignment.cpp LIBS strata_frontends_datasets)

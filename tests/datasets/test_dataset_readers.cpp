@@ -204,7 +204,6 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
   imu("imu_fields.csv", "2000,0,0,0,0,9.81\n");
   imu("imu_nan.csv", "2000,0,nan,0,0,0,9.81\n");
   imu("imu_text.csv", "2000,0,0,x,0,0,9.81\n");
-  imu("imu_dup.csv", "1000,0,0,0,0,0,9.81\n");
   imu("imu_back.csv", "999,0,0,0,0,0,9.81\n");
   imu("imu_stamp.csv", "20.5x,0,0,0,0,0,9.81\n");
   imu("imu_stamp_s.csv", "1e-7,0,0,0,0,0,9.81\n");  // 100 ns: before the first sample
@@ -218,8 +217,8 @@ TEST_CASE("Malformed input gives an InputError naming file and line", "[datasets
 
   const std::string tum = tempFile("bad.tum", "# c\n1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   requireInputError([&] { readTum(tum); }, {tum + ":3", "8 fields"});
-  const std::string tum2 = tempFile("bad2.tum", "1.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n");
-  requireInputError([&] { readTum(tum2); }, {tum2 + ":2"});
+  const std::string tum2 = tempFile("bad2.tum", "1.0 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n");
+  requireInputError([&] { readTum(tum2); }, {tum2 + ":2", "goes backwards"});
   const std::string kitti = tempFile("bad.kitti", "2 0 0 0 0 1 0 0 0 0 1 0\n");
   requireInputError([&] { readKitti(kitti); }, {kitti + ":1", "rotation"});
   const std::string unknown = tempFile("bad.traj", "1 2 3 4 5\n");

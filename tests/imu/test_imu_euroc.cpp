@@ -100,8 +100,8 @@ TEST_CASE("IMU csv and sensor.yaml errors name the file and line", "[imu]") {
   const std::string bad_imu =
       writeTemp("bad.csv", "#t,wx,wy,wz,ax,ay,az\n100,0,0,0,0,0,9.8\n200,0,0,nan,0,0,9.8\n");
   CHECK_THROWS_WITH(readEurocImu(bad_imu), Catch::Contains(bad_imu + ":3") && Catch::Contains("w_z"));
-  const std::string back = writeTemp("back.csv", "100,0,0,0,0,0,9.8\n100,0,0,0,0,0,9.8\n");
-  CHECK_THROWS_WITH(readEurocImu(back), Catch::Contains("duplicate timestamp") && Catch::Contains(":2"));
+  const std::string back = writeTemp("back.csv", "100,0,0,0,0,0,9.8\n99,0,0,0,0,0,9.8\n");
+  CHECK_THROWS_WITH(readEurocImu(back), Catch::Contains("goes backwards") && Catch::Contains(back + ":2"));
   const std::string short_row = writeTemp("short.csv", "100,0,0,0,0,0\n");
   CHECK_THROWS_WITH(readEurocImu(short_row), Catch::Contains("7 fields"));
   CHECK_THROWS_AS(readEurocImu("/nonexistent/imu.csv"), InputError);

@@ -10,13 +10,6 @@ namespace strata::datasets {
 namespace fs = std::filesystem;
 
 namespace {
-void checkAfter(std::int64_t t, const std::int64_t* prev, const std::string& where) {
-  if (prev && t <= *prev)
-    throwInput(std::string(t == *prev ? "duplicate" : "out-of-order") + " timestamp " + std::to_string(t) +
-                   " ns (previous " + std::to_string(*prev) + " ns)",
-               where);
-}
-
 Vector3 parse3(const std::vector<std::string>& f, std::size_t first, const char* name, const std::string& where) {
   Vector3 v;
   for (int k = 0; k < 3; ++k)
@@ -34,15 +27,15 @@ std::vector<std::pair<std::int64_t, std::string>> readFrameList(const std::strin
   const std::string csv = (fs::path(dir) / "data.csv").string();
   LineReader reader(csv);
   std::vector<std::pair<std::int64_t, std::string>> out;
+  StampOrder order;
   std::string line;
   while (reader.next(line)) {
     const auto f = splitFields(line, true);
     const std::string where = reader.where();
     if (f.size() != 2) throwInput("expected 2 fields (timestamp, filename), got " + std::to_string(f.size()), where);
     const std::int64_t t = parseInt64(f[0], "timestamp", where);
-    checkAfter(t, out.empty() ? nullptr : &out.back().first, where);
     if (f[1].empty()) throwInput("empty file name", where);
-    out.emplace_back(t, (fs::path(dir) / "data" / f[1]).string());
+    if (order.keep(t, where)) out.emplace_back(t, (fs::path(dir) / "data" / f[1]).string());
   }
   return out;
 }
@@ -51,6 +44,7 @@ std::vector<std::pair<std::int64_t, std::string>> readFrameList(const std::strin
 std::vector<ImuSample> readEurocImu(const std::string& csv_path) {
   LineReader reader(csv_path);
   std::vector<ImuSample> out;
+  StampOrder order;
   std::string line;
   while (reader.next(line)) {
     const auto f = splitCsvOrBlanks(line);
@@ -58,10 +52,9 @@ std::vector<ImuSample> readEurocImu(const std::string& csv_path) {
     if (f.size() != 7) throwInput("IMU line needs 7 fields (t, w_xyz, a_xyz), got " + std::to_string(f.size()), where);
     ImuSample s;
     s.t_ns = parseStampNs(f[0], where);
-    checkAfter(s.t_ns, out.empty() ? nullptr : &out.back().t_ns, where);
     s.gyro = parse3(f, 1, "w_", where);
     s.accel = parse3(f, 4, "a_", where);
-    out.push_back(s);
+    if (order.keep(s.t_ns, where)) out.push_back(s);
   }
   if (out.empty()) throwInput("no IMU samples", csv_path);
   return out;
@@ -97,6 +90,7 @@ GroundTruth readGroundTruthCsv(const std::string& csv_path) {
   LineReader reader(csv_path);
   std::string line;
   std::size_t columns = 0;
+  StampOrder order;
   while (reader.next(line)) {
     const auto f = splitCsvOrBlanks(line);
     const std::string where = reader.where();
@@ -117,14 +111,13 @@ GroundTruth readGroundTruthCsv(const std::string& csv_path) {
     }
     GroundTruthState s;
     s.t_ns = parseStampNs(f[0], where);
-    checkAfter(s.t_ns, gt.states.empty() ? nullptr : &gt.states.back().t_ns, where);
     const Vector3 p = parse3(f, 1, "p_", where);
     const auto q = checkedQuaternion(parseDouble(f[4], "qw", where), parseDouble(f[5], "qx", where),
                                      parseDouble(f[6], "qy", where), parseDouble(f[7], "qz", where), where);
     s.state.pose = SE3(q, p);
     if (columns >= 11) s.state.velocity = parse3(f, 8, "v_", where);
     if (columns == 17) s.bias = makeImuBias(parse3(f, 11, "b_w_", where), parse3(f, 14, "b_a_", where));
-    gt.states.push_back(s);
+    if (order.keep(s.t_ns, where)) gt.states.push_back(s);
   }
   if (gt.states.empty()) throwInput("no ground-truth states", csv_path);
   gt.has_velocity = columns >= 11;
@@ -175,6 +168,7 @@ void writeEurocGroundTruth(const std::string& csv_path, const std::vector<Ground
 }
 
 EurocDataset loadEuroc(const std::string& root) {
+  if (!fs::is_directory(root)) throwInput("dataset folder not found", root);
   fs::path mav0 = fs::path(root) / "mav0";
   if (!fs::is_directory(mav0)) mav0 = fs::path(root);
   if (!fs::exists(mav0 / "imu0") && !fs::exists(mav0 / "cam0") && !fs::exists(mav0 / "lidar0"))

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <stdexcept>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
@@ -10,6 +11,42 @@
 namespace strata::datasets {
 
 void throwInput(const std::string& what, const std::string& where) { throw InputError(what + ", " + where); }
+
+namespace {
+InputWarningSink& warningSink() {
+  static InputWarningSink sink;
+  return sink;
+}
+}  // namespace
+
+InputWarningSink setInputWarningSink(InputWarningSink sink) {
+  InputWarningSink previous = std::move(warningSink());
+  warningSink() = std::move(sink);
+  return previous;
+}
+
+void warnInput(const std::string& what, const std::string& where) {
+  const std::string text = what + ", " + where;
+  if (warningSink())
+    warningSink()(text);
+  else
+    std::cerr << "warning: " << text << "\n";
+}
+
+bool StampOrder::keep(std::int64_t t_ns, const std::string& where) {
+  if (last_ && t_ns < *last_)
+    throwInput("timestamp " + formatNsAsSeconds(t_ns) + " s goes backwards (previous " +
+                   formatNsAsSeconds(*last_) + " s)",
+               where);
+  if (last_ && t_ns == *last_) {
+    ++dropped_;
+    warnInput("repeated timestamp " + formatNsAsSeconds(t_ns) + " s, row dropped (the first row of a stamp is kept)",
+              where);
+    return false;
+  }
+  last_ = t_ns;
+  return true;
+}
 
 std::FILE* openForWrite(const std::string& path, const char* mode) {
   std::FILE* f = std::fopen(path.c_str(), mode);

@@ -36,6 +36,7 @@ void requireStrictlyIncreasing(const std::vector<std::int64_t>& stamps, const st
 Trajectory readTum(const std::string& path) {
   LineReader reader(path);
   Trajectory out;
+  StampOrder order;
   std::string line;
   while (reader.next(line)) {
     const auto f = splitFields(line, false);
@@ -47,9 +48,7 @@ Trajectory readTum(const std::string& path) {
     const auto q = checkedQuaternion(parseDouble(f[7], "qw", where), parseDouble(f[4], "qx", where),
                                      parseDouble(f[5], "qy", where), parseDouble(f[6], "qz", where), where);
     p.T_W_B = SE3(q, t);
-    if (!out.empty() && p.t_ns <= out.back().t_ns)
-      throwInput("timestamp " + f[0] + " s is not after the previous one", where);
-    out.push_back(p);
+    if (order.keep(p.t_ns, where)) out.push_back(p);
   }
   return out;
 }

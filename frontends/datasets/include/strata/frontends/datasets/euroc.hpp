@@ -3,7 +3,9 @@
 // Ground truth csv: `t, p(3), q(w x y z), v(3), b_gyro(3), b_accel(3)` — the EuRoC file and the
 // OpenVINS copies (`#time(ns),px,py,pz,qw,...`) share the column order; 8-column (t, p, q) and
 // 11-column (+ v) files are accepted too. The readers take ns stamps, or decimal seconds.
-// Every reader throws InputError naming the file and line.
+// Every reader throws InputError naming the file and line. Stamps follow the one rule of StampOrder
+// (text_parsing.hpp): a repeated stamp keeps the first row with a warning, a stamp going backwards
+// is an error.
 #pragma once
 
 #include <cstdint>
@@ -48,8 +50,8 @@ struct LidarCalibration {
   double range_noise_sigma_m = 0.0;
 };
 
-/// `#timestamp [ns], w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s²]`: finite values, strictly
-/// increasing stamps, at least one sample.
+/// `#timestamp [ns], w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s²]`: finite values, stamps in time
+/// order (StampOrder), at least one sample.
 std::vector<ImuSample> readEurocImu(const std::string& csv_path);
 std::vector<CameraFrame> readEurocCamera(const std::string& cam_dir);   ///< reads cam_dir/data.csv
 std::vector<LidarScanRef> readEurocLidar(const std::string& lidar_dir); ///< reads lidar_dir/data.csv

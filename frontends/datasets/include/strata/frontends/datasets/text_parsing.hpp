@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,32 @@ std::int64_t parseSecondsToNs(const std::string& field, const std::string& where
 std::int64_t parseStampNs(const std::string& field, const std::string& where);
 /// Integer nanoseconds to "s.nnnnnnnnn".
 std::string formatNsAsSeconds(std::int64_t t_ns);
+
+/// The stamp rule of every file reader (CONVENTIONS.md, "Time"), in one place. Rows come in time
+/// order; a row whose stamp repeats the previous kept row's is dropped with a warning naming the
+/// file and line, so the *first* row of a stamp is the one kept (public ground truths repeat a
+/// stamp now and then, TUM RGB-D's does; a later copy is no better than the first, and keeping the
+/// first makes the result independent of how many copies follow). A stamp before the previous one
+/// cannot be ordered: InputError naming the file and line. The row is parsed whole before the rule
+/// applies, so a repeated row that cannot be read is still an error.
+class StampOrder {
+ public:
+  /// True when the row at `where` ("file:line") with stamp `t_ns` is to be kept.
+  bool keep(std::int64_t t_ns, const std::string& where);
+  /// Rows dropped as repeats so far.
+  std::size_t dropped() const { return dropped_; }
+
+ private:
+  std::optional<std::int64_t> last_;
+  std::size_t dropped_ = 0;
+};
+
+/// Readers' warnings ("<what>, <where>"): by default one line "warning: <what>, <where>" on stderr.
+/// setInputWarningSink replaces the destination (tests collect them; nullptr restores stderr) and
+/// returns the previous one.
+using InputWarningSink = std::function<void(const std::string&)>;
+InputWarningSink setInputWarningSink(InputWarningSink sink);
+void warnInput(const std::string& what, const std::string& where);
 
 /// fopen(path, mode) for writing; std::runtime_error naming the file when it cannot be opened.
 std::FILE* openForWrite(const std::string& path, const char* mode = "w");

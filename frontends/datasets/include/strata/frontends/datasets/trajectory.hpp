@@ -23,7 +23,8 @@ inline constexpr double kRotationFileTolerance = 1e-3;
 /// kRotationFileTolerance and its last row is [0 0 0 1].
 SE3 checkedRigidTransform(const Eigen::Matrix4d& T, const std::string& what, const std::string& where);
 
-/// TUM: stamps must be strictly increasing (InputError naming the line otherwise).
+/// TUM: stamps in time order; a repeated stamp keeps the first row (a warning), a stamp going
+/// backwards is an InputError naming the line (StampOrder, text_parsing.hpp).
 Trajectory readTum(const std::string& path);
 void writeTum(const std::string& path, const Trajectory& trajectory);
 
