@@ -13,6 +13,7 @@ function(strata_add_example name)
   add_executable(${name} ${E_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE strata_example_support ${E_LIBS})
   strata_set_warnings(${name})
+  set_property(GLOBAL APPEND PROPERTY STRATA_EXAMPLE_PROGRAMS ${name})  # tests/programs walks them all
 endfunction()
 
 file(GLOB _parts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)

@@ -31,11 +31,13 @@ struct ProgramRun {
   nlohmann::json json() const { return nlohmann::json::parse(lastLine()); }
 };
 
-inline ProgramRun runProgram(const std::string& program, const std::string& args) {
+/// With `timeout_s` > 0 the program is killed after that many seconds (exit code 124: a hang).
+inline ProgramRun runProgram(const std::string& program, const std::string& args, int timeout_s = 0) {
   static int run = 0;  // several runs in one case keep their outputs apart too
   const std::string stem = "run" + std::to_string(++run) + "_" + program;
   const std::string out = testing::tempPath(stem + ".out"), err = testing::tempPath(stem + ".err");
-  const std::string cmd = std::string(STRATA_BIN_DIR) + "/" + program + " " + args + " >" + out + " 2>" + err;
+  const std::string limit = timeout_s > 0 ? "timeout -k 5 " + std::to_string(timeout_s) + " " : "";
+  const std::string cmd = limit + std::string(STRATA_BIN_DIR) + "/" + program + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   ProgramRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -187,6 +187,14 @@ LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
   int rc;
   if (ext == ".pcd") {
     pcl::PCDReader reader;
+    // PCL 1.13 dereferences a header without FIELDS (an empty or cut-off file): refuse it first.
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_idx = 0;
+    if (reader.readHeader(path, cloud, origin, orientation, version, data_type, data_idx) < 0 ||
+        cloud.fields.empty())
+      throwInput("PCD header incomplete (empty or cut-off file: no FIELDS / DATA)", path);
     rc = reader.read(path, cloud);
   } else if (ext == ".ply") {
     pcl::PLYReader reader;
