@@ -17,6 +17,7 @@
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
@@ -120,7 +121,23 @@ int main(int argc, char** argv) {
                   << ", " << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
                   << std::defaultfloat;
     };
-    const fusion::FeedResult fed = fusion::feedDataset(data, root, estimator, feed);
+    // Everything estimated so far is written out, also when the run stops on an error.
+    auto writeEstimate = [&] {
+      datasets::writeTum((fs::path(out_dir) / "trajectory.tum").string(), estimator.trajectory());
+      estimator.gate().writeCsv((fs::path(out_dir) / "gate.csv").string());
+    };
+    fusion::FeedResult fed;
+    try {
+      fed = fusion::feedDataset(data, root, estimator, feed);
+    } catch (const std::exception&) {
+      writeEstimate();
+      std::cerr << "stopped: the " << estimator.trajectory().size() << " states estimated so far are in "
+                << out_dir << "/{trajectory.tum,gate.csv}\n";
+      throw;
+    }
+    if (const std::size_t left = estimator.pendingScans() + fed.sweeps_after_imu; left > 0)
+      std::cerr << "warning: the IMU ends at " << datasets::formatNsAsSeconds(data.imu.back().t_ns)
+                << " s, before " << left << " sweeps end: they are not processed, " << root << "\n";
     const double estimator_s = fed.estimator_s;
     const std::size_t scans_done = fed.sweeps;
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -128,8 +145,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error("the estimator never initialised (too little IMU)");
 
     const datasets::Trajectory& traj = estimator.trajectory();
-    datasets::writeTum((fs::path(out_dir) / "trajectory.tum").string(), traj);
-    estimator.gate().writeCsv((fs::path(out_dir) / "gate.csv").string());
+    writeEstimate();
     updates.close();
     if (!updates) throw std::runtime_error("write failed, " + (fs::path(out_dir) / "updates.csv").string());
 

@@ -32,6 +32,11 @@ FeedResult feedDataset(const datasets::EurocDataset& data, const std::string& ro
       last_end = std::min(last_end, options.t_stop_ns);
       break;
     }
+    if (!data.imu.empty() && ref.t_ns > data.imu.back().t_ns) {
+      for (const datasets::LidarScanRef& rest : data.lidar0)
+        r.sweeps_after_imu += rest.t_ns >= ref.t_ns && rest.t_ns <= options.t_stop_ns;
+      break;
+    }
     datasets::LidarScan scan = datasets::readScan(ref);
     pushImuUntil(scan.t_ns + scan.endOffsetNs());
     try {

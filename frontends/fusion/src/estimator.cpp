@@ -168,10 +168,12 @@ void Estimator::addImu(const ImuSample& sample) {
   if (last_imu_ns_ >= 0 && sample.t_ns <= last_imu_ns_)
     throw InputError("imu: stamp " + stampText(sample.t_ns) + " is not after the previous " +
                      stampText(last_imu_ns_) + ", sample refused");
-  if (last_imu_ns_ >= 0 && sample.t_ns - last_imu_ns_ > params_.imu.max_sample_gap_ns)
+  if (last_imu_ns_ >= 0 && sample.t_ns - last_imu_ns_ > params_.imu.max_sample_gap_ns) {
     message("imu: no sample for " + std::to_string(seconds(sample.t_ns - last_imu_ns_)) + " s (" +
             stampText(last_imu_ns_) + " to " + stampText(sample.t_ns) +
-            "): the IMU factor across the gap holds the last sample, LiDAR carries the pose");
+            "): bridged by samples interpolated across the gap, LiDAR carries the pose");
+    bridgeImuGap(sample);
+  }
   // A first sample after the given initial state is held back to it (zero-order hold), so that
   // the first interval is covered.
   if (initialized_ && imu_.empty() && sample.t_ns > last_.t_ns) {
@@ -192,6 +194,21 @@ void Estimator::addImu(const ImuSample& sample) {
             std::to_string(params_.sensor_timeout_s) + " s): the states continue on the IMU alone");
   }
   processReady();
+}
+
+// A gap in the IMU stream (a dropped USB packet, a driver restart) is filled at the stream's own
+// spacing with samples interpolated linearly between the two around it: holding the last sample
+// instead extrapolates the last turn rate across the whole gap (0.5 s into a turn: ~0.5 rad off,
+// beyond what the registration may correct from the prediction).
+void Estimator::bridgeImuGap(const ImuSample& next) {
+  if (imu_.empty()) return;
+  const ImuSample a = imu_.back();
+  const std::int64_t spacing =
+      imu_.size() >= 2 ? imu_.back().t_ns - imu_[imu_.size() - 2].t_ns : params_.imu.max_sample_gap_ns / 2;
+  for (std::int64_t t = a.t_ns + spacing; t < next.t_ns - spacing / 2; t += spacing) {
+    const double u = static_cast<double>(t - a.t_ns) / static_cast<double>(next.t_ns - a.t_ns);
+    imu_.push_back({t, (1.0 - u) * a.gyro + u * next.gyro, (1.0 - u) * a.accel + u * next.accel});
+  }
 }
 
 void Estimator::addLidarScan(datasets::LidarScan scan) {

@@ -21,6 +21,10 @@ struct FeedOptions {
 
 struct FeedResult {
   std::size_t sweeps = 0, imu_samples = 0;
+  /// Sweeps that start after the last IMU sample (the IMU stream ended early): never processable,
+  /// so not read. With Estimator::pendingScans() (fed, but not covered by the IMU) they are what
+  /// an early end of the IMU left out.
+  std::size_t sweeps_after_imu = 0;
   double estimator_s = 0.0;  ///< wall time inside addImu / addLidarScan (reading excluded)
 };
 

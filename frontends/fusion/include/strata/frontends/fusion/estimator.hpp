@@ -187,6 +187,7 @@ class Estimator {
   void tryInitializeStatic();
   void startAt(const EstimatorState& state, double accel_bias_sigma);
   void processReady();
+  void bridgeImuGap(const ImuSample& next);
   void processScan(const datasets::LidarScan& scan);
   void addImuOnlyState(std::int64_t t_ns);
   struct Prediction;
