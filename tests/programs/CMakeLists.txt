@@ -11,3 +11,7 @@ strata_add_test(test_bad_input test_bad_input.cpp bad_input_table.cpp LIBS strat
 target_compile_definitions(test_bad_input PRIVATE STRATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   STRATA_EXAMPLE_PROGRAMS="${_program_list}")
 add_dependencies(test_bad_input ${_programs})
+if(TARGET vlio_run AND TARGET simulate)
+  strata_add_test(test_vlio_faults test_vlio_faults.cpp LIBS strata_frontends_datasets)
+  add_dependencies(test_vlio_faults vlio_run simulate)
+endif()
