@@ -20,7 +20,9 @@ class Tokens {
     std::string tok;
     while (!(line_stream_ >> tok)) {
       std::string line;
-      if (!std::getline(in_, line)) throw InputError(std::string("unexpected end of file reading ") + what + ", " + where());
+      if (!std::getline(in_, line))
+        throw InputError(line_no_ == 0 ? "empty BAL file, " + path_
+                                       : std::string("unexpected end of file reading ") + what + ", " + where());
       ++line_no_;
       line_stream_.clear();
       line_stream_.str(line);

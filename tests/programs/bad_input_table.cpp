@@ -149,7 +149,7 @@ std::vector<BadInputCase> badInputCases() {
   add({
       row("bundle_adjustment", "missing file", "BAL file that does not exist", "{d}/nowhere.txt",
           "cannot open BAL file", "{d}/nowhere.txt"),
-      row("bundle_adjustment", "empty file", "empty BAL file", "{d}/empty.txt", "end of file",
+      row("bundle_adjustment", "empty file", "empty BAL file", "{d}/empty.txt", "empty BAL file",
           "{d}/empty.txt", file("empty.txt", "")),
       row("bundle_adjustment", "truncated file", "BAL file ending after its observations", "{d}/cut.txt",
           "end of file reading camera parameter", "{d}/cut.txt:2", file("cut.txt", bal_ok)),

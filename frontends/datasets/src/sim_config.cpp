@@ -92,6 +92,7 @@ SimConfig loadSimConfig(const std::string& path) {
     throwInput("YAML syntax error: " + e.msg, path + ":" + std::to_string(e.mark.line + 1));
   }
   SimConfig c;
+  if (root.IsNull()) return c;  // an empty file overrides nothing (as the estimator's config)
   Section top(root, path, "");
   long long start = c.start_time_ns;
   top.read("start_time_ns", start);
