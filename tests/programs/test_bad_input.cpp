@@ -41,14 +41,6 @@ std::string substituted(std::string s, const std::string& d) {
   return s;
 }
 
-std::string lastLine(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return last;
-}
-
 std::set<std::string> examplePrograms() {
   std::set<std::string> out;
   std::stringstream s(STRATA_EXAMPLE_PROGRAMS);
@@ -88,7 +80,7 @@ TEST_CASE("every program answers every bad input with exit code 2 and error: <wh
     if (c.make) c.make(d);
     const std::string args = substituted(c.args, d), where = substituted(c.where, d);
     const testing::ProgramRun r = testing::runProgram(c.program, args, kTimeoutS);
-    const std::string line = lastLine(r.err);
+    const std::string line = r.lastErrorLine();
     INFO(c.program << " " << args << "  [" << c.kind << ": " << c.input << "]\nstderr: " << r.err);
     CHECK(r.exit_code != 124);  // the timeout: a hang
     CHECK(r.exit_code == 2);

@@ -46,13 +46,6 @@ fs::path copyOfRoom(const std::string& name) {
 testing::ProgramRun vlio(const fs::path& data, const fs::path& out) {
   return testing::runProgram("vlio_run", data.string() + " --out " + out.string(), kTimeoutS);
 }
-std::string lastLine(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return last;
-}
 }  // namespace
 
 TEST_CASE("vlio_run stopping on a sweep it cannot read writes the states so far, then exits 2") {
@@ -64,7 +57,7 @@ TEST_CASE("vlio_run stopping on a sweep it cannot read writes the states so far,
   const auto r = vlio(d, out);
   INFO(r.err);
   CHECK(r.exit_code == 2);
-  CHECK_THAT(lastLine(r.err), Catch::StartsWith("error: ") && Catch::Contains(cut));
+  CHECK_THAT(r.lastErrorLine(), Catch::StartsWith("error: ") && Catch::Contains(cut));
   CHECK_THAT(r.err, Catch::Contains("states estimated so far are in"));
   const datasets::Trajectory t = datasets::readTum((out / "trajectory.tum").string());
   // The start and one state per sweep before the one that failed.

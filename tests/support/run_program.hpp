@@ -20,8 +20,11 @@ struct ProgramRun {
   int exit_code = -1;
   std::string out, err;
   /// The last non-empty line of stdout (where --json puts its object).
-  std::string lastLine() const {
-    std::istringstream in(out);
+  std::string lastLine() const { return lastLineOf(out); }
+  /// The last non-empty line of stderr (where a failing program puts "error: <what>, <where>").
+  std::string lastErrorLine() const { return lastLineOf(err); }
+  static std::string lastLineOf(const std::string& text) {
+    std::istringstream in(text);
     std::string line, last;
     while (std::getline(in, line))
       if (!line.empty()) last = line;
