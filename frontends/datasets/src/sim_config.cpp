@@ -97,6 +97,7 @@ YAML::Node loadYaml(const std::string& path, const std::string& cannot_open) {
 SimConfig loadSimConfig(const std::string& path) {
   const YAML::Node root = loadYaml(path, "cannot open file");
   SimConfig c;
+  if (root.IsNull()) return c;  // an empty file overrides nothing (as the estimator's config)
   Section top(root, path, "");
   long long start = c.start_time_ns;
   top.read("start_time_ns", start);
