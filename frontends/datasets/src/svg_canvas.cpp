@@ -102,7 +102,7 @@ void Panel::frame(std::ostream& o, const std::string& title, const std::string& 
       << "' stroke='#eee'/>\n<text x='" << num(X(u)) << "' y='" << num(y0 + h + 16)
       << "' text-anchor='middle' font-size='11'>" << (std::abs(u) < 1e-9 * su ? 0.0 : u) << "</text>\n";
   }
-  for (double v = std::ceil(vmin / sv) * sv; v <= vmax; v += sv) {
+  for (double v = std::ceil(vmin / sv) * sv; v_ticks && v <= vmax; v += sv) {
     o << "<line x1='" << num(x0) << "' y1='" << num(Y(v)) << "' x2='" << num(x0 + w) << "' y2='" << num(Y(v))
       << "' stroke='#eee'/>\n<text x='" << num(x0 - 6) << "' y='" << num(Y(v) + 4)
       << "' text-anchor='end' font-size='11'>";

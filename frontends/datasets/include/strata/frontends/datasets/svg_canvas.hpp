@@ -30,6 +30,7 @@ struct Panel {
   double x0 = 0, y0 = 0, w = 1, h = 1;
   double umin = 0, umax = 1, vmin = 0, vmax = 1;
   bool log_v = false;
+  bool v_ticks = true;  ///< false: no vertical grid or tick labels (rows of events)
 
   Panel(double px, double py, double pw, double ph, double u0, double u1, double v0, double v1,
         bool equal_aspect, bool log_vertical = false);
