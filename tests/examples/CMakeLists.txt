@@ -6,3 +6,7 @@ if(TARGET bundle_adjustment AND TARGET make_synthetic_bal AND TARGET eqvio_bundl
   strata_add_test(test_bundle_adjustment_programs test_bundle_adjustment_programs.cpp)
   add_dependencies(test_bundle_adjustment_programs bundle_adjustment make_synthetic_bal eqvio_bundle_adjustment)
 endif()
+if(TARGET plot_runs AND TARGET simulate AND TARGET vlio_run)
+  strata_add_test(test_plot_runs test_plot_runs.cpp)
+  add_dependencies(test_plot_runs plot_runs simulate vlio_run)
+endif()
