@@ -7,8 +7,9 @@
 #   scripts/compare_modes.sh [--modes "lio vio fused"] [--seeds 5] [--duration 60]
 #                            [--scenes "corridor elevator_shaft dark_room room textureless_corridor"]
 #                            [--out DIR] [--keep-data]
+#   scripts/compare_modes.sh --table RESULTS.csv    the table again from an earlier results.csv
 #
-# Writes DIR/results.csv (scene, seed, mode, exit code, ATE, final drift, real-time factor) and
+# Writes DIR/results.csv (scene, seed, mode, exit code, ATE, final drift, real-time factor, duration) and
 # DIR/table.md; default DIR is BUILD_DIR/compare_modes. Builds nothing: run scripts/run.sh (or
 # setup.sh) first. Datasets (~0.4 GB per minute with the camera) are deleted after use unless
 # --keep-data. The camera is simulated only when a mode needs it (vio, fused).
@@ -22,7 +23,8 @@ duration=60
 scenes="corridor elevator_shaft dark_room room textureless_corridor"
 out="$build_dir/compare_modes"
 keep=0
-usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+table_only=""
+usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --modes) modes="${2:?}"; shift 2 ;;
@@ -31,10 +33,59 @@ while [ $# -gt 0 ]; do
     --scenes) scenes="${2:?}"; shift 2 ;;
     --out) out="${2:?}"; shift 2 ;;
     --keep-data) keep=1; shift ;;
+    --table) table_only="${2:?}"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) echo "error: unknown option '$1', command line (see --help)" >&2; exit 2 ;;
   esac
 done
+
+# The table of a results.csv: per scene, each mode's mean (worst) ATE over the seeds that ran, and the
+# seeds where fused ≤ 1.1 × min(lio, vio) of the same seed.
+table() {
+  awk -F, '
+    NR == 1 { next }
+    {
+      scene = $1; seed = $2; mode = $3
+      if (!(scene in seen_scene)) { seen_scene[scene] = 1; scenes[++n_scenes] = scene }
+      if (!(mode in seen_mode)) { seen_mode[mode] = 1; modes[++n_modes] = mode }
+      if (!((scene, seed) in seen_seed)) { seen_seed[scene, seed] = 1; n_seeds[scene]++; seed_list[scene, n_seeds[scene]] = seed }
+      duration = $8
+      if ($4 == 0 && $5 != "") {
+        k = scene SUBSEP mode
+        sum[k] += $5; cnt[k]++; if (!(k in worst) || $5 > worst[k]) worst[k] = $5
+        ate[scene, seed, mode] = $5
+      }
+    }
+    END {
+      printf "ATE [m] (position + yaw alignment), mean (worst) over the seeds, %s s per run\n\n", duration
+      header = "| scene | seeds |"; rule = "|---|---|"
+      for (i = 1; i <= n_modes; i++) { header = header " " modes[i] " |"; rule = rule "---|" }
+      print header " fused ≤ 1.1 × better single mode |"; print rule "---|"
+      for (s = 1; s <= n_scenes; s++) {
+        sc = scenes[s]; line = "| " sc " | " n_seeds[sc] " |"
+        for (i = 1; i <= n_modes; i++) {
+          k = sc SUBSEP modes[i]
+          line = line (cnt[k] ? sprintf(" %.3f (%.3f) |", sum[k] / cnt[k], worst[k]) : " n/a |")
+        }
+        ok = 0; judged = 0
+        for (j = 1; j <= n_seeds[sc]; j++) {
+          seed = seed_list[sc, j]
+          if (!((sc, seed, "fused") in ate)) continue
+          best = ""
+          if ((sc, seed, "lio") in ate) best = ate[sc, seed, "lio"]
+          if ((sc, seed, "vio") in ate && (best == "" || ate[sc, seed, "vio"] < best)) best = ate[sc, seed, "vio"]
+          if (best == "") continue
+          judged++; if (ate[sc, seed, "fused"] <= 1.1 * best) ok++
+        }
+        print line (judged ? sprintf(" %d / %d seeds |", ok, judged) : " n/a |")
+      }
+    }' "$1"
+}
+if [ -n "$table_only" ]; then
+  [ -f "$table_only" ] || { echo "error: file not found, $table_only" >&2; exit 2; }
+  table "$table_only"
+  exit 0
+fi
 for p in simulate vlio_run; do
   [ -x "$bin_dir/$p" ] || { echo "error: $bin_dir/$p not built, run scripts/setup.sh first" >&2; exit 2; }
 done
@@ -45,7 +96,7 @@ camera=--no-camera
 case " $modes " in *" vio "* | *" fused "*) camera="" ;; esac
 
 csv="$out/results.csv"
-echo "scene,seed,mode,exit_code,ate_m,final_drift_m,realtime_factor" >"$csv"
+echo "scene,seed,mode,exit_code,ate_m,final_drift_m,realtime_factor,duration_s" >"$csv"
 t_start=$SECONDS
 for scene in $scenes; do
   for ((seed = 0; seed < seeds; ++seed)); do
@@ -55,45 +106,12 @@ for scene in $scenes; do
     for mode in $modes; do
       run_mode "$data" "$mode" "$out/runs/${scene}_seed${seed}/$mode"
       d="$out/runs/${scene}_seed${seed}/$mode"
-      echo "$scene,$seed,$mode,$run_rc,$(result "$d" ate_m),$(result "$d" final_drift_m),$(result "$d" realtime_factor)" >>"$csv"
+      echo "$scene,$seed,$mode,$run_rc,$(result "$d" ate_m),$(result "$d" final_drift_m),$(result "$d" realtime_factor),$duration" >>"$csv"
     done
     [ "$keep" -eq 1 ] || rm -rf "$data"
   done
 done
 
-# The table: per scene, each mode's mean (worst) ATE over the seeds that ran, and the seeds where
-# fused ≤ 1.1 × min(lio, vio) of the same seed.
-awk -F, -v modes="$modes" -v seeds="$seeds" -v duration="$duration" '
-  NR == 1 { next }
-  {
-    key = $1 SUBSEP $3
-    if (!($1 in seen)) { seen[$1] = 1; order[++n] = $1 }
-    if ($4 == 0 && $5 != "") {
-      sum[key] += $5; cnt[key]++; if ($5 > worst[key]) worst[key] = $5
-      ate[$1, $2, $3] = $5
-    }
-  }
-  END {
-    m = split(modes, mode, " ")
-    printf "ATE [m] (position + yaw alignment), mean (worst) over %d seeds, %s s per run\n\n", seeds, duration
-    header = "| scene |"; rule = "|---|"
-    for (i = 1; i <= m; i++) { header = header " " mode[i] " |"; rule = rule "---|" }
-    print header " fused within 10 % of the better single mode |"; print rule "---|"
-    for (s = 1; s <= n; s++) {
-      line = "| " order[s] " |"
-      for (i = 1; i <= m; i++) {
-        k = order[s] SUBSEP mode[i]
-        line = line (cnt[k] ? sprintf(" %.3f (%.3f) |", sum[k] / cnt[k], worst[k]) : " n/a |")
-      }
-      ok = 0; judged = 0
-      for (seed = 0; seed < seeds; seed++) {
-        f = (order[s], seed, "fused") in ate; l = (order[s], seed, "lio") in ate; v = (order[s], seed, "vio") in ate
-        if (!f || (!l && !v)) continue
-        best = l ? ate[order[s], seed, "lio"] : ate[order[s], seed, "vio"]
-        if (v && ate[order[s], seed, "vio"] < best) best = ate[order[s], seed, "vio"]
-        judged++; if (ate[order[s], seed, "fused"] <= 1.1 * best) ok++
-      }
-      print line (judged ? sprintf(" %d / %d seeds |", ok, judged) : " n/a |")
-    }
-  }' "$csv" | tee "$out/table.md"
+
+table "$csv" | tee "$out/table.md"
 echo "results: $csv, $out/table.md ($((SECONDS - t_start)) s)" >&2
