@@ -65,8 +65,8 @@ done
     d="$out/$mode"
     if [ "${status[$mode]}" = ok ]; then
       echo "| $mode | $(fmt "$(result "$d" ate_m)" 3) | $(fmt "$(result "$d" final_drift_m)" 3) |" \
-        "$(fmt "$(result "$d" realtime_factor)" 1)× | $(result "$d" lidar_accepted) / $(result "$d" lidar_partial) /" \
-        "$(result "$d" lidar_rejected) | $(result "$d" visual_rejected) |"
+        "$(fmt "$(result "$d" realtime_factor)" 1)× | $(fmt "$(result "$d" lidar_accepted)" 0) / $(fmt "$(result "$d" lidar_partial)" 0) /" \
+        "$(fmt "$(result "$d" lidar_rejected)" 0) | $(fmt "$(result "$d" visual_rejected)" 0) |"
     else
       echo "| $mode | not available (${status[$mode]}) | | | | |"
     fi
