@@ -83,9 +83,14 @@ for mode in "${modes[@]}"; do
   fi
 done
 if [ "${status[lio]}" = ok ] || [ "${status[vio]}" = ok ] || [ "${status[fused]}" = ok ]; then
-  "$bin_dir/plot_runs" "${plot_args[@]}" | head -n 1
+  if "$bin_dir/plot_runs" "${plot_args[@]}" >"$out/plot.log" 2>&1; then
+    head -n 1 "$out/plot.log"
+  else
+    echo "picture failed: $(cat "$out/plot.log")" >&2
+  fi
 else
-  echo "no mode ran: no picture" >&2
+  echo "error: no mode ran (see $out/*/run.err), no picture" >&2
+  exit 1
 fi
 echo "outputs: $out/{lio,vio,fused}/{trajectory.tum,gate.csv,updates.csv}, $out/demo.svg, $out/summary.md"
 echo "demo time: $((SECONDS - t_start)) s (after the build)"
