@@ -3,18 +3,18 @@
 // (per-update thread CPU time at its start and its end, window size, resident memory).
 #include <benchmark/benchmark.h>
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <bench_memory.hpp>
 #include <bench_timing.hpp>
-#include <fstream>
 #include <gbench_main.hpp>
 #include <strata/core/fixed_lag_smoother.hpp>
 #include <strata/core/optimizer.hpp>
+#include <string>
 
 #include "se3_stream.hpp"
 
 using namespace strata;
+using strata::benchmarks::residentMiB;
 
 namespace {
 
@@ -35,11 +35,11 @@ void step(FixedLagSmoother& smoother, testing::Se3Stream& stream, int i,
   if (out) *out = std::move(r);
 }
 
-double residentMiB() {
-  std::ifstream statm("/proc/self/statm");
-  long pages_total = 0, pages_resident = 0;
-  statm >> pages_total >> pages_resident;
-  return static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+// 10 000, 30 000, 100 000, 300 000, ...: the steps after which the long run samples its memory.
+bool isRssCheckpoint(int steps) {
+  for (long decade = 10000; decade <= steps; decade *= 10)
+    if (steps == decade || steps == 3 * decade) return true;
+  return false;
 }
 
 // One update (add a pose and its factors, optimise the window, marginalise the oldest pose),
@@ -58,7 +58,9 @@ void BM_FixedLagUpdate(benchmark::State& state) {
 BENCHMARK(BM_FixedLagUpdate)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 // A run of g_steps updates: mean update time over the first and the last 1000 steps, the slowest
-// update, the largest window, and resident memory after 1000 steps and at the end.
+// update, the largest window, and resident memory after 1000 steps, at every power-of-ten step
+// from 10 000 (and at 3 × those) and at the end, with the heap in use at the same steps: whether
+// memory levels off, not only its two ends.
 void BM_FixedLagRun(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   for (auto _ : state) {
@@ -77,6 +79,10 @@ void BM_FixedLagRun(benchmark::State& state) {
       max_vars = std::max(max_vars, r.num_variables);
       max_factors = std::max(max_factors, r.num_factors);
       if (i == 999) rss_1000 = residentMiB();
+      if (isRssCheckpoint(i + 1)) {
+        state.counters["rss_" + std::to_string(i + 1) + "_MiB"] = residentMiB();
+        state.counters["heap_" + std::to_string(i + 1) + "_MiB"] = benchmarks::heapInUseMiB();
+      }
     }
     state.counters["mean_first1000_ms"] = first;  // s / 1000 steps = ms per step
     state.counters["mean_last1000_ms"] = last;

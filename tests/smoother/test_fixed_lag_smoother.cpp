@@ -200,12 +200,14 @@ TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the mem
     max_prior_dim = std::max(max_prior_dim, r.prior_dim);
     if (i == 10000) rss_at_10k = residentMiB();
   }
-  // Memory: the smoother holds a window; what grows is the stream's ground truth (100 000 SE3s,
-  // 5 MiB) and allocator slack, not the smoother. (The per-update time is measured flat by the
+  // Memory: the smoother holds a window and the stream only its newest poses, so nothing may grow
+  // per step. Keeping one SE3 (56 bytes) per step from 10 000 to 100 000 would grow resident memory
+  // by 4.8 MiB; the bound is a fifth of that. (The per-update time is measured flat by the
   // fixed-lag benchmark; tests assert no timings.)
   const double growth = residentMiB() - rss_at_10k;
+  const double one_se3_per_step_MiB = (kSteps - 10000) * sizeof(SE3) / (1024.0 * 1024.0);
   INFO("resident memory grew by " << growth << " MiB from step 10000 to " << kSteps);
-  CHECK(growth < 16.0);
+  CHECK(growth < 0.2 * one_se3_per_step_MiB);
   CHECK(max_vars == 10);
   // Per state at most odometry, one loop edge and one position fix, plus the one marginal prior.
   CHECK(max_factors <= 3 * 10 + 1);
