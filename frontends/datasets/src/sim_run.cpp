@@ -33,13 +33,7 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
   fs::create_directories(mav0 / "imu0");
   fs::create_directories(mav0 / "state_groundtruth_estimate0");
   writeEurocImu((mav0 / "imu0" / "data.csv").string(), imu.samples);
-  ImuCalibration ic;
-  ic.rate_hz = c.imu.rate_hz;
-  ic.params.gyro_noise_density = c.imu.gyroscope_noise_density;
-  ic.params.gyro_random_walk = c.imu.gyroscope_random_walk;
-  ic.params.accel_noise_density = c.imu.accelerometer_noise_density;
-  ic.params.accel_random_walk = c.imu.accelerometer_random_walk;
-  writeImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), ic);
+  writeImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), imuCalibration(c.imu));
   writeEurocGroundTruth((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), imu.ground_truth);
   writeSimConfig((fs::path(out_dir) / "sim_config.yaml").string(), c);
   sum.write_s += seconds(t0);
@@ -68,15 +62,7 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
       if (progress && k % 20 == 0) progress(static_cast<double>(k) / total);
     }
     writeEurocFrameList((mav0 / "lidar0" / "data.csv").string(), stamps, "pcd");
-    LidarCalibration lc;
-    lc.T_B_L = c.lidar.T_B_L;
-    lc.rate_hz = c.lidar.rate_hz;
-    for (int b = 0; b < c.lidar.beams; ++b) lc.beam_elevations_deg.push_back(lidarElevationDeg(c.lidar, b));
-    lc.horizontal_resolution_deg = c.lidar.horizontal_resolution_deg;
-    lc.min_range_m = c.lidar.min_range_m;
-    lc.max_range_m = c.lidar.max_range_m;
-    lc.range_noise_sigma_m = c.lidar.range_noise_sigma_m;
-    writeLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string(), lc);
+    writeLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string(), lidarCalibration(c.lidar));
     sum.lidar_scans = scans;
   }
   if (frames > 0) {

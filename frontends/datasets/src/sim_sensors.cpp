@@ -125,6 +125,28 @@ CameraCalibration cameraCalibration(const CameraConfig& c) {
   return k;
 }
 
+ImuCalibration imuCalibration(const ImuConfig& c) {
+  ImuCalibration k;
+  k.rate_hz = c.rate_hz;
+  k.params.gyro_noise_density = c.gyroscope_noise_density;
+  k.params.gyro_random_walk = c.gyroscope_random_walk;
+  k.params.accel_noise_density = c.accelerometer_noise_density;
+  k.params.accel_random_walk = c.accelerometer_random_walk;
+  return k;
+}
+
+LidarCalibration lidarCalibration(const LidarConfig& c) {
+  LidarCalibration k;
+  k.T_B_L = c.T_B_L;
+  k.rate_hz = c.rate_hz;
+  for (int b = 0; b < c.beams; ++b) k.beam_elevations_deg.push_back(lidarElevationDeg(c, b));
+  k.horizontal_resolution_deg = c.horizontal_resolution_deg;
+  k.min_range_m = c.min_range_m;
+  k.max_range_m = c.max_range_m;
+  k.range_noise_sigma_m = c.range_noise_sigma_m;
+  return k;
+}
+
 std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C, std::mt19937_64& rng) {
   // The camera-frame rays depend on the intrinsics only; cache them for the last configuration.
   thread_local std::vector<Vector3> rays;

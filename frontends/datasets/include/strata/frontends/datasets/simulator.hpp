@@ -93,6 +93,10 @@ LidarScan simulateLidarScan(const Scene& scene, const SplineTrajectory& traj, co
 /// Equidistant fisheye model with k1..k4 = 0: pixel ↦ unit ray in the camera frame (false beyond fov).
 bool fisheyeRay(const CameraConfig& c, double u, double v, Vector3& ray);
 CameraCalibration cameraCalibration(const CameraConfig& c);
+/// The calibrations the simulator writes as imu0/ and lidar0/sensor.yaml (for feeding a simulation
+/// in process, without files).
+ImuCalibration imuCalibration(const ImuConfig& c);
+LidarCalibration lidarCalibration(const LidarConfig& c);
 /// Grey image (row-major width × height) seen from camera pose T_W_C.
 std::vector<std::uint8_t> renderFisheye(const Scene& scene, const CameraConfig& c, const SE3& T_W_C,
                                         std::mt19937_64& rng);
