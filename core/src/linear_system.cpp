@@ -187,7 +187,10 @@ void BlockLinearSystem::buildOrdering(const FactorGraph& graph, std::vector<std:
         idx.insert(idx.end(), adj[j].begin(), adj[j].end());
         p[j + 1] = static_cast<int>(idx.size());
       }
-      if (params_.ordering == OrderingMethod::kAmd) {
+      if (idx.empty()) {
+        // No factor couples two variables (unary factors only): the normal equations are block
+        // diagonal, every order is fill-free, and AMD refuses an empty pattern. Key order.
+      } else if (params_.ordering == OrderingMethod::kAmd) {
         if (amd_order(n, p.data(), idx.data(), perm.data(), nullptr, nullptr) < AMD_OK)
           throw std::runtime_error("AMD ordering failed");
       } else {

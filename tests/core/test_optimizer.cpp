@@ -85,6 +85,35 @@ TEST_CASE("Orderings and linear solvers agree", "[optimizer]") {
     }
 }
 
+TEST_CASE("A graph of unary factors only is solved with every ordering and solver", "[optimizer]") {
+  // No factor couples two variables: the variable graph has no edge, the normal equations are
+  // block diagonal and every ordering is fill-free. 5 variables take the dense path, 150 CHOLMOD's.
+  for (int n : {5, 150}) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> g(0.0, 1.0);
+    FactorGraph graph;
+    Values init;
+    std::vector<Vec3> z;
+    for (int i = 0; i < n; ++i) {
+      z.emplace_back(g(rng), g(rng), g(rng));
+      graph.emplace<PriorFactor<Vec3>>(L(i), z.back(), NoiseModel::isotropic(3, 0.1 + 0.01 * i));
+      init.insert(L(i), Vec3(g(rng), g(rng), g(rng)));
+    }
+    for (auto ordering :
+         {OrderingMethod::kAmd, OrderingMethod::kColamd, OrderingMethod::kMetis, OrderingMethod::kNatural})
+      for (auto type :
+           {LinearSolverType::kAuto, LinearSolverType::kCholmodSupernodal, LinearSolverType::kDense}) {
+        OptimizerParams params;
+        params.method = OptimizerMethod::kGaussNewton;
+        params.linear_solver.ordering = ordering;
+        params.linear_solver.type = type;
+        const OptimizerResult r = optimize(graph, init, params);
+        INFO("n=" << n << " ordering " << static_cast<int>(ordering) << " " << r.linear_solver);
+        for (int i = 0; i < n; ++i) CHECK((r.values.at<Vec3>(L(i)) - z[i]).norm() < 1e-9);
+      }
+  }
+}
+
 TEST_CASE("A noise-free SE3 pose loop is recovered exactly from a perturbed guess", "[optimizer]") {
   std::mt19937 rng(11);
   std::normal_distribution<double> g(0.0, 1.0);

@@ -143,6 +143,34 @@ TEST_CASE("fixed-lag window by time keeps the variables within the lag of the ne
   }
 }
 
+TEST_CASE("a first update of priors alone (no factor coupling two variables) is solved") {
+  // An estimator's start: priors on its first state's pose, velocity and bias, before any factor
+  // ties them to the next state. The later factors then join them.
+  FixedLagSmootherParams params;
+  params.max_states = 3;
+  FixedLagSmoother smoother(params);
+  const SE3 x0 = SE3::exp((Vector6() << 0.1, -0.2, 0.3, 1.0, 2.0, 3.0).finished());
+  const Vector3 v0(0.5, -0.5, 0.1);
+  FactorGraph priors;
+  priors.emplace<PriorFactor<SE3>>(X(0), x0, NoiseModel::isotropic(6, 1e-3));
+  priors.emplace<PriorFactor<Vector3>>(V(0), v0, NoiseModel::isotropic(3, 1e-2));
+  Values guess;
+  guess.insert(X(0), x0.retract(Vector6::Constant(0.05)));
+  guess.insert(V(0), Vector3::Zero());
+  const FixedLagUpdateResult r = smoother.update(priors, guess);
+  CHECK(r.num_variables == 2);
+  // At the priors, up to where LM's default tolerances stop it (1e-4 of the σ).
+  CHECK(smoother.estimate<SE3>(X(0)).localCoordinates(x0).norm() < 1e-7);
+  CHECK((smoother.estimate<Vector3>(V(0)) - v0).norm() < 1e-6);
+  FactorGraph next;
+  const SE3 step = SE3::exp((Vector6() << 0.0, 0.0, 0.1, 1.0, 0.0, 0.0).finished());
+  next.emplace<BetweenFactor<SE3>>(X(0), X(1), step, NoiseModel::isotropic(6, 1e-2));
+  Values v1;
+  v1.insert(X(1), x0);
+  smoother.update(next, v1);
+  CHECK(smoother.estimate<SE3>(X(1)).localCoordinates(x0 * step).norm() < 1e-6);
+}
+
 TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
   CHECK_THROWS_AS(FixedLagSmoother(FixedLagSmootherParams{}), std::invalid_argument);
   FixedLagSmootherParams params;

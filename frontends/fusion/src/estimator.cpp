@@ -137,8 +137,6 @@ void Estimator::tryInitializeStatic() {
   message(os.str());
 }
 
-// The priors enter with the first IMU factor: a window of unary factors alone has no variable
-// adjacency, which the smoother's AMD ordering refuses.
 void Estimator::startAt(const EstimatorState& s, double accel_bias_sigma) {
   const Vector6 pose_sigma = (Vector6() << Vector3::Constant(params_.prior_rotation_sigma),
                               Vector3::Constant(params_.prior_position_sigma))
@@ -146,13 +144,16 @@ void Estimator::startAt(const EstimatorState& s, double accel_bias_sigma) {
   const Vector6 bias_sigma =
       (Vector6() << Vector3::Constant(params_.prior_gyro_bias_sigma), Vector3::Constant(accel_bias_sigma))
           .finished();
-  start_factors_.emplace<PriorFactor<SE3>>(X(0), s.nav.pose, NoiseModel::diagonal(pose_sigma));
-  start_factors_.emplace<PriorFactor<Vector3>>(V(0), s.nav.velocity,
-                                               NoiseModel::isotropic(3, params_.prior_velocity_sigma));
-  start_factors_.emplace<PriorFactor<ImuBias>>(B(0), s.bias, NoiseModel::diagonal(bias_sigma));
-  start_values_.insert(X(0), s.nav.pose);
-  start_values_.insert(V(0), s.nav.velocity);
-  start_values_.insert(B(0), s.bias);
+  FactorGraph priors;
+  priors.emplace<PriorFactor<SE3>>(X(0), s.nav.pose, NoiseModel::diagonal(pose_sigma));
+  priors.emplace<PriorFactor<Vector3>>(V(0), s.nav.velocity,
+                                       NoiseModel::isotropic(3, params_.prior_velocity_sigma));
+  priors.emplace<PriorFactor<ImuBias>>(B(0), s.bias, NoiseModel::diagonal(bias_sigma));
+  Values values;
+  values.insert(X(0), s.nav.pose);
+  values.insert(V(0), s.nav.velocity);
+  values.insert(B(0), s.bias);
+  smoother_.update(priors, values, {{X(0), s.t_ns}, {V(0), s.t_ns}, {B(0), s.t_ns}});
   last_ = s;
   next_state_ = 1;
   trajectory_.push_back({s.t_ns, s.nav.pose});
@@ -250,13 +251,7 @@ void Estimator::commit(const Prediction& p, const FactorGraph& source_factors) {
   v.insert(X(j), p.track.back().pose);
   v.insert(V(j), p.track.back().velocity);
   v.insert(B(j), last_.bias);
-  std::map<Key, std::int64_t> stamps{{X(j), p.t_ns}, {V(j), p.t_ns}, {B(j), p.t_ns}};
-  if (i == 0) {
-    g.add(start_factors_);
-    v.insert(start_values_);
-    for (Key k : {X(0), V(0), B(0)}) stamps[k] = trajectory_.front().t_ns;
-  }
-  smoother_.update(g, v, stamps);
+  smoother_.update(g, v, {{X(j), p.t_ns}, {V(j), p.t_ns}, {B(j), p.t_ns}});
   last_.t_ns = p.t_ns;
   last_.nav.pose = smoother_.estimate<SE3>(X(j));
   last_.nav.velocity = smoother_.estimate<Vector3>(V(j));

@@ -206,8 +206,6 @@ class Estimator {
   bool initialized_ = false;
   std::uint64_t next_state_ = 0;  // index of the next state
   EstimatorState last_;           // the newest state as last optimised
-  FactorGraph start_factors_;     // priors on the initial state, entered with the first IMU factor
-  Values start_values_;
   datasets::Trajectory trajectory_;
   std::vector<LidarRecord> lidar_log_;
   std::int64_t last_scan_end_ns_ = -1;
