@@ -30,6 +30,7 @@
 #include <strata/core/statistics.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/datasets/trajectory_eval.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <strata/frontends/lidar/lidar_odometry.hpp>
 
@@ -105,12 +106,8 @@ EstimatorRun runEstimator(const Input& in) {
     r.rejected += l.outcome == GateOutcome::kReject;
     r.failed += !l.registered;
   }
-  const datasets::Trajectory& traj = est.trajectory();
-  const datasets::GroundTruth& gt = in.data.ground_truth;
-  const SE3 align = fusion::nearestTruth(gt, traj.front().t_ns)->T_W_B() * traj.front().T_W_B.inverse();
-  r.final_error_m = (align * traj.back().T_W_B.translation() -
-                     fusion::nearestTruth(gt, traj.back().t_ns)->T_W_B().translation())
-                        .norm();
+  r.final_error_m =
+      datasets::driftFromStart(datasets::toTrajectory(in.data.ground_truth.states), est.trajectory()).final_m;
   return r;
 }
 
@@ -129,30 +126,22 @@ OdometryRun runOdometry(const Input& in) {
   p.registration = e.lidar.registration;
   lidar::LidarOdometry odo(p);
   OdometryRun r;
-  SE3 T_W_map;  // the first sweep's sensor pose on the ground truth
-  bool have_first = false, have_last = false;
-  lidar::LidarOdometryResult last;
+  datasets::Trajectory poses;  // T_map_B of every registered sweep
   for (const datasets::LidarScan& scan : in.scans) {
     const double c0 = cpuMs();
     try {
-      last = odo.process(scan);
-      have_last = true;
-      r.mean_points += last.registered_points;
+      const lidar::LidarOdometryResult res = odo.process(scan);
+      poses.push_back({res.t_ns, res.T_map_sensor * e.lidar.T_B_L.inverse()});
+      r.mean_points += res.registered_points;
     } catch (const std::runtime_error&) {  // too few correspondences: the sweep is lost
       ++r.failed;
     }
     r.scan.ms.push_back(cpuMs() - c0);
-    if (have_last && !have_first) {
-      T_W_map = fusion::nearestTruth(in.data.ground_truth, last.t_ns)->T_W_B() * e.lidar.T_B_L;
-      have_first = true;
-    }
   }
-  if (!have_last) throw std::runtime_error("LidarOdometry registered no sweep, " + in.root);
-  r.mean_points /= static_cast<double>(in.scans.size() - static_cast<std::size_t>(r.failed));
-  const SE3 T_W_B = T_W_map * last.T_map_sensor * e.lidar.T_B_L.inverse();
+  if (poses.empty()) throw std::runtime_error("LidarOdometry registered no sweep, " + in.root);
+  r.mean_points /= static_cast<double>(poses.size());
   r.final_error_m =
-      (T_W_B.translation() - fusion::nearestTruth(in.data.ground_truth, last.t_ns)->T_W_B().translation())
-          .norm();
+      datasets::driftFromStart(datasets::toTrajectory(in.data.ground_truth.states), poses).final_m;
   return r;
 }
 

@@ -30,6 +30,7 @@
 
 #include <strata/core/statistics.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/datasets/trajectory_eval.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 
 using namespace strata;
@@ -202,12 +203,8 @@ int main(int argc, char** argv) {
     const Bin &first = bins.front(), &last_bin = bins.back();
     const std::size_t later_sweeps = sim.sweeps - first.update_ms.size();
     const datasets::Trajectory& traj = est.trajectory();
-    const SE3 align =
-        fusion::nearestTruth(data.ground_truth, traj.front().t_ns)->T_W_B() * traj.front().T_W_B.inverse();
     const double final_drift_m =
-        (align * traj.back().T_W_B.translation() -
-         fusion::nearestTruth(data.ground_truth, traj.back().t_ns)->T_W_B().translation())
-            .norm();
+        datasets::driftFromStart(datasets::toTrajectory(data.ground_truth.states), traj).final_m;
     std::printf(
         "growth from the first bin to the last: RSS %+.2f MiB, heap %+.2f MiB, of which records "
         "%+.2f MiB (%.0f B per sweep), other %+.2f MiB; final drift %.3f m; %zu states; "

@@ -32,23 +32,6 @@ double residentMb() {
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-struct Drift {
-  double final_m = 0.0, final_horizontal_m = 0.0, max_horizontal_m = 0.0, max_vertical_m = 0.0;
-};
-// The first estimated pose put on the ground truth at its time, no fitting: position errors.
-Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory& est) {
-  Drift d;
-  const SE3 align = fusion::nearestTruth(gt, est.front().t_ns)->T_W_B() * est.front().T_W_B.inverse();
-  for (const datasets::StampedPose& p : est) {
-    const Vector3 e = align * p.T_W_B.translation() - fusion::nearestTruth(gt, p.t_ns)->T_W_B().translation();
-    d.max_horizontal_m = std::max(d.max_horizontal_m, e.head<2>().norm());
-    d.max_vertical_m = std::max(d.max_vertical_m, std::abs(e.z()));
-    d.final_m = e.norm();
-    d.final_horizontal_m = e.head<2>().norm();
-  }
-  return d;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,15 +131,15 @@ int main(int argc, char** argv) {
               << ", partial " << partial << ", rejected " << rejected << ", registration failed " << failed
               << "; gate flagged a degenerate direction on " << degenerate << ")\n";
     double ate = std::nan(""), max_err = std::nan("");  // JSON null without ground truth
-    Drift drift;
+    datasets::DriftFromStart drift;
     if (has_truth) {
       datasets::EvaluationOptions eo;
       eo.alignment = datasets::Alignment::PosYaw;
-      const datasets::EvaluationResult ev =
-          datasets::evaluateTrajectory(datasets::toTrajectory(data.ground_truth.states), traj, eo);
+      const datasets::Trajectory truth = datasets::toTrajectory(data.ground_truth.states);
+      const datasets::EvaluationResult ev = datasets::evaluateTrajectory(truth, traj, eo);
       ate = ev.ate_rmse_m;
       max_err = ev.ate_max_m;
-      drift = driftFromStart(data.ground_truth, traj);
+      drift = datasets::driftFromStart(truth, traj);
       std::cout << "ATE (position + yaw) " << ate << " m, max " << max_err
                 << " m; from the first pose: final drift " << drift.final_m << " m, max horizontal "
                 << drift.max_horizontal_m << " m, max vertical " << drift.max_vertical_m << " m\n";

@@ -1,12 +1,11 @@
 // Trajectory evaluation against hand-computed cases: known transforms, known offsets and noise,
 // known scale and rotation drift for the KITTI RPE; and the evaluate_trajectory program end to end.
-#include <array>
 #include <catch2/catch.hpp>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <run_program.hpp>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/svg_plot.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
@@ -37,14 +36,6 @@ Similarity3 someSim3(double s) {
   return Similarity3(s, SO3::exp(Vector3(0.3, -0.7, 1.9)), Vector3(4.0, -2.0, 7.5));
 }
 
-std::string runCapture(const std::string& cmd, int& rc) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf{};
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  rc = p ? WEXITSTATUS(pclose(p)) : -1;
-  return out;
-}
 }  // namespace
 
 TEST_CASE("Umeyama recovers a known similarity and a known rigid transform exactly", "[datasets][eval]") {
@@ -193,22 +184,50 @@ TEST_CASE("KITTI files are associated by index", "[datasets][eval]") {
   CHECK(trajectoryPlotSvg(r, "kitti").find("pose index") != std::string::npos);
 }
 
+TEST_CASE("Drift from the start: the first pose put on the truth, no fit", "[datasets][eval]") {
+  // The estimate is the ground truth in another frame (any rigid transform) with a drift that
+  // grows linearly to (0.4, 0, 0.3) m at the end, expressed in the ground-truth frame: the drift
+  // must come out exactly, whatever the estimate's frame.
+  const Trajectory gt = wavyTrajectory(100);
+  const SE3 T_est_W = SE3(SO3::exp(Vector3(0.3, -0.7, 1.9)), Vector3(4.0, -2.0, 7.5));
+  Trajectory est = gt;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double f = static_cast<double>(i) / static_cast<double>(est.size() - 1);
+    est[i].T_W_B =
+        T_est_W * SE3(gt[i].T_W_B.rotation(), gt[i].T_W_B.translation() + f * Vector3(0.4, 0.0, 0.3));
+  }
+  const DriftFromStart d = driftFromStart(gt, est);
+  CHECK(d.matched == 100);
+  CHECK(d.final_m == Approx(0.5).epsilon(1e-9));
+  CHECK(d.final_horizontal_m == Approx(0.4).epsilon(1e-9));
+  CHECK(d.max_horizontal_m == Approx(0.4).epsilon(1e-9));
+  CHECK(d.max_vertical_m == Approx(0.3).epsilon(1e-9));
+  // An estimate whose first pose is off only by the frame has no drift at all.
+  const DriftFromStart none =
+      driftFromStart(gt, transformed(gt, Similarity3(1.0, T_est_W.rotation(), T_est_W.translation())));
+  CHECK(none.final_m < 1e-9);
+  CHECK(none.max_vertical_m < 1e-9);
+  // Nothing within max-dt: a clear error, not a zero.
+  Trajectory late = gt;
+  for (auto& p : late) p.t_ns += 3600000000000LL;
+  CHECK_THROWS_AS(driftFromStart(gt, late), InputError);
+}
+
 TEST_CASE("evaluate_trajectory program: formats, JSON keys, plot, exit codes", "[datasets][eval][program]") {
-  const std::string bin = std::string(STRATA_BIN_DIR) + "/evaluate_trajectory";
-  if (!fs::exists(bin)) FAIL("build the evaluate_trajectory target first: " + bin);
-  const fs::path dir = fs::temp_directory_path() / "strata_test_eval";
-  fs::create_directories(dir);
+  if (!fs::exists(std::string(STRATA_BIN_DIR) + "/evaluate_trajectory"))
+    FAIL("build the evaluate_trajectory target first: " + std::string(STRATA_BIN_DIR));
+  const fs::path dir = testing::testTempDir();
   const Trajectory gt = wavyTrajectory(200);
   Trajectory est = gt;
   for (auto& p : est) p.T_W_B = SE3(p.T_W_B.rotation(), p.T_W_B.translation() + Vector3(0.0, 0.3, 0.4));
   writeTum((dir / "gt.txt").string(), gt);
   writeTum((dir / "est.txt").string(), est);
-  int rc = 0;
-  const std::string out = runCapture(bin + " " + (dir / "gt.txt").string() + " " + (dir / "est.txt").string() +
-                                         " --align none --json --plot " + (dir / "p.svg").string(), rc);
-  INFO(out);
-  CHECK(rc == 0);
-  const nlohmann::json last = nlohmann::json::parse(out.substr(out.rfind("\n{") + 1));
+  const auto run = testing::runProgram("evaluate_trajectory",
+                                       (dir / "gt.txt").string() + " " + (dir / "est.txt").string() +
+                                           " --align none --json --plot " + (dir / "p.svg").string());
+  INFO(run.out << run.err);
+  CHECK(run.exit_code == 0);
+  const nlohmann::json last = run.json();
   CHECK(last.at("ate_rmse_m").get<double>() == Approx(0.5).epsilon(1e-9));
   CHECK(last.at("ate_max_m").get<double>() == Approx(0.5).epsilon(1e-9));
   CHECK(last.contains("rpe_trans_pct"));
@@ -222,10 +241,12 @@ TEST_CASE("evaluate_trajectory program: formats, JSON keys, plot, exit codes", "
   CHECK(s.find("side view") != std::string::npos);
   CHECK(s.find("position error over time") != std::string::npos);
   std::ofstream(dir / "bad.txt") << "1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 0\n";
-  const std::string bad = runCapture(bin + " " + (dir / "gt.txt").string() + " " + (dir / "bad.txt").string() + " --format tum", rc);
-  CHECK(rc == 2);
-  CHECK(bad.find("error: ") == 0);
-  CHECK(bad.find("bad.txt:2") != std::string::npos);
-  runCapture(bin + " " + (dir / "gt.txt").string() + " " + (dir / "est.txt").string() + " --align affine", rc);
-  CHECK(rc == 2);
+  const auto bad = testing::runProgram(
+      "evaluate_trajectory", (dir / "gt.txt").string() + " " + (dir / "bad.txt").string() + " --format tum");
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.rfind("error: ", 0) == 0);
+  CHECK(bad.err.find("bad.txt:2") != std::string::npos);
+  CHECK(testing::runProgram("evaluate_trajectory",
+                            (dir / "gt.txt").string() + " " + (dir / "est.txt").string() + " --align affine")
+            .exit_code == 2);
 }

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/datasets/trajectory_eval.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <temp_files.hpp>
 
@@ -21,23 +22,8 @@ datasets::EurocDataset simulate(const std::string& scenario, double duration_s, 
   return datasets::loadEuroc(root);
 }
 
-struct Errors {
-  double max_horizontal_m = 0.0, max_vertical_m = 0.0;
-};
-// The first estimated pose put on the ground truth (no fitting), as vlio_run's drift.
-Errors errorsFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory& est) {
-  Errors e;
-  const SE3 align = nearestTruth(gt, est.front().t_ns)->T_W_B() * est.front().T_W_B.inverse();
-  for (const datasets::StampedPose& p : est) {
-    const Vector3 d = align * p.T_W_B.translation() - nearestTruth(gt, p.t_ns)->T_W_B().translation();
-    e.max_horizontal_m = std::max(e.max_horizontal_m, d.head<2>().norm());
-    e.max_vertical_m = std::max(e.max_vertical_m, std::abs(d.z()));
-  }
-  return e;
-}
-
 struct Run {
-  Errors errors;
+  datasets::DriftFromStart errors;  // the first estimated pose put on the truth, no fit (as vlio_run)
   int gated = 0, accepted = 0, partial = 0, vertical_withheld = 0, failed = 0, states = 0;
 };
 Run run(const datasets::EurocDataset& data, const std::string& root, EstimatorParams params) {
@@ -46,7 +32,7 @@ Run run(const datasets::EurocDataset& data, const std::string& root, EstimatorPa
   est.initialize(groundTruthStart(data));
   feedDataset(data, root, est);
   Run r;
-  r.errors = errorsFromStart(data.ground_truth, est.trajectory());
+  r.errors = datasets::driftFromStart(datasets::toTrajectory(data.ground_truth.states), est.trajectory());
   r.states = est.numStates();
   for (const LidarRecord& l : est.lidarLog()) {
     if (!l.gated) continue;

@@ -204,4 +204,24 @@ EvaluationResult evaluateTrajectory(const Trajectory& gt, const Trajectory& est,
   return r;
 }
 
+DriftFromStart driftFromStart(const Trajectory& gt, const Trajectory& est, double max_dt_s) {
+  if (!(max_dt_s >= 0.0)) throw InputError("max-dt must be >= 0, driftFromStart");
+  const auto pairs = associate(gt, est, static_cast<std::int64_t>(std::llround(max_dt_s * 1e9)), false);
+  if (pairs.empty())
+    throw InputError("no estimated pose has a ground-truth pose within " + std::to_string(max_dt_s) +
+                     " s, ground truth vs estimate");
+  // T_W_B(gt, start) = A · T_W_B(est, start): the whole estimate moved by A.
+  const SE3 A = gt[pairs.front().first].T_W_B * est[pairs.front().second].T_W_B.inverse();
+  DriftFromStart d;
+  d.matched = pairs.size();
+  for (const auto& [g, e] : pairs) {
+    const Vector3 err = A * est[e].T_W_B.translation() - gt[g].T_W_B.translation();
+    d.max_horizontal_m = std::max(d.max_horizontal_m, err.head<2>().norm());
+    d.max_vertical_m = std::max(d.max_vertical_m, std::abs(err.z()));
+    d.final_m = err.norm();
+    d.final_horizontal_m = err.head<2>().norm();
+  }
+  return d;
+}
+
 }  // namespace strata::datasets

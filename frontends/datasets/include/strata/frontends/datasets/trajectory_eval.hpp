@@ -82,4 +82,17 @@ struct EvaluationResult {
 /// InputError when fewer than 3 pairs match (alignment needs 3).
 EvaluationResult evaluateTrajectory(const Trajectory& gt, const Trajectory& est, const EvaluationOptions& options);
 
+/// Drift from the start, without fitting (issue 21's "final drift"): the estimate is moved rigidly
+/// so that its first pose lies on the ground-truth pose matched to it, then each estimated position
+/// is compared with its match. Pairs as evaluateTrajectory's (associate by time within max_dt_s);
+/// the first and last pairs are the start and the end. World z is the vertical.
+struct DriftFromStart {
+  double final_m = 0.0;                                 ///< position error of the last matched estimate
+  double final_horizontal_m = 0.0;                      ///< its x-y part
+  double max_horizontal_m = 0.0, max_vertical_m = 0.0;  ///< largest x-y / |z| error over the run
+  std::size_t matched = 0;
+};
+/// InputError when no estimated pose has a ground-truth pose within max_dt_s.
+DriftFromStart driftFromStart(const Trajectory& gt, const Trajectory& est, double max_dt_s = 0.01);
+
 }  // namespace strata::datasets
