@@ -12,7 +12,8 @@
 //  - memory at the bin's end: resident set size, and the heap in use (mallinfo2) minus what was in
 //    use before the estimator was made (the simulated IMU and ground truth), split into the
 //    estimator's run-long records, O(run) by design (trajectory(), lidarLog(), gate().log(): what
-//    vlio_run writes out; counted from their containers' capacities) and everything else;
+//    vlio_run writes out; counted from their containers' capacities, as malloc's chunks) and
+//    everything else;
 //  - the map's points and the smoother's window (factors), which must saturate.
 // A progress line per bin goes to stderr.
 #include <CLI/CLI.hpp>
@@ -37,17 +38,22 @@ using namespace strata;
 
 namespace {
 
-// Heap bytes of a std::string beyond the object (libstdc++ keeps up to 15 characters inline).
-std::size_t stringHeap(const std::string& s) { return s.capacity() > 15 ? s.capacity() + 1 : 0; }
+// The heap a request of n bytes takes as glibc malloc counts it in mallinfo2: a chunk of n plus its
+// 8-byte header, rounded up to 16, at least 32 bytes (none for no request).
+std::size_t chunk(std::size_t n) { return n == 0 ? 0 : std::max<std::size_t>(32, (n + 8 + 15) / 16 * 16); }
+// A std::string's heap beyond the object (libstdc++ keeps up to 15 characters inline).
+std::size_t stringHeap(const std::string& s) { return s.capacity() > 15 ? chunk(s.capacity() + 1) : 0; }
+template <class T>
+std::size_t vectorHeap(const std::vector<T>& v) {
+  return chunk(v.capacity() * sizeof(T));
+}
 
 // What the estimator keeps per state or per sweep for the whole run, by design.
 std::size_t recordBytes(const fusion::Estimator& est) {
-  std::size_t b = est.trajectory().capacity() * sizeof(datasets::StampedPose);
-  b += est.lidarLog().capacity() * sizeof(fusion::LidarRecord);
+  std::size_t b = vectorHeap(est.trajectory()) + vectorHeap(est.lidarLog()) + vectorHeap(est.gate().log());
   for (const fusion::LidarRecord& r : est.lidarLog()) b += stringHeap(r.note);
-  b += est.gate().log().capacity() * sizeof(GateRecord);
   for (const GateRecord& r : est.gate().log())
-    b += r.withheld.capacity() * sizeof(Vector6) + stringHeap(r.source) + stringHeap(r.reason);
+    b += vectorHeap(r.withheld) + stringHeap(r.source) + stringHeap(r.reason);
   return b;
 }
 

@@ -4,6 +4,14 @@
 // States X(k) (T_W_B), V(k) (v_W) and B(k) (IMU bias) at the measurement times, chained by an
 // ImuFactor and a BiasRandomWalkFactor between consecutive states, on the FixedLagSmoother: states
 // older than the window are marginalised, so per-update time and memory stay bounded over any run.
+// Why not the IncrementalSmoother: it keeps every variable it was given (it cannot marginalise),
+// so its memory and the tree it updates grow with the run; the fixed-lag window holds
+// window_states states and one marginal prior on the oldest one's blanket, whatever the run's
+// length, and an odometry-type estimator needs no more (no loop closures reach back past the
+// window). Measured over a 3600 s simulated room (benchmarks/fusion/bench_long_run): the window's
+// factors stay constant, the per-update time shows no trend, and the heap grows only by the
+// run-long records below (trajectory(), lidarLog(), gate().log(), a few hundred bytes per sweep)
+// and by the map until it covers the scene.
 //
 // Sources push measurements, the estimator owns time: a LiDAR sweep makes a state at its end time
 // once the IMU covers it (sweeps wait in a queue until then), and while no sweep comes the IMU alone
