@@ -3,3 +3,7 @@ if(TARGET bench_pose_graph AND TARGET bench_bundle_adjustment AND TARGET bench_i
   strata_add_test(test_benchmark_programs test_benchmark_programs.cpp)
   add_dependencies(test_benchmark_programs bench_pose_graph bench_bundle_adjustment bench_imu make_synthetic_bal)
 endif()
+if(TARGET bench_long_run)
+  strata_add_test(test_long_run_program test_long_run_program.cpp)
+  add_dependencies(test_long_run_program bench_long_run)
+endif()
