@@ -143,6 +143,34 @@ TEST_CASE("fixed-lag window by time keeps the variables within the lag of the ne
   }
 }
 
+TEST_CASE("a first update of priors alone (no factor coupling two variables) is solved") {
+  // An estimator's start: priors on its first state's pose, velocity and bias, before any factor
+  // ties them to the next state. The later factors then join them.
+  FixedLagSmootherParams params;
+  params.max_states = 3;
+  FixedLagSmoother smoother(params);
+  const SE3 x0 = SE3::exp((Vector6() << 0.1, -0.2, 0.3, 1.0, 2.0, 3.0).finished());
+  const Vector3 v0(0.5, -0.5, 0.1);
+  FactorGraph priors;
+  priors.emplace<PriorFactor<SE3>>(X(0), x0, NoiseModel::isotropic(6, 1e-3));
+  priors.emplace<PriorFactor<Vector3>>(V(0), v0, NoiseModel::isotropic(3, 1e-2));
+  Values guess;
+  guess.insert(X(0), x0.retract(Vector6::Constant(0.05)));
+  guess.insert(V(0), Vector3::Zero());
+  const FixedLagUpdateResult r = smoother.update(priors, guess);
+  CHECK(r.num_variables == 2);
+  // At the priors, up to where LM's default tolerances stop it (1e-4 of the σ).
+  CHECK(smoother.estimate<SE3>(X(0)).localCoordinates(x0).norm() < 1e-7);
+  CHECK((smoother.estimate<Vector3>(V(0)) - v0).norm() < 1e-6);
+  FactorGraph next;
+  const SE3 step = SE3::exp((Vector6() << 0.0, 0.0, 0.1, 1.0, 0.0, 0.0).finished());
+  next.emplace<BetweenFactor<SE3>>(X(0), X(1), step, NoiseModel::isotropic(6, 1e-2));
+  Values v1;
+  v1.insert(X(1), x0);
+  smoother.update(next, v1);
+  CHECK(smoother.estimate<SE3>(X(1)).localCoordinates(x0 * step).norm() < 1e-6);
+}
+
 TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
   CHECK_THROWS_AS(FixedLagSmoother(FixedLagSmootherParams{}), std::invalid_argument);
   FixedLagSmootherParams params;
@@ -200,12 +228,14 @@ TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the mem
     max_prior_dim = std::max(max_prior_dim, r.prior_dim);
     if (i == 10000) rss_at_10k = residentMiB();
   }
-  // Memory: the smoother holds a window; what grows is the stream's ground truth (100 000 SE3s,
-  // 5 MiB) and allocator slack, not the smoother. (The per-update time is measured flat by the
+  // Memory: the smoother holds a window and the stream only its newest poses, so nothing may grow
+  // per step. Keeping one SE3 (56 bytes) per step from 10 000 to 100 000 would grow resident memory
+  // by 4.8 MiB; the bound is a fifth of that. (The per-update time is measured flat by the
   // fixed-lag benchmark; tests assert no timings.)
   const double growth = residentMiB() - rss_at_10k;
+  const double one_se3_per_step_MiB = (kSteps - 10000) * sizeof(SE3) / (1024.0 * 1024.0);
   INFO("resident memory grew by " << growth << " MiB from step 10000 to " << kSteps);
-  CHECK(growth < 16.0);
+  CHECK(growth < 0.2 * one_se3_per_step_MiB);
   CHECK(max_vars == 10);
   // Per state at most odometry, one loop edge and one position fix, plus the one marginal prior.
   CHECK(max_factors <= 3 * 10 + 1);

@@ -4,6 +4,14 @@
 // States X(k) (T_W_B), V(k) (v_W) and B(k) (IMU bias) at the measurement times, chained by an
 // ImuFactor and a BiasRandomWalkFactor between consecutive states, on the FixedLagSmoother: states
 // older than the window are marginalised, so per-update time and memory stay bounded over any run.
+// Why not the IncrementalSmoother: it keeps every variable it was given (it cannot marginalise),
+// so its memory and the tree it updates grow with the run; the fixed-lag window holds
+// window_states states and one marginal prior on the oldest one's blanket, whatever the run's
+// length, and an odometry-type estimator needs no more (no loop closures reach back past the
+// window). Measured over a 3600 s simulated room (benchmarks/fusion/bench_long_run): the window's
+// factors stay constant, the per-update time shows no trend, and the heap grows only by the
+// run-long records below (trajectory(), lidarLog(), gate().log(), a few hundred bytes per sweep)
+// and by the map until it covers the scene.
 //
 // Sources push measurements, the estimator owns time: a LiDAR sweep makes a state at its end time
 // once the IMU covers it (sweeps wait in a queue until then), and while no sweep comes the IMU alone
@@ -204,8 +212,6 @@ class Estimator {
   bool initialized_ = false;
   std::uint64_t next_state_ = 0;  // index of the next state
   EstimatorState last_;           // the newest state as last optimised
-  FactorGraph start_factors_;     // priors on the initial state, entered with the first IMU factor
-  Values start_values_;
   datasets::Trajectory trajectory_;
   std::vector<LidarRecord> lidar_log_;
   std::int64_t last_scan_end_ns_ = -1;
