@@ -9,7 +9,8 @@ target_include_directories(strata_frontends_fusion PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strata_frontends_fusion PUBLIC strata::core strata::factors strata_frontends_datasets
-  strata_frontends_lidar PRIVATE yaml-cpp)
+  strata_frontends_lidar strata_frontends_visual
+  strata_frontends_camera PRIVATE yaml-cpp)
 target_compile_definitions(strata_frontends_fusion PRIVATE
   STRATA_VLIO_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/config/vlio_default.yaml")
 strata_set_warnings(strata_frontends_fusion)

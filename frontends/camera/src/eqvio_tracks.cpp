@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/camera/eqvio_tracks.hpp>
@@ -44,6 +45,7 @@ EqvioTracks readEqvioTracks(const std::string& path) {
   int line_no = 0;
   std::map<std::string, double> meta;
   std::map<int, TrackFrame> frames;
+  std::vector<ImuSample> imu;
   while (std::getline(in, line)) {
     ++line_no;
     if (line_no == 1) continue;  // header
@@ -55,6 +57,20 @@ EqvioTracks readEqvioTracks(const std::string& path) {
       const std::string& key = f[20];
       if (key.rfind("camera_", 0) == 0 || key.rfind("T_ci_", 0) == 0 || key == "eqf.measurement_noise_variance_px")
         meta[key] = toDouble(f[21], key, where);
+    } else if (f[0] == "imu") {
+      ImuSample m;
+      m.t_ns = secondsToNs(toDouble(f[1], "t_abs", where));
+      for (int i = 0; i < 3; ++i) {
+        m.gyro[i] = toDouble(f[6 + i], "gyro", where);
+        m.accel[i] = toDouble(f[9 + i], "accel", where);
+      }
+      if (!imu.empty() && m.t_ns == imu.back().t_ns) {
+        std::cerr << "warning: repeated imu stamp kept once, " << where << "\n";
+        continue;
+      }
+      if (!imu.empty() && m.t_ns < imu.back().t_ns)
+        throw InputError("imu row goes back in time (" + std::to_string(m.t_ns) + " ns), " + where);
+      imu.push_back(m);
     } else if (f[0] == "vision_feature") {
       const int frame = static_cast<int>(toDouble(f[4], "frame_idx", where));
       const int id = static_cast<int>(toDouble(f[5], "landmark_id", where));
@@ -83,6 +99,7 @@ EqvioTracks readEqvioTracks(const std::string& path) {
     t.frames.push_back(std::move(fr));
   }
   if (t.frames.empty()) throw InputError("no vision_feature rows, " + path);
+  t.imu = std::move(imu);
   return t;
 }
 

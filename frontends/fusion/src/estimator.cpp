@@ -59,13 +59,6 @@ GatePolicy lidarGatePolicy() {
   return p;
 }
 
-struct Estimator::Prediction {
-  std::int64_t t_ns;
-  std::uint64_t k;
-  ImuPreintegrator pim;
-  ImuTrack track;
-};
-
 Estimator::Estimator(EstimatorParams params)
     : params_(std::move(params)),
       smoother_(smootherParams(params_)),
@@ -218,12 +211,24 @@ void Estimator::addLidarScan(datasets::LidarScan scan) {
 
 void Estimator::processReady() {
   if (!initialized_) return;
-  while (!pending_.empty() && last_imu_ns_ >= pending_.front().t_ns + pending_.front().endOffsetNs()) {
-    const datasets::LidarScan scan = std::move(pending_.front());
-    pending_.pop_front();
-    processScan(scan);
+  // Sweeps (at their end) and camera frames in time order, each once the IMU covers it.
+  const auto scanEnd = [&] { return pending_.front().t_ns + pending_.front().endOffsetNs(); };
+  for (;;) {
+    const bool scan = !pending_.empty() && last_imu_ns_ >= scanEnd();
+    const bool frame = !pending_frames_.empty() && last_imu_ns_ >= pending_frames_.front().t_ns;
+    if (frame && (!scan || pending_frames_.front().t_ns < scanEnd())) {
+      const VisualFrame f = std::move(pending_frames_.front());
+      pending_frames_.pop_front();
+      processFrame(f);
+    } else if (scan) {
+      const datasets::LidarScan s = std::move(pending_.front());
+      pending_.pop_front();
+      processScan(s);
+    } else {
+      break;
+    }
   }
-  if (pending_.empty() &&
+  if (pending_.empty() && pending_frames_.empty() &&
       last_imu_ns_ - last_.t_ns > static_cast<std::int64_t>(params_.max_state_interval_s * 1e9))
     addImuOnlyState(last_imu_ns_);
 }
@@ -240,7 +245,8 @@ Estimator::Prediction Estimator::predict(std::int64_t t_ns) {
   return p;
 }
 
-void Estimator::commit(const Prediction& p, const FactorGraph& source_factors) {
+void Estimator::commit(const Prediction& p, const FactorGraph& source_factors, const Values& source_values,
+                       const std::map<Key, std::int64_t>& source_stamps) {
   const std::uint64_t i = p.k - 1, j = p.k;
   FactorGraph g;
   g.emplace<ImuFactor>(X(i), V(i), X(j), V(j), B(i), p.pim);
@@ -250,13 +256,16 @@ void Estimator::commit(const Prediction& p, const FactorGraph& source_factors) {
   v.insert(X(j), p.track.back().pose);
   v.insert(V(j), p.track.back().velocity);
   v.insert(B(j), last_.bias);
+  v.insert(source_values);
   std::map<Key, std::int64_t> stamps{{X(j), p.t_ns}, {V(j), p.t_ns}, {B(j), p.t_ns}};
+  stamps.insert(source_stamps.begin(), source_stamps.end());
   if (i == 0) {
     g.add(start_factors_);
     v.insert(start_values_);
     for (Key k : {X(0), V(0), B(0)}) stamps[k] = trajectory_.front().t_ns;
   }
-  smoother_.update(g, v, stamps);
+  const FixedLagUpdateResult r = smoother_.update(g, v, stamps);
+  if (visual_ && !r.marginalized.empty()) visual_->onMarginalized(r.marginalized);
   last_.t_ns = p.t_ns;
   last_.nav.pose = smoother_.estimate<SE3>(X(j));
   last_.nav.velocity = smoother_.estimate<Vector3>(V(j));

@@ -1,6 +1,8 @@
 // PriorFactor<T>: a Gaussian prior on one variable, r = chart(Z⁻¹·X) for groups, r = x − z for
-// vectors.
+// vectors and scalars.
 #pragma once
+
+#include <type_traits>
 
 #include <strata/core/factor.hpp>
 #include <strata/factors/lie_chart.hpp>
@@ -18,7 +20,10 @@ class PriorFactor final : public NoiseModelFactor<Manifold<T>::kDim, T> {
   PriorFactor(Key key, const T& prior, const NoiseModel& noise) : Base(noise, {key}), prior_(prior) {}
 
   Residual evaluate(const T& x, JacobianT* H) const override {
-    if constexpr (detail::IsEigenVector<T>::value) {
+    if constexpr (std::is_floating_point_v<T>) {  // a scalar variable (inverse depth)
+      if (H) H->setIdentity();
+      return Residual(x - prior_);
+    } else if constexpr (detail::IsEigenVector<T>::value) {
       if (H) H->setIdentity();
       return x - prior_;
     } else {

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,6 +36,7 @@
 #include <strata/factors/imu_params.hpp>
 #include <strata/frontends/datasets/sensor_types.hpp>
 #include <strata/frontends/fusion/imu_propagation.hpp>
+#include <strata/frontends/fusion/visual_source.hpp>
 #include <strata/frontends/lidar/scan_registration.hpp>
 #include <strata/frontends/lidar/voxel_map.hpp>
 
@@ -117,6 +119,8 @@ struct EstimatorParams {
   bool gate_enabled = true;
   GatePolicy gate = lidarGatePolicy();
   LidarSourceParams lidar;
+  /// The visual source (visual_source.hpp); used once frames are added (needs its camera).
+  VisualSourceParams visual;
   StaticInitParams static_init;
   /// Without a sweep the IMU alone makes a state this often (bounds the IMU factors' length).
   double max_state_interval_s = 0.5;
@@ -167,6 +171,10 @@ class Estimator {
   /// InputError naming "lidar" and the stamp on a non-finite point or a sweep that does not end
   /// after the previous one; the estimator is unchanged then.
   void addLidarScan(datasets::LidarScan scan);
+  /// Adds one camera frame's features (visual_source.hpp); processed in time order with the
+  /// sweeps once the IMU covers it. InputError naming "visual" and the stamp on a non-finite pixel
+  /// or depth or a frame not after the previous one; std::logic_error without params.visual.camera.
+  void addVisualFrame(VisualFrame frame);
 
   bool initialized() const { return initialized_; }
   /// The newest state (throws std::logic_error before initialisation).
@@ -177,6 +185,11 @@ class Estimator {
   const FactorGate& gate() const { return gate_; }
   const std::vector<LidarRecord>& lidarLog() const { return lidar_log_; }
   const lidar::VoxelMap& map() const { return map_; }
+  /// One record per camera frame; how often the visual side was declared failed.
+  const std::vector<VisualRecord>& visualLog() const { return visual_log_; }
+  int visualFailures() const { return visual_failures_; }
+  /// Keyframes the visual source made states at (accepted or not).
+  int visualKeyframes() const { return visual_keyframes_; }
   const FixedLagSmoother& smoother() const { return smoother_; }
   int numStates() const { return static_cast<int>(next_state_); }
   /// Sweeps still waiting for IMU coverage.
@@ -188,11 +201,19 @@ class Estimator {
   void startAt(const EstimatorState& state, double accel_bias_sigma);
   void processReady();
   void processScan(const datasets::LidarScan& scan);
+  void processFrame(const VisualFrame& frame);
+  void afterVisualVerdict(bool accepted, VisualRecord& rec);
   void addImuOnlyState(std::int64_t t_ns);
-  struct Prediction;
+  struct Prediction {  // the IMU's prediction of a new state X(k) at t_ns
+    std::int64_t t_ns;
+    std::uint64_t k;
+    ImuPreintegrator pim;
+    ImuTrack track;
+  };
   Prediction predict(std::int64_t t_ns);
   FactorGraph gateRegistration(const lidar::PointCloud& source, const Prediction& p, LidarRecord& rec);
-  void commit(const Prediction& p, const FactorGraph& source_factors);
+  void commit(const Prediction& p, const FactorGraph& source_factors, const Values& source_values = {},
+              const std::map<Key, std::int64_t>& source_stamps = {});
   void recordWindow();
   void trimImu();
   void message(const std::string& text) const;
@@ -214,6 +235,13 @@ class Estimator {
   std::int64_t last_imu_ns_ = -1;
   bool lidar_silent_ = false, imu_gap_reported_ = false;
   int failed_registrations_ = 0;
+  // The visual source (processFrame, estimator.cpp).
+  std::optional<VisualSource> visual_;
+  std::deque<VisualFrame> pending_frames_;
+  std::vector<VisualRecord> visual_log_;
+  std::int64_t last_frame_ns_ = -1;
+  int visual_refused_ = 0, visual_failures_ = 0, visual_keyframes_ = 0;
+  bool visual_failed_ = false;
 };
 
 }  // namespace strata::fusion
