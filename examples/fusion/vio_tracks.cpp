@@ -21,11 +21,17 @@ int main(int argc, char** argv) {
   CLI::App app{"Visual-inertial estimator on a file of feature tracks (EqVIO format) + IMU"};
   std::string tracks_path, imu_config, imu_path, gt_path, out_dir;
   bool json = false;
+  fusion::EstimatorParams params;
+  double parallax_px = fusion::VisualSourceParams().keyframe_parallax_px;
   app.add_option("TRACKS", tracks_path, "feature-track file (EqVIO preprocessed csv)")->required();
   app.add_option("--imu-config", imu_config, "imu0/sensor.yaml (noise densities, T_BS)")->required();
   app.add_option("--imu", imu_path, "imu0/data.csv instead of the track file's imu rows");
   app.add_option("--groundtruth", gt_path, "ground truth csv (EuRoC / OpenVINS): start and ATE")->required();
   app.add_option("--out", out_dir, "write trajectory.tum, gate.csv and visual.csv here");
+  app.add_option("--window", params.window_states, "keyframes (states) in the fixed-lag window")
+      ->capture_default_str();
+  app.add_option("--keyframe-parallax", parallax_px, "median track parallax (px) that makes a keyframe")
+      ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&]() {
     const camera::EqvioTracks tracks = camera::readEqvioTracks(tracks_path);
@@ -34,7 +40,6 @@ int main(int argc, char** argv) {
     const datasets::GroundTruth gt = datasets::readGroundTruthCsv(gt_path);
     if (gt.states.empty()) throw examples::BadInput("no ground-truth states", gt_path);
 
-    fusion::EstimatorParams params;
     const datasets::ImuCalibration cal = datasets::readImuSensorYaml(imu_config);
     params.imu.gyro_noise_density = cal.params.gyro_noise_density;
     params.imu.accel_noise_density = cal.params.accel_noise_density;
@@ -42,6 +47,7 @@ int main(int argc, char** argv) {
     params.imu.accel_random_walk = cal.params.accel_random_walk;
     params.imu.T_B_S = cal.params.T_B_S;
     params.visual = fusion::tracksVisualParams(tracks);
+    params.visual.keyframe_parallax_px = parallax_px;
     params.on_message = [](const std::string& m) {
       if (m.rfind("lidar:", 0) != 0) std::cerr << m << "\n";  // no LiDAR here: its silence is expected
     };

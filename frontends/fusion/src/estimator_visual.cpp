@@ -71,7 +71,10 @@ void Estimator::processFrame(const VisualFrame& f) {
   // A frame within 1 ms of the newest state (e.g. a sweep's end) makes no state of its own: an
   // IMU factor over microseconds has no usable covariance.
   const bool after = f.t_ns > last_.t_ns + 1'000'000;
-  const bool keyframe = after && visual_->isKeyframe(f, rec.parallax_px);
+  int shared = 0;
+  const bool keyframe = after && visual_->isKeyframe(f, rec.parallax_px, shared);
+  const VisualSourceParams& vp = params_.visual;
+  rec.stationary = keyframe && shared >= vp.stationary_min_shared && rec.parallax_px < vp.stationary_parallax_px;
   if (!after) rec.note = "within 1 ms of the newest state";
   if (!keyframe || f.health != Health::kHealthy) {
     // Only the verdict: logged, and it advances the gate's hysteresis.
@@ -81,7 +84,7 @@ void Estimator::processFrame(const VisualFrame& f) {
     afterVisualVerdict(d.outcome == GateOutcome::kAccept, rec);
   } else {
     const Prediction p = predict(f.t_ns);
-    VisualSource::Batch batch = visual_->prepare(f, p.k, p.track.back().pose, smoother_.estimate());
+    VisualSource::Batch batch = visual_->prepare(f, p.k, p.track.back().pose, smoother_.estimate(), rec.stationary);
     in.key = X(p.k);
     for (const FactorPtr& fp : batch.factors) in.factors.push_back(fp);
     const GateDecision d = gate_.submit(in);
@@ -111,10 +114,10 @@ void Estimator::processFrame(const VisualFrame& f) {
 void writeVisualCsv(const std::string& path, const std::vector<VisualRecord>& log) {
   std::ofstream os(path);
   if (!os) throw InputError("cannot write the visual CSV, " + path);
-  os << "t_ns,state,keyframe,health,decision,features,observations,new_landmarks,depth_factors,outliers,"
+  os << "t_ns,state,keyframe,stationary,health,decision,features,observations,new_landmarks,depth_factors,outliers,"
         "landmarks,parallax_px,update_ms,note\n";
   for (const VisualRecord& r : log)
-    os << r.t_ns << ',' << r.state << ',' << (r.keyframe ? 1 : 0) << ',' << toString(r.health) << ','
+    os << r.t_ns << ',' << r.state << ',' << (r.keyframe ? 1 : 0) << ',' << (r.stationary ? 1 : 0) << ',' << toString(r.health) << ','
        << toString(r.outcome) << ',' << r.features << ',' << r.observations << ',' << r.new_landmarks << ','
        << r.depth_factors << ',' << r.outliers << ',' << r.landmarks << ',' << r.parallax_px << ','
        << r.update_ms << ',' << csvField(r.note) << '\n';

@@ -30,8 +30,9 @@ VisualSource::VisualSource(VisualSourceParams params) : params_(std::move(params
         "max_landmarks and failed_frames_to_declare must be positive, 0 < min_depth_m < max_depth_m");
 }
 
-bool VisualSource::isKeyframe(const VisualFrame& frame, double& parallax_px) const {
+bool VisualSource::isKeyframe(const VisualFrame& frame, double& parallax_px, int& shared_tracks) const {
   parallax_px = 0.0;
+  shared_tracks = 0;
   if (last_keyframe_t_ < 0) return true;
   const double dt = 1e-9 * static_cast<double>(frame.t_ns - last_keyframe_t_);
   if (dt < params_.keyframe_min_interval_s) return false;
@@ -40,6 +41,7 @@ bool VisualSource::isKeyframe(const VisualFrame& frame, double& parallax_px) con
     auto it = last_keyframe_px_.find(o.track);
     if (it != last_keyframe_px_.end()) d.push_back((o.px - it->second).norm());
   }
+  shared_tracks = static_cast<int>(d.size());
   if (!d.empty()) {
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     parallax_px = d[d.size() / 2];
@@ -84,7 +86,7 @@ std::optional<double> VisualSource::initialInverseDepth(const Track& t, const Va
 }
 
 VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_t state,
-                                          const SE3& T_W_B_pred, const Values& window) const {
+                                          const SE3& T_W_B_pred, const Values& window, bool stationary) const {
   if (!params_.camera) throw std::logic_error("VisualSource: no camera model in VisualSourceParams");
   const visual::Camera& cam = *params_.camera;
   const NoiseModel noise = defaultReprojectionNoise(params_.pixel_sigma);
@@ -93,6 +95,9 @@ VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_
   b.pending = std::make_shared<Batch::Pending>(
       Batch::Pending{tracks_, live_, landmark_track_, next_landmark_, {}, frame.t_ns});
   Batch::Pending& s = *b.pending;
+  if (stationary)
+    b.factors.emplace<PriorFactor<Vector3>>(V(state), Vector3::Zero(),
+                                            NoiseModel::isotropic(3, params_.stationary_velocity_sigma));
   for (const VisualObservation& o : frame.features) {
     s.keyframe_px[o.track] = o.px;
     const std::optional<Vector3> bearing = cam.unproject(o.px);

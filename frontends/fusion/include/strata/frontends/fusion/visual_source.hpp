@@ -76,6 +76,15 @@ struct VisualSourceParams {
   double min_depth_m = 0.1, max_depth_m = 200.0;
   /// σ of the prior on ρ (1/m) around ρ₀: weak against a few pixels of parallax.
   double inverse_depth_prior_sigma = 0.5;
+  /// Zero-velocity detection (as OpenVINS' zero-velocity update, from the image instead of the
+  /// IMU): at least stationary_min_shared tracks shared with the last keyframe whose median moved
+  /// less than stationary_parallax_px make a zero-velocity prior of σ stationary_velocity_sigma
+  /// (m/s). At rest the landmarks' depths are unobservable and the IMU alone drifts; 0.5 px is
+  /// 1 mrad at f = 458 px, so a rotation or a translation of more than a few mm/s at 3 m is never
+  /// taken for rest. 0 disables it.
+  double stationary_parallax_px = 0.5;
+  int stationary_min_shared = 8;
+  double stationary_velocity_sigma = 0.01;
   /// Live landmarks at most (new tracks wait when full): bounds the cost of one update.
   int max_landmarks = 120;
   /// Consecutive frames the gate refused after which the visual side is declared failed: its
@@ -90,6 +99,7 @@ struct VisualRecord {
   bool keyframe = false;
   Health health = Health::kHealthy;
   GateOutcome outcome = GateOutcome::kReject;
+  bool stationary = false;  ///< a zero-velocity prior entered
   int features = 0, observations = 0, new_landmarks = 0, depth_factors = 0, outliers = 0;
   int landmarks = 0;  ///< live landmarks after the frame
   double parallax_px = 0.0;
@@ -97,7 +107,7 @@ struct VisualRecord {
   std::string note;
 };
 
-/// Header + one line per frame: t_ns,state,keyframe,health,decision,features,observations,
+/// Header + one line per frame: t_ns,state,keyframe,stationary,health,decision,features,observations,
 /// new_landmarks,depth_factors,outliers,landmarks,parallax_px,update_ms,note (vio-report.md).
 /// InputError naming the path when it cannot be written.
 void writeVisualCsv(const std::string& path, const std::vector<VisualRecord>& log);
@@ -107,8 +117,8 @@ class VisualSource {
   /// Throws std::invalid_argument on inconsistent parameters.
   explicit VisualSource(VisualSourceParams params);
 
-  /// Step 1; also returns the median parallax against the last keyframe.
-  bool isKeyframe(const VisualFrame& frame, double& parallax_px) const;
+  /// Step 1; also returns the median parallax against the last keyframe and the tracks shared.
+  bool isKeyframe(const VisualFrame& frame, double& parallax_px, int& shared) const;
 
   struct Batch {
     FactorGraph factors;
@@ -121,8 +131,10 @@ class VisualSource {
   /// Step 2 for the keyframe `frame` that becomes state X(state) at the predicted body pose;
   /// `window` holds the smoother's current estimate (poses of the older keyframes, landmarks).
   /// Changes nothing until accept().
+  /// A keyframe whose shared tracks moved less than stationary_parallax_px adds a zero-velocity
+  /// prior on V(state) (`stationary`).
   Batch prepare(const VisualFrame& frame, std::uint64_t state, const SE3& T_W_B_predicted,
-                const Values& window) const;
+                const Values& window, bool stationary = false) const;
   /// The batch entered the estimator: its tracks and landmarks become the source's state.
   void accept(Batch& batch);
   /// Variables the smoother marginalised: landmarks with them leave, observations of keyframes.
