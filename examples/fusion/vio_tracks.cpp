@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
     const datasets::Trajectory& traj = estimator.trajectory();
     datasets::EvaluationOptions eo;
     eo.alignment = datasets::Alignment::PosYaw;
-    const datasets::EvaluationResult ev = datasets::evaluateTrajectory(datasets::toTrajectory(gt.states), traj, eo);
+    const datasets::EvaluationResult ev =
+        datasets::evaluateTrajectory(datasets::toTrajectory(gt.states), traj, eo);
     if (!out_dir.empty()) {
       fs::create_directories(out_dir);
       datasets::writeTum((fs::path(out_dir) / "trajectory.tum").string(), traj);

@@ -20,7 +20,8 @@ std::string csvField(std::string s) {
 }  // namespace
 
 void Estimator::addVisualFrame(VisualFrame frame) {
-  if (!params_.visual.camera) throw std::logic_error("Estimator::addVisualFrame: params.visual.camera is not set");
+  if (!params_.visual.camera)
+    throw std::logic_error("Estimator::addVisualFrame: params.visual.camera is not set");
   if (last_frame_ns_ >= 0 && frame.t_ns <= last_frame_ns_)
     throw InputError("visual: " + frameText(frame.t_ns) + " is not after the previous one (" +
                      std::to_string(last_frame_ns_) + " ns), frame refused");
@@ -51,9 +52,9 @@ void Estimator::afterVisualVerdict(bool accepted, VisualRecord& rec) {
   visual_failed_ = true;
   ++visual_failures_;
   visual_->reset();
-  message("visual: declared failed at " + std::to_string(rec.t_ns) + " ns after " + std::to_string(visual_refused_) +
-          " refused frames (last: " + toString(rec.health) + (rec.note.empty() ? "" : ", " + rec.note) +
-          "): the states continue on the other sources");
+  message("visual: declared failed at " + std::to_string(rec.t_ns) + " ns after " +
+          std::to_string(visual_refused_) + " refused frames (last: " + toString(rec.health) +
+          (rec.note.empty() ? "" : ", " + rec.note) + "): the states continue on the other sources");
   rec.note = "declared failed";
 }
 
@@ -74,7 +75,8 @@ void Estimator::processFrame(const VisualFrame& f) {
   int shared = 0;
   const bool keyframe = after && visual_->isKeyframe(f, rec.parallax_px, shared);
   const VisualSourceParams& vp = params_.visual;
-  rec.stationary = keyframe && shared >= vp.stationary_min_shared && rec.parallax_px < vp.stationary_parallax_px;
+  rec.stationary =
+      keyframe && shared >= vp.stationary_min_shared && rec.parallax_px < vp.stationary_parallax_px;
   if (!after) rec.note = "within 1 ms of the newest state";
   if (!keyframe || f.health != Health::kHealthy) {
     // Only the verdict: logged, and it advances the gate's hysteresis.
@@ -84,7 +86,8 @@ void Estimator::processFrame(const VisualFrame& f) {
     afterVisualVerdict(d.outcome == GateOutcome::kAccept, rec);
   } else {
     const Prediction p = predict(f.t_ns);
-    VisualSource::Batch batch = visual_->prepare(f, p.k, p.track.back().pose, smoother_.estimate(), rec.stationary);
+    VisualSource::Batch batch =
+        visual_->prepare(f, p.k, p.track.back().pose, smoother_.estimate(), rec.stationary);
     in.key = X(p.k);
     for (const FactorPtr& fp : batch.factors) in.factors.push_back(fp);
     const GateDecision d = gate_.submit(in);
@@ -114,13 +117,14 @@ void Estimator::processFrame(const VisualFrame& f) {
 void writeVisualCsv(const std::string& path, const std::vector<VisualRecord>& log) {
   std::ofstream os(path);
   if (!os) throw InputError("cannot write the visual CSV, " + path);
-  os << "t_ns,state,keyframe,stationary,health,decision,features,observations,new_landmarks,depth_factors,outliers,"
+  os << "t_ns,state,keyframe,stationary,health,decision,features,observations,new_landmarks,depth_factors,"
+        "outliers,"
         "landmarks,parallax_px,update_ms,note\n";
   for (const VisualRecord& r : log)
-    os << r.t_ns << ',' << r.state << ',' << (r.keyframe ? 1 : 0) << ',' << (r.stationary ? 1 : 0) << ',' << toString(r.health) << ','
-       << toString(r.outcome) << ',' << r.features << ',' << r.observations << ',' << r.new_landmarks << ','
-       << r.depth_factors << ',' << r.outliers << ',' << r.landmarks << ',' << r.parallax_px << ','
-       << r.update_ms << ',' << csvField(r.note) << '\n';
+    os << r.t_ns << ',' << r.state << ',' << (r.keyframe ? 1 : 0) << ',' << (r.stationary ? 1 : 0) << ','
+       << toString(r.health) << ',' << toString(r.outcome) << ',' << r.features << ',' << r.observations
+       << ',' << r.new_landmarks << ',' << r.depth_factors << ',' << r.outliers << ',' << r.landmarks << ','
+       << r.parallax_px << ',' << r.update_ms << ',' << csvField(r.note) << '\n';
   if (!os) throw InputError("cannot write the visual CSV, " + path);
 }
 

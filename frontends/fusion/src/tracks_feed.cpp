@@ -21,7 +21,8 @@ std::vector<VisualFrame> framesFromTracks(const camera::EqvioTracks& tracks, int
     VisualFrame f;
     f.t_ns = tf.t_ns;
     for (const camera::FeatureObservation& o : tf.features)
-      f.features.push_back({o.landmark, Vector2(k.fx * o.normalized.x() + k.cx, k.fy * o.normalized.y() + k.cy)});
+      f.features.push_back(
+          {o.landmark, Vector2(k.fx * o.normalized.x() + k.cx, k.fy * o.normalized.y() + k.cy)});
     if (static_cast<int>(f.features.size()) < min_features) {
       f.health = Health::kFailed;
       f.reason = std::to_string(f.features.size()) + " features < " + std::to_string(min_features);
@@ -44,7 +45,8 @@ TracksFeedResult feedTracks(const std::vector<VisualFrame>& frames, const std::v
   };
   for (const VisualFrame& f : frames) {
     if (f.t_ns <= t_start_ns) continue;
-    for (; i < imu.size() && imu[i].t_ns <= f.t_ns; ++i, ++r.imu_samples) timed([&] { estimator.addImu(imu[i]); });
+    for (; i < imu.size() && imu[i].t_ns <= f.t_ns; ++i, ++r.imu_samples)
+      timed([&] { estimator.addImu(imu[i]); });
     timed([&] { estimator.addVisualFrame(f); });
     ++r.frames;
   }

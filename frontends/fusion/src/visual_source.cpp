@@ -26,7 +26,8 @@ VisualSource::VisualSource(VisualSourceParams params) : params_(std::move(params
       !(p.inverse_depth_prior_sigma > 0.0) || p.max_landmarks < 1 || p.failed_frames_to_declare < 1 ||
       !(p.min_depth_m > 0.0) || !(p.max_depth_m > p.min_depth_m))
     throw std::invalid_argument(
-        "VisualSourceParams: pixel_sigma, keyframe_max_interval_s, default_depth_m, inverse_depth_prior_sigma, "
+        "VisualSourceParams: pixel_sigma, keyframe_max_interval_s, default_depth_m, "
+        "inverse_depth_prior_sigma, "
         "max_landmarks and failed_frames_to_declare must be positive, 0 < min_depth_m < max_depth_m");
 }
 
@@ -46,7 +47,8 @@ bool VisualSource::isKeyframe(const VisualFrame& frame, double& parallax_px, int
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     parallax_px = d[d.size() / 2];
   }
-  const double shared = static_cast<double>(d.size()) / static_cast<double>(std::max<std::size_t>(1, last_keyframe_px_.size()));
+  const double shared =
+      static_cast<double>(d.size()) / static_cast<double>(std::max<std::size_t>(1, last_keyframe_px_.size()));
   return dt >= params_.keyframe_max_interval_s || shared < params_.keyframe_min_shared_ratio ||
          parallax_px >= params_.keyframe_parallax_px;
 }
@@ -86,7 +88,8 @@ std::optional<double> VisualSource::initialInverseDepth(const Track& t, const Va
 }
 
 VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_t state,
-                                          const SE3& T_W_B_pred, const Values& window, bool stationary) const {
+                                          const SE3& T_W_B_pred, const Values& window,
+                                          bool stationary) const {
   if (!params_.camera) throw std::logic_error("VisualSource: no camera model in VisualSourceParams");
   const visual::Camera& cam = *params_.camera;
   const NoiseModel noise = defaultReprojectionNoise(params_.pixel_sigma);
@@ -108,12 +111,13 @@ VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_
       // A live landmark: one reprojection factor, gated against the prediction.
       const TrackObs& h = t.obs.front();
       const double rho = window.at<double>(D(t.landmark));
-      if (reprojectionError(h, rho, window.at<SE3>(X(h.state)), T_W_B_pred, o.px) > params_.max_prediction_error_px) {
+      if (reprojectionError(h, rho, window.at<SE3>(X(h.state)), T_W_B_pred, o.px) >
+          params_.max_prediction_error_px) {
         ++b.outliers;
         continue;
       }
-      b.factors.emplace<InverseDepthReprojectionFactor<visual::Camera>>(X(h.state), X(state), D(t.landmark), h.bearing,
-                                                                        o.px, cam, params_.T_B_C, noise);
+      b.factors.emplace<InverseDepthReprojectionFactor<visual::Camera>>(
+          X(h.state), X(state), D(t.landmark), h.bearing, o.px, cam, params_.T_B_C, noise);
       t.obs.push_back(obs);
       ++b.observations;
       continue;
@@ -128,7 +132,8 @@ VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_
     bool consistent = true;
     for (std::size_t i = 1; i < t.obs.size() && consistent; ++i) {
       const SE3 T_W_Bt = t.obs[i].state == state ? T_W_B_pred : window.at<SE3>(X(t.obs[i].state));
-      consistent = reprojectionError(h, *rho0, T_W_Bh, T_W_Bt, t.obs[i].px) <= params_.max_prediction_error_px;
+      consistent =
+          reprojectionError(h, *rho0, T_W_Bh, T_W_Bt, t.obs[i].px) <= params_.max_prediction_error_px;
     }
     if (!consistent) {
       // The track disagrees with itself under the estimated motion: start it again here.
@@ -145,9 +150,8 @@ VisualSource::Batch VisualSource::prepare(const VisualFrame& frame, std::uint64_
       ++b.depth_factors;
     }
     for (std::size_t i = 1; i < t.obs.size(); ++i) {
-      b.factors.emplace<InverseDepthReprojectionFactor<visual::Camera>>(X(h.state), X(t.obs[i].state), D(j),
-                                                                        h.bearing, t.obs[i].px, cam, params_.T_B_C,
-                                                                        noise);
+      b.factors.emplace<InverseDepthReprojectionFactor<visual::Camera>>(
+          X(h.state), X(t.obs[i].state), D(j), h.bearing, t.obs[i].px, cam, params_.T_B_C, noise);
       ++b.observations;
     }
     t.landmark = j;
@@ -196,7 +200,8 @@ void VisualSource::onMarginalized(const std::vector<Key>& keys) {
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     auto& obs = it->second.obs;
     if (it->second.landmark < 0)
-      obs.erase(std::remove_if(obs.begin(), obs.end(), [&](const TrackObs& o) { return states.count(o.state) > 0; }),
+      obs.erase(std::remove_if(obs.begin(), obs.end(),
+                               [&](const TrackObs& o) { return states.count(o.state) > 0; }),
                 obs.end());
     if (obs.empty() && it->second.landmark < 0)
       it = tracks_.erase(it);

@@ -21,7 +21,8 @@ VisualSourceParams tracksVisualParams(const camera::EqvioTracks& tracks);
 
 /// One VisualFrame per file frame: normalised coordinates → pixels through the file's intrinsics;
 /// health failed when fewer than min_features are tracked.
-std::vector<VisualFrame> framesFromTracks(const camera::EqvioTracks& tracks, int min_features = kMinTrackFeatures);
+std::vector<VisualFrame> framesFromTracks(const camera::EqvioTracks& tracks,
+                                          int min_features = kMinTrackFeatures);
 
 struct TracksFeedResult {
   std::size_t frames = 0, imu_samples = 0;

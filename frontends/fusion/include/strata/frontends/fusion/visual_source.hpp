@@ -10,8 +10,8 @@
 // Per frame (the estimator calls these in time order):
 //   1. keyframe? — the first frame, then when the median pixel displacement of the tracks shared
 //      with the last keyframe reaches keyframe_parallax_px, less than keyframe_min_shared_ratio of the
-//      last keyframe's tracks are still seen, or keyframe_max_interval_s has passed (VINS-Mono's rule, plus a time bound);
-//      only keyframes make states;
+//      last keyframe's tracks are still seen, or keyframe_max_interval_s has passed (VINS-Mono's rule, plus a
+//      time bound); only keyframes make states;
 //   2. prepare() — for a keyframe: observations of live landmarks become reprojection factors
 //      (gated against the IMU prediction: the frontend's outliers and track jumps stay out); a
 //      track seen in two keyframes of the window becomes a landmark: host = its oldest observation
@@ -41,10 +41,10 @@
 namespace strata::fusion {
 
 struct VisualObservation {
-  int track = 0;                      ///< the frontend's track id (stable while tracked)
-  Vector2 px = Vector2::Zero();       ///< pixel in the camera model
-  double depth_m = 0.0;               ///< LiDAR range along the bearing from the camera; 0: none
-  double depth_sigma_m = 0.0;         ///< its standard deviation (> 0 when depth_m is given)
+  int track = 0;                 ///< the frontend's track id (stable while tracked)
+  Vector2 px = Vector2::Zero();  ///< pixel in the camera model
+  double depth_m = 0.0;          ///< LiDAR range along the bearing from the camera; 0: none
+  double depth_sigma_m = 0.0;    ///< its standard deviation (> 0 when depth_m is given)
 };
 
 struct VisualFrame {
@@ -153,7 +153,7 @@ class VisualSource {
     double depth_m, depth_sigma_m;
   };
   struct Track {
-    std::vector<TrackObs> obs;  // keyframe observations in the window, oldest first
+    std::vector<TrackObs> obs;   // keyframe observations in the window, oldest first
     std::int64_t landmark = -1;  // D(landmark) while live
   };
 
@@ -164,7 +164,7 @@ class VisualSource {
 
   VisualSourceParams params_;
   std::map<int, Track> tracks_;
-  std::set<std::int64_t> live_;               // live landmark ids
+  std::set<std::int64_t> live_;                 // live landmark ids
   std::map<std::int64_t, int> landmark_track_;  // landmark → track
   std::int64_t next_landmark_ = 0;
   std::map<int, Vector2> last_keyframe_px_;
