@@ -2,9 +2,10 @@
 //          [--init groundtruth|static] [--duration S] [--json]
 // The IMU-centric estimator (frontends/fusion) on a dataset in the EuRoC layout (simulate's output
 // or a real EuRoC folder with a lidar0/). Writes DIR/trajectory.tum (T_W_B of every state),
-// DIR/gate.csv (the gate's decision per sweep) and DIR/updates.csv (per sweep: decision, times,
-// map size, resident memory); a progress line on stderr. With ground truth: ATE after position +
-// yaw alignment, and the drift with the first estimated pose put on the first ground-truth pose.
+// DIR/gate.csv (the gate's decision per sweep and camera frame), DIR/updates.csv (per sweep:
+// decision, times, map size, resident memory) and, with the camera, DIR/visual.csv (per frame); a progress
+// line on stderr. With ground truth: ATE after position + yaw alignment, and the drift with the first
+// estimated pose put on the first ground-truth pose.
 #include <unistd.h>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include <cli.hpp>
 #include <strata/core/errors.hpp>
@@ -21,6 +23,7 @@
 #include <strata/frontends/datasets/trajectory_eval.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <strata/frontends/fusion/estimator_config.hpp>
+#include <strata/frontends/fusion/image_feed.hpp>
 
 using namespace strata;
 namespace fs = std::filesystem;
@@ -52,12 +55,12 @@ Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"IMU-centric LiDAR-inertial estimator (visual source: not yet)"};
+  CLI::App app{"IMU-centric estimator: LiDAR-, visual- or visual-LiDAR-inertial"};
   std::string root, mode = "lio", config_path, out_dir = "vlio_out", gate = "on", init;
   double duration_s = 0.0;
   bool json = false;
   app.add_option("DATASET_DIR", root, "dataset folder (holding mav0/, or mav0 itself)")->required();
-  app.add_option("--mode", mode, "lio | vio | fused (only lio until the visual source lands)");
+  app.add_option("--mode", mode, "lio (IMU + LiDAR) | vio (IMU + camera) | fused (IMU + camera + LiDAR)");
   app.add_option("--config", config_path, "YAML configuration (keys: " + fusion::defaultConfigPath() + ")");
   app.add_option("--out", out_dir, "output folder (default vlio_out)");
   app.add_option("--gate", gate, "on | off: off enters every registration with its full information");
@@ -65,10 +68,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "process only the first S seconds of sweeps (0: all)");
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&]() {
-    if (mode == "vio" || mode == "fused")
-      throw examples::BadInput("--mode " + mode + " needs the visual source, which is not built yet",
-                               "--mode");
-    if (mode != "lio") throw examples::BadInput("unknown mode '" + mode + "' (lio, vio, fused)", "--mode");
+    if (mode != "lio" && mode != "vio" && mode != "fused")
+      throw examples::BadInput("unknown mode '" + mode + "' (lio, vio, fused)", "--mode");
     if (gate != "on" && gate != "off") throw examples::BadInput("must be on or off", "--gate");
     const datasets::EurocDataset data = datasets::loadEuroc(root);
     if (data.imu.empty()) throw examples::BadInput("no IMU samples (imu0/data.csv)", root);
@@ -78,13 +79,26 @@ int main(int argc, char** argv) {
       throw examples::BadInput("must be groundtruth or static", "--init");
     if (init == "groundtruth" && !has_truth)
       throw examples::BadInput("the dataset has no state_groundtruth_estimate0/", "--init groundtruth");
-    if (data.lidar0.empty()) std::cerr << "warning: no lidar0/ sweeps: the states run on the IMU alone\n";
+    const bool use_camera = mode != "lio", use_lidar = mode != "vio";
+    if (use_camera && data.cam0.empty())
+      throw examples::BadInput("--mode " + mode + " needs cam0/ images", root);
+    if (use_lidar && data.lidar0.empty())
+      std::cerr << "warning: no lidar0/ sweeps: the states run on the " << (use_camera ? "camera and " : "")
+                << "IMU alone\n";
 
     fusion::EstimatorParams params = fusion::datasetParams(data, root);
     if (!config_path.empty()) fusion::applyConfig(config_path, params);
     if (gate == "off") params.gate_enabled = false;
+    if (use_camera) params.visual = fusion::datasetVisualParams(data, root);
+    if (!use_lidar) {  // no LiDAR in this mode: its silence is expected
+      params.on_message = [](const std::string& m) {
+        if (m.rfind("lidar:", 0) != 0) std::cerr << m << "\n";
+      };
+    }
     fs::create_directories(out_dir);
     fusion::Estimator estimator(params);
+    std::optional<fusion::ImageFrontend> frontend;
+    if (use_camera) frontend.emplace(*params.visual.camera, params.visual.T_B_C);
 
     // The initial state: the ground truth at the first sweep's start (or the first IMU sample).
     if (init == "groundtruth") {
@@ -104,8 +118,10 @@ int main(int argc, char** argv) {
     const auto wall0 = std::chrono::steady_clock::now();
     std::size_t log_seen = 0;
     fusion::FeedOptions feed;
-    if (duration_s > 0.0 && !data.lidar0.empty())
-      feed.t_stop_ns = data.lidar0.front().t_ns + static_cast<std::int64_t>(duration_s * 1e9);
+    if (duration_s > 0.0)
+      feed.t_stop_ns =
+          (use_lidar && !data.lidar0.empty() ? data.lidar0.front().t_ns : data.imu.front().t_ns) +
+          static_cast<std::int64_t>(duration_s * 1e9);
     feed.after_sweep = [&](std::size_t sweeps) {
       for (; log_seen < estimator.lidarLog().size(); ++log_seen) {
         const fusion::LidarRecord& r = estimator.lidarLog()[log_seen];
@@ -120,7 +136,10 @@ int main(int argc, char** argv) {
                   << ", " << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
                   << std::defaultfloat;
     };
-    const fusion::FeedResult fed = fusion::feedDataset(data, root, estimator, feed);
+    fusion::ImageFeedOptions image_feed{feed, use_lidar, use_camera};
+    const fusion::FeedResult fed =
+        use_camera ? fusion::feedDatasetWithImages(data, root, estimator, &*frontend, image_feed)
+                   : fusion::feedDataset(data, root, estimator, feed);
     const double estimator_s = fed.estimator_s;
     const std::size_t scans_done = fed.sweeps;
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -130,6 +149,8 @@ int main(int argc, char** argv) {
     const datasets::Trajectory& traj = estimator.trajectory();
     datasets::writeTum((fs::path(out_dir) / "trajectory.tum").string(), traj);
     estimator.gate().writeCsv((fs::path(out_dir) / "gate.csv").string());
+    if (use_camera)
+      fusion::writeVisualCsv((fs::path(out_dir) / "visual.csv").string(), estimator.visualLog());
     updates.close();
     if (!updates) throw std::runtime_error("write failed, " + (fs::path(out_dir) / "updates.csv").string());
 
@@ -141,7 +162,20 @@ int main(int argc, char** argv) {
       accepted += r.outcome == GateOutcome::kAccept;
       failed += !r.registered;
     }
-    for (const GateRecord& g : estimator.gate().log()) degenerate += !g.withheld.empty();
+    int visual_rejected = 0;
+    for (const GateRecord& g : estimator.gate().log()) {
+      degenerate += !g.withheld.empty();
+      visual_rejected += g.source == "visual" && g.outcome == GateOutcome::kReject;
+    }
+    double max_displacement = 0.0;  // from the first pose (a run at rest should stay there)
+    for (const datasets::StampedPose& p : traj)
+      max_displacement =
+          std::max(max_displacement, (p.T_W_B.translation() - traj.front().T_W_B.translation()).norm());
+    if (use_camera)
+      std::cout << "visual: " << estimator.visualLog().size() << " frames, " << estimator.visualKeyframes()
+                << " keyframes, " << visual_rejected << " refused by the gate, declared failed "
+                << estimator.visualFailures() << " times; largest distance from the first pose "
+                << max_displacement << " m\n";
     const double data_s = 1e-9 * static_cast<double>(traj.back().t_ns - traj.front().t_ns);
     examples::JsonObject o;
     std::cout << "states " << traj.size() << ", sweeps " << scans_done << " (accepted " << accepted
@@ -167,14 +201,19 @@ int main(int argc, char** argv) {
     if (json) {
       o.add("ate_m", ate).add("final_drift_m", drift.final_m).add("max_error_m", max_err);
       o.add("keyframes", estimator.numStates()).add("lidar_rejected", rejected).add("lidar_partial", partial);
-      o.add("visual_rejected", 0).add("time_s", estimator_s).add("realtime_factor", data_s / estimator_s);
+      o.add("visual_rejected", visual_rejected)
+          .add("time_s", estimator_s)
+          .add("realtime_factor", data_s / estimator_s);
       o.add("lidar_accepted", accepted)
           .add("lidar_registration_failed", failed)
           .add("lidar_degenerate", degenerate);
       o.add("max_horizontal_error_m", drift.max_horizontal_m)
           .add("max_vertical_error_m", drift.max_vertical_m);
       o.add("final_horizontal_drift_m", drift.final_horizontal_m).add("wall_time_s", wall_s);
-      o.add("rss_mb", residentMb()).add("init", init).add("gate", gate);
+      o.add("rss_mb", residentMb()).add("init", init).add("gate", gate).add("mode", mode);
+      o.add("visual_keyframes", estimator.visualKeyframes())
+          .add("visual_failures", estimator.visualFailures());
+      o.add("max_displacement_m", max_displacement);
       std::cout << o.str() << "\n";
     }
     return 0;
