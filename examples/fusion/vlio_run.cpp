@@ -56,7 +56,7 @@ Drift driftFromStart(const datasets::GroundTruth& gt, const datasets::Trajectory
 
 int main(int argc, char** argv) {
   CLI::App app{"IMU-centric estimator: LiDAR-, visual- or visual-LiDAR-inertial"};
-  std::string root, mode = "lio", config_path, out_dir = "vlio_out", gate = "on", init;
+  std::string root, mode = "lio", lidar_depth = "on", config_path, out_dir = "vlio_out", gate = "on", init;
   double duration_s = 0.0;
   bool json = false;
   app.add_option("DATASET_DIR", root, "dataset folder (holding mav0/, or mav0 itself)")->required();
@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (default vlio_out)");
   app.add_option("--gate", gate, "on | off: off enters every registration with its full information");
   app.add_option("--init", init, "groundtruth | static (default: groundtruth when the dataset has one)");
+  app.add_option("--lidar-depth", lidar_depth, "on | off: LiDAR depth of the features (fused mode)");
   app.add_option("--duration", duration_s, "process only the first S seconds of sweeps (0: all)");
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&]() {
@@ -98,7 +99,11 @@ int main(int argc, char** argv) {
     fs::create_directories(out_dir);
     fusion::Estimator estimator(params);
     std::optional<fusion::ImageFrontend> frontend;
-    if (use_camera) frontend.emplace(*params.visual.camera, params.visual.T_B_C);
+    if (lidar_depth != "on" && lidar_depth != "off")
+      throw examples::BadInput("must be on or off", "--lidar-depth");
+    fusion::ImageFrontendParams frontend_params;
+    if (lidar_depth == "off") frontend_params.max_depth_age_s = -1.0;
+    if (use_camera) frontend.emplace(*params.visual.camera, params.visual.T_B_C, frontend_params);
 
     // The initial state: the ground truth at the first sweep's start (or the first IMU sample).
     if (init == "groundtruth") {

@@ -40,7 +40,7 @@ VisualFrame ImageFrontend::process(const cv::Mat& grey, std::int64_t t_ns) {
   const visual::FrameTracks& tracks = tracker_.track(grey, t_ns, grey);
   const visual::ImageQuality quality = visual::measureImageQuality(grey, tracker_.validMask());
   const visual::VisualHealth h = visual::assessHealth(tracks, camera_, &quality, {}, params_.health);
-  const bool depth = sweep_end_ns_ >= 0 &&
+  const bool depth = sweep_end_ns_ >= 0 && params_.max_depth_age_s >= 0.0 &&
                      std::abs(1e-9 * static_cast<double>(t_ns - sweep_end_ns_)) <= params_.max_depth_age_s;
   VisualFrame f;
   f.t_ns = t_ns;

@@ -22,7 +22,7 @@ struct VisualSource::Batch::Pending {
 
 VisualSource::VisualSource(VisualSourceParams params) : params_(std::move(params)) {
   const VisualSourceParams& p = params_;
-  if (!(p.pixel_sigma > 0.0) || !(p.keyframe_max_interval_s > 0.0) || !(p.default_depth_m > 0.0) ||
+  if (!(p.pixel_sigma > 0.0) || !(p.keyframe_max_interval_s > 0.0) || !(p.default_depth_m >= 0.0) ||
       !(p.inverse_depth_prior_sigma > 0.0) || p.max_landmarks < 1 || p.failed_frames_to_declare < 1 ||
       !(p.min_depth_m > 0.0) || !(p.max_depth_m > p.min_depth_m))
     throw std::invalid_argument(
@@ -76,7 +76,9 @@ std::optional<double> VisualSource::initialInverseDepth(const Track& t, const Va
   const SE3 T_W_Ck = T_W_B_k * params_.T_B_C;
   const Vector3 dh = T_W_Ch.rotation() * h.bearing, dk = T_W_Ck.rotation() * k.bearing;
   const double cos_par = std::clamp(dh.dot(dk), -1.0, 1.0);
-  if (std::acos(cos_par) < params_.min_parallax_deg * M_PI / 180.0) return 1.0 / params_.default_depth_m;
+  if (std::acos(cos_par) < params_.min_parallax_deg * M_PI / 180.0)
+    return params_.default_depth_m > 0.0 ? std::optional<double>(1.0 / params_.default_depth_m)
+                                         : std::nullopt;
   const Vector3 c = T_W_Ck.translation() - T_W_Ch.translation();
   // [dh·dh  −dh·dk; dh·dk  −dk·dk] [s_h; s_k] = [dh·c; dk·c]
   const double a = 1.0, b = -cos_par, e = cos_par, f = -1.0;

@@ -21,6 +21,7 @@ struct ImageFrontendParams {
   visual::LidarDepthOptions depth;
   /// LiDAR depth is looked up in the newest sweep only when it ended within this long of the image
   /// (the sweep is used as it was taken, through the static T_C_L: at 1 m/s, 0.05 s is 5 cm).
+  /// Negative: no LiDAR depth.
   double max_depth_age_s = 0.05;
 };
 

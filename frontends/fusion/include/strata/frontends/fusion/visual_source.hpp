@@ -72,6 +72,7 @@ struct VisualSourceParams {
   double max_prediction_error_px = 10.0;
   /// Landmark initialisation (step 2).
   double min_parallax_deg = 1.0;
+  /// ρ₀ = 1/default_depth_m for a landmark without parallax (0: such tracks wait for parallax).
   double default_depth_m = 5.0;
   double min_depth_m = 0.1, max_depth_m = 200.0;
   /// σ of the prior on ρ (1/m) around ρ₀: weak against a few pixels of parallax.
