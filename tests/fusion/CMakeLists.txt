@@ -6,3 +6,8 @@ strata_add_test(test_estimator_sim test_estimator_sim.cpp LIBS strata_frontends_
 strata_add_test(test_gate_covariance test_gate_covariance.cpp LIBS strata_frontends_fusion)
 strata_add_test(test_gate_confusion test_gate_confusion.cpp LIBS strata_frontends_fusion)
 strata_add_test(test_estimator_faults test_estimator_faults.cpp LIBS strata_frontends_fusion)
+strata_add_test(test_visual_source test_visual_source.cpp LIBS strata_frontends_fusion)
+strata_add_test(test_vio_tracks test_vio_tracks.cpp LIBS strata_frontends_fusion)
+if(TARGET vio_tracks)
+  add_dependencies(test_vio_tracks vio_tracks)
+endif()
