@@ -38,5 +38,8 @@ if(STRATA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(STRATA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(StrataInstall)

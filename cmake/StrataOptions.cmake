@@ -5,6 +5,7 @@ option(STRATA_BUILD_BENCHMARKS "Build the benchmarks (needs Ceres, Google Benchm
 option(STRATA_BUILD_FRONTENDS "Build the sensor frontends (need PCL, yaml-cpp, zlib)" ON)
 option(STRATA_WERROR "Treat warnings as errors on Strata's code" ON)
 option(STRATA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STRATA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; with STRATA_SANITIZE for ASan + UBSan)" OFF)
 option(STRATA_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 
 # strata_set_warnings(target): -Wall -Wextra (-Werror) on our code, never on third-party headers,
@@ -13,7 +14,7 @@ function(strata_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   if(STRATA_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
-    if(STRATA_SANITIZE)
+    if(STRATA_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++ (std::regex,
       # std::function) once ASan instruments them; keep the warning, not the error, there.
       target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
@@ -24,6 +25,13 @@ endfunction()
 if(STRATA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(STRATA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "STRATA_FUZZ needs clang (libFuzzer): configure with CXX=clang++-14 CC=clang-14")
+  endif()
+  # Coverage feedback for libFuzzer from all of Strata's code; the fuzz targets link the runtime.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 if(STRATA_NATIVE)
   add_compile_options(-march=native)

@@ -2,7 +2,8 @@
 # Shared set-up for run.sh and test.sh: install what is missing (Debian 12, as root), then configure
 # and build. Idempotent: a second run installs nothing and rebuilds only what changed.
 # Environment: BUILD_DIR (default build), BUILD_TYPE (Release), STRATA_SANITIZE (OFF|ON),
-# JOBS (number of cores).
+# STRATA_FUZZ (OFF|ON: the fuzz targets too, needs CC=clang-14 CXX=clang++-14),
+# STRATA_BUILD_BENCHMARKS (ON), STRATA_WERROR (ON), JOBS (number of cores).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -13,7 +14,7 @@ jobs="${JOBS:-$(nproc)}"
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsuitesparse-dev libopenblas0-serial
   libceres-dev libopencv-dev libpcl-dev catch2 libbenchmark-dev libyaml-cpp-dev
-  libcli11-dev nlohmann-json3-dev zlib1g-dev)
+  libcli11-dev nlohmann-json3-dev zlib1g-dev clang-14 libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -43,5 +44,6 @@ if [ "$(id -u)" -eq 0 ]; then
 fi
 
 cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSTRATA_SANITIZE="$sanitize" \
-  -DSTRATA_WERROR=ON >/dev/null
+  -DSTRATA_FUZZ="${STRATA_FUZZ:-OFF}" -DSTRATA_BUILD_BENCHMARKS="${STRATA_BUILD_BENCHMARKS:-ON}" \
+  -DSTRATA_WERROR="${STRATA_WERROR:-ON}" >/dev/null
 cmake --build "$build_dir" -j "$jobs" >&2

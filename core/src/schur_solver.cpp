@@ -58,8 +58,7 @@ struct PairRef {
 class SchurSystem {
  public:
   SchurSystem(const FactorGraph& graph, const Values& values, const OptimizerParams& p,
-              const std::function<bool(Key)>& eliminate)
-      : p_(p) {
+              const std::function<bool(Key)>& eliminate) {
     // Variables: reduced (cameras) in key order first, then eliminated ones.
     std::map<Key, int> cam_index, lm_index;
     std::unordered_map<Key, int> dim_of;
@@ -474,7 +473,6 @@ class SchurSystem {
     return true;
   }
 
-  const OptimizerParams& p_;
   std::vector<Key> cam_keys_;
   std::vector<int> cam_dim_, cam_off_;
   int cdim_ = 0, dim_ = 0;
