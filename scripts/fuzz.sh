@@ -49,7 +49,7 @@ ply_head() {  # ply_head FILE N: a binary PLY cut to its first N vertices (heade
   header_bytes=$((header_bytes + 11))
   stride=$(head -c "$header_bytes" "$1" | grep -a -c '^property float')
   head -c "$header_bytes" "$1" | sed -E "s/^element vertex [0-9]+/element vertex $2/"
-  tail -c +"$((header_bytes + 1))" "$1" | head -c "$((4 * stride * $2))"
+  { tail -c +"$((header_bytes + 1))" "$1" | head -c "$((4 * stride * $2))"; } || true  # tail: SIGPIPE
 }
 
 from_data fuzz_pose_graph toy.g2o gtsam_graphs/toyExample.g2o
@@ -175,8 +175,8 @@ status=0
 printf '%-24s %12s %8s %9s  %s\n' target executions exec/s findings "corpus (log: $out/<target>/log)"
 for t in "${targets[@]}"; do
   log="$out/$t/log"
-  execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
-  rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
+  execs=$(grep -oE 'stat::number_of_executed_units: +[0-9]+' "$log" | tail -1 | grep -o '[0-9]*$' || true)
+  rate=$(grep -oE 'stat::average_exec_per_sec: +[0-9]+' "$log" | tail -1 | grep -o '[0-9]*$' || true)
   n_find=$(find "$out/$t/findings" -type f | wc -l)
   n_corpus=$(find "$out/$t/corpus" -type f | wc -l)
   printf '%-24s %12s %8s %9s  %s\n' "$t" "${execs:-?}" "${rate:-?}" "$n_find" "$n_corpus"
