@@ -20,21 +20,24 @@ class Tokens {
     std::string tok;
     while (!(line_stream_ >> tok)) {
       std::string line;
-      if (!std::getline(in_, line)) throw InputError(std::string("unexpected end of file reading ") + what + ", " + where());
+      if (!std::getline(in_, line))
+        throw InputError(std::string("unexpected end of file reading ") + what + ", " + where());
       ++line_no_;
       line_stream_.clear();
       line_stream_.str(line);
     }
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0') throw InputError(std::string("not a number '") + tok + "' reading " + what + ", " + where());
+    if (end == tok.c_str() || *end != '\0')
+      throw InputError(std::string("not a number '") + tok + "' reading " + what + ", " + where());
     if (!std::isfinite(v)) throw InputError(std::string("non-finite ") + what + ", " + where());
     return v;
   }
   int index(const char* what, int limit) {
     const double v = number(what);
     if (v != std::floor(v) || v < 0 || v >= limit)
-      throw InputError(std::string(what) + " " + std::to_string(v) + " out of range [0, " + std::to_string(limit) + "), " + where());
+      throw InputError(std::string(what) + " " + std::to_string(v) + " out of range [0, " +
+                       std::to_string(limit) + "), " + where());
     return static_cast<int>(v);
   }
   std::string where() const { return path_ + ":" + std::to_string(line_no_); }
@@ -50,30 +53,40 @@ class Tokens {
 
 BalProblem readBal(const std::string& path) {
   Tokens t(path);
-  const int nc = t.index("camera count", 1 << 30), np = t.index("point count", 1 << 30), no = t.index("observation count", 1 << 30);
+  const int nc = t.index("camera count", 1 << 30), np = t.index("point count", 1 << 30),
+            no = t.index("observation count", 1 << 30);
   if (nc == 0 || np == 0 || no == 0) throw InputError("BAL header has a zero count, " + t.where());
+  // Grown as the numbers are read, not sized from the header: a corrupt count then ends in
+  // "unexpected end of file" instead of allocating what the header claims (2^30 cameras: 77 GB).
   BalProblem p;
-  p.cameras.resize(nc);
-  p.points.resize(np);
-  p.observations.resize(no);
-  for (auto& o : p.observations) {
+  for (int k = 0; k < no; ++k) {
+    BalObservation o;
     o.camera = t.index("camera index", nc);
     o.point = t.index("point index", np);
     o.uv.x() = t.number("u");
     o.uv.y() = t.number("v");
+    p.observations.push_back(o);
   }
-  for (auto& c : p.cameras)
+  for (int k = 0; k < nc; ++k) {
+    Vector9 c;
     for (int i = 0; i < 9; ++i) c(i) = t.number("camera parameter");
-  for (auto& x : p.points)
+    p.cameras.push_back(c);
+  }
+  for (int k = 0; k < np; ++k) {
+    Vector3 x;
     for (int i = 0; i < 3; ++i) x(i) = t.number("point coordinate");
+    p.points.push_back(x);
+  }
   return p;
 }
 
 void writeBal(const std::string& path, const BalProblem& p) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
-  out << p.cameras.size() << ' ' << p.points.size() << ' ' << p.observations.size() << '\n' << std::setprecision(17);
-  for (const auto& o : p.observations) out << o.camera << ' ' << o.point << ' ' << o.uv.x() << ' ' << o.uv.y() << '\n';
+  out << p.cameras.size() << ' ' << p.points.size() << ' ' << p.observations.size() << '\n'
+      << std::setprecision(17);
+  for (const auto& o : p.observations)
+    out << o.camera << ' ' << o.point << ' ' << o.uv.x() << ' ' << o.uv.y() << '\n';
   for (const auto& c : p.cameras)
     for (int i = 0; i < 9; ++i) out << c(i) << '\n';
   for (const auto& x : p.points)
@@ -106,7 +119,8 @@ Values balValues(const BalProblem& p) {
 
 BalProblem balWithValues(const BalProblem& p, const Values& v) {
   BalProblem out = p;
-  for (std::size_t i = 0; i < p.cameras.size(); ++i) out.cameras[i] = balCameraToParams(v.at<BalCamera>(X(i)));
+  for (std::size_t i = 0; i < p.cameras.size(); ++i)
+    out.cameras[i] = balCameraToParams(v.at<BalCamera>(X(i)));
   for (std::size_t j = 0; j < p.points.size(); ++j) out.points[j] = v.at<Vector3>(L(j));
   return out;
 }
