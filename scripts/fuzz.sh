@@ -146,6 +146,15 @@ printf '# t x y z qx qy qz qw\n1403715273.262142976 0.87 2.18 0.94 0 0 0 1\n1403
   seed fuzz_tum tiny.txt
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0.8 0 1 0 0.01 0 0 1 0.02\n' | seed fuzz_kitti_poses tiny.txt
 from_data fuzz_eqvio_tracks eqvio_head.csv eqvio_v1_01_30s/eqvio_processed_30s.csv 150
+{
+  echo 'row_type,t_abs,t_rel,seq,frame_idx,landmark_id,gx,gy,gz,ax,ay,az,bgx,bgy,bgz,bax,bay,baz,u_norm,v_norm,key,value'
+  for kv in camera_fx,458 camera_fy,457 camera_cx,367 camera_cy,248 T_ci_qw,1 T_ci_qx,0 T_ci_qy,0 T_ci_qz,0 \
+    T_ci_tx,0.1 T_ci_ty,0 T_ci_tz,0 eqf.measurement_noise_variance_px,2; do
+    echo "meta,,,,,,,,,,,,,,,,,,,,$kv"
+  done
+  echo 'vision_feature,1403715273.26,0,0,0,7,,,,,,,,,,,,,0.1,-0.2,,'
+  echo 'vision_feature,1403715273.31,0.05,1,1,7,,,,,,,,,,,,,0.11,-0.2,,'
+} | seed fuzz_eqvio_tracks tiny.csv
 
 # --- run ------------------------------------------------------------------------------------------
 mapfile -t targets < <(find "$fuzz_bin" -maxdepth 1 -name 'fuzz_*' -type f -perm -u+x -printf '%f\n' | sort |

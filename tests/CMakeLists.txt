@@ -9,17 +9,22 @@ target_include_directories(strata_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}"
   STRATA_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
-# strata_add_test(name sources... [LIBS libs...]): a test executable whose TEST_CASEs become ctest
-# tests named "<name>:<case>". A case that needs missing shared data prints the skip message of
-# support/test_data.hpp, which ctest reports as skipped.
+# strata_add_test(name sources... [LIBS libs...] [LABELS labels...]): a test executable whose
+# TEST_CASEs become ctest tests named "<name>:<case>". A case that needs missing shared data prints
+# the skip message of support/test_data.hpp, which ctest reports as skipped. Label
+# sanitizer_slow: left out of the ASan + UBSan run in .ci/run (ctest -LE sanitizer_slow).
 function(strata_add_test name)
-  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE strata_test_main ${T_LIBS})
   strata_set_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  set(_labels "")
+  if(T_LABELS)
+    set(_labels LABELS "${T_LABELS}")
+  endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}:"
-    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found")
+    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found" ${_labels})
 endfunction()
 
 file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

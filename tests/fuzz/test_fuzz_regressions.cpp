@@ -2,13 +2,19 @@
 // fuzz target found crashing, tripping a sanitizer or accepted with a non-finite value. Each must
 // now be refused with a strata::InputError that names the file.
 #include <catch2/catch.hpp>
+#include <limits>
 #include <string>
 
 #include <strata/core/errors.hpp>
 #include <strata/factors/bal_problem.hpp>
+#include <strata/frontends/camera/eqvio_tracks.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/trajectory.hpp>
+#include <strata/frontends/fusion/estimator_config.hpp>
 #include <temp_files.hpp>
 
 using namespace strata;
+using namespace strata::datasets;
 
 namespace {
 /// The InputError message of `read(path)` for `text` written to `file`; fails when it does not throw.
@@ -30,4 +36,81 @@ TEST_CASE("BAL: a header count larger than the file is an end-of-file error, not
   // fuzz_bal: 2^30 - 1 cameras in the header made the reader allocate 77 GB before reading one.
   const std::string e = refusal("bal.txt", "1073741823 1 1\n0 0 1 2\n", readBal);
   CHECK(e.find("unexpected end of file") != std::string::npos);
+}
+
+TEST_CASE("TUM: an 11-digit stamp is out of range, not a signed overflow", "[fuzz]") {
+  // fuzz_tum (UBSan): 14140371527 s · 1e9 overflows int64 ns.
+  const std::string e = refusal("t.txt", "14140371527 0 0 0 0 0 0 1\n", readTum);
+  CHECK(e.find("14140371527") != std::string::npos);
+  // The largest stamp int64 ns hold still reads.
+  const Trajectory t = readTum(testing::writeTempFile("ok.txt", "9223372035.5 0 0 0 0 0 0 1\n"));
+  CHECK(t.front().t_ns == 9223372035500000000LL);
+}
+
+TEST_CASE("estimator config: a gate that leaves before it enters is refused with the file", "[fuzz]") {
+  // fuzz_estimator_config: condition_enter 250 below the default condition_leave 300 reached
+  // FactorGate's std::invalid_argument when the estimator was built.
+  const auto apply = [](const std::string& path) {
+    fusion::EstimatorParams p;
+    fusion::applyConfig(path, p);
+  };
+  const std::string e = refusal("gate.yaml", "gate:\n  condition_enter: 250\n", apply);
+  CHECK(e.find("condition_leave") != std::string::npos);
+  refusal("inf.yaml", "estimator:\n  sensor_timeout_s: .inf\n", apply);
+}
+
+TEST_CASE("KITTI .bin: a non-finite intensity on a finite point is refused", "[fuzz]") {
+  // fuzz_kitti_bin: the point (1, 2, 3) with intensity NaN was accepted.
+  const float record[4] = {1.0f, 2.0f, 3.0f, std::numeric_limits<float>::quiet_NaN()};
+  const std::string bytes(reinterpret_cast<const char*>(record), sizeof(record));
+  const std::string e = refusal("scan.bin", bytes, [](const std::string& p) { readScan(p); });
+  CHECK(e.find("record 0") != std::string::npos);
+}
+
+TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
+  // fuzz_pcd: PCL 1.13's PCDReader crashed (SEGV) on an empty file.
+  const auto read = [](const std::string& p) { readScan(p); };
+  refusal("empty.pcd", "", read);
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n";
+  CHECK(refusal("short.pcd", head + "DATA binary\n" + std::string(12, '\0'), read).find("data bytes") !=
+        std::string::npos);
+  CHECK(
+      refusal("sizes.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n", read)
+          .find("differ in length") != std::string::npos);
+  // A well-formed binary file still reads.
+  const LidarScan s =
+      readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));
+  CHECK(s.points.size() == 2);
+}
+
+TEST_CASE("EqVIO tracks: indices, stamps, intrinsics and the extrinsic quaternion are checked", "[fuzz]") {
+  // Found with fuzz_eqvio_tracks on small synthetic seeds: a frame_idx of 1e300 cast to int and a
+  // t_abs of 1e300 s overflowing int64 ns (UBSan), camera_fx 0 escaping as std::invalid_argument,
+  // a zero quaternion accepted.
+  std::string meta =
+      "row_type,t_abs,t_rel,seq,frame_idx,landmark_id,gx,gy,gz,ax,ay,az,bgx,bgy,bgz,bax,bay,baz,"
+      "u_norm,v_norm,key,value\n";
+  const auto row = [](const std::string& key, const std::string& value) {
+    return "meta,,,,,,,,,,,,,,,,,,,," + key + "," + value + "\n";
+  };
+  for (const char* k :
+       {"camera_fx", "camera_fy", "camera_cx", "camera_cy", "T_ci_qw", "T_ci_tx", "T_ci_ty", "T_ci_tz"})
+    meta += row(k, "1");
+  const std::string zero_q = row("T_ci_qx", "0") + row("T_ci_qy", "0") + row("T_ci_qz", "0");
+  const auto feature = [](const std::string& t, const std::string& frame) {
+    return "vision_feature," + t + ",,," + frame + ",3,,,,,,,,,,,,,0.1,0.2,,\n";
+  };
+  const auto read = [](const std::string& p) { camera::readEqvioTracks(p); };
+  CHECK(refusal("frame.csv", meta + zero_q + feature("1.5", "1e300"), read).find("frame_idx") !=
+        std::string::npos);
+  CHECK(refusal("stamp.csv", meta + zero_q + feature("1e300", "1"), read).find("t_abs") != std::string::npos);
+  CHECK(refusal("fx.csv", meta + zero_q + row("camera_fx", "0") + feature("1.5", "1"), read)
+            .find("camera_fx") != std::string::npos);
+  std::string no_rotation = meta + zero_q + feature("1.5", "1");
+  no_rotation.replace(no_rotation.find("T_ci_qw,1"), 9, "T_ci_qw,0");
+  CHECK(refusal("q.csv", no_rotation, read).find("quaternion") != std::string::npos);
+  // The same file with a unit quaternion reads.
+  CHECK(camera::readEqvioTracks(testing::writeTempFile("ok.csv", meta + zero_q + feature("1.5", "1")))
+            .frames.size() == 1);
 }

@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/camera/eqvio_tracks.hpp>
+#include <strata/frontends/datasets/trajectory.hpp>
 
 namespace strata::camera {
 
@@ -32,8 +34,20 @@ double toDouble(const std::string& s, const std::string& what, const std::string
   return v;
 }
 
-/// Seconds with 17 significant digits → ns, rounded to the microsecond the file resolves.
-std::int64_t secondsToNs(double t) { return static_cast<std::int64_t>(std::llround(t * 1e6)) * 1000; }
+/// A frame index or landmark id: a whole number in [0, INT_MAX] (fuzz_eqvio_tracks: 1e300 was cast).
+int toIndex(const std::string& s, const std::string& what, const std::string& where) {
+  const double v = toDouble(s, what, where);
+  if (!(v >= 0.0 && v <= std::numeric_limits<int>::max() && v == std::floor(v)))
+    throw InputError("bad " + what + " '" + s + "' (a whole number >= 0), " + where);
+  return static_cast<int>(v);
+}
+
+/// Seconds with 17 significant digits → ns, rounded to the microsecond the file resolves; within
+/// the int64 ns range (±292 years).
+std::int64_t secondsToNs(double t, const std::string& where) {
+  if (!(std::abs(t) < 9.2e9)) throw InputError("t_abs " + std::to_string(t) + " s out of range, " + where);
+  return static_cast<std::int64_t>(std::llround(t * 1e6)) * 1000;
+}
 
 }  // namespace
 
@@ -56,9 +70,9 @@ EqvioTracks readEqvioTracks(const std::string& path) {
       if (key.rfind("camera_", 0) == 0 || key.rfind("T_ci_", 0) == 0 || key == "eqf.measurement_noise_variance_px")
         meta[key] = toDouble(f[21], key, where);
     } else if (f[0] == "vision_feature") {
-      const int frame = static_cast<int>(toDouble(f[4], "frame_idx", where));
-      const int id = static_cast<int>(toDouble(f[5], "landmark_id", where));
-      const std::int64_t stamp = secondsToNs(toDouble(f[1], "t_abs", where));
+      const int frame = toIndex(f[4], "frame_idx", where);
+      const int id = toIndex(f[5], "landmark_id", where);
+      const std::int64_t stamp = secondsToNs(toDouble(f[1], "t_abs", where), where);
       const Eigen::Vector2d m(toDouble(f[18], "u_norm", where), toDouble(f[19], "v_norm", where));
       auto [it, inserted] = frames.try_emplace(frame, TrackFrame{frame, stamp, {}});
       if (!inserted && it->second.t_ns != stamp)
@@ -73,10 +87,16 @@ EqvioTracks readEqvioTracks(const std::string& path) {
   };
   EqvioTracks t;
   t.intrinsics = {need("camera_fx"), need("camera_fy"), need("camera_cx"), need("camera_cy")};
-  t.intrinsics.validate("readEqvioTracks");
-  const Eigen::Quaterniond q(need("T_ci_qw"), need("T_ci_qx"), need("T_ci_qy"), need("T_ci_qz"));
+  if (!(t.intrinsics.fx > 0.0 && t.intrinsics.fy > 0.0))
+    throw InputError("meta camera_fx and camera_fy must be > 0, " + path);
+  const Eigen::Quaterniond q = datasets::checkedQuaternion(need("T_ci_qw"), need("T_ci_qx"), need("T_ci_qy"),
+                                                           need("T_ci_qz"), path + ", meta T_ci_q");
   t.T_B_C = SE3(q, Vector3(need("T_ci_tx"), need("T_ci_ty"), need("T_ci_tz")));
-  if (meta.count("eqf.measurement_noise_variance_px")) t.pixel_noise_sigma = std::sqrt(meta["eqf.measurement_noise_variance_px"]);
+  if (meta.count("eqf.measurement_noise_variance_px")) {
+    const double variance = meta["eqf.measurement_noise_variance_px"];
+    if (!(variance > 0.0)) throw InputError("meta eqf.measurement_noise_variance_px must be > 0, " + path);
+    t.pixel_noise_sigma = std::sqrt(variance);
+  }
   for (auto& [i, fr] : frames) {
     if (!t.frames.empty() && fr.t_ns <= t.frames.back().t_ns)
       throw InputError("frame " + std::to_string(i) + " is not later than frame " + std::to_string(t.frames.back().index) + ", " + path);

@@ -85,7 +85,8 @@ TrackBundleAdjustmentReport bundleAdjustTracks(const EqvioTracks& tracks, const 
   loose.max_angular_error = M_PI;
   loose.min_parallax = 0.0;
   std::map<int, Vector3> points;
-  for (auto& [id, obs] : tracks_of) {
+  for (auto& [id, track] : tracks_of) {
+    auto& obs = track;  // C++17 lambdas cannot capture a structured binding (clang refuses)
     if (static_cast<int>(obs.size()) < opt.min_track_length) continue;
     auto views = [&](bool inliers_only) {
       std::vector<BearingObservation> v;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
@@ -130,7 +131,11 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
                             loadDouble(base + fz->offset, fz->datatype));
     if (!p.allFinite()) continue;  // organised clouds mark missing returns with NaN
     scan.points.push_back(p);
-    if (fi) scan.intensity.push_back(static_cast<float>(loadDouble(base + fi->offset, fi->datatype)));
+    if (fi) {
+      scan.intensity.push_back(static_cast<float>(loadDouble(base + fi->offset, fi->datatype)));
+      if (!std::isfinite(scan.intensity.back()))
+        throwInput("point " + std::to_string(i) + " has a non-finite intensity", path);
+    }
     if (fr) scan.ring.push_back(static_cast<std::uint16_t>(loadInt64(base + fr->offset, fr->datatype)));
     if (!tf.field) continue;
     const std::uint8_t* t = base + tf.field->offset;
@@ -144,6 +149,76 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   }
   setTimes(scan, tf, sec, ns, stamp_ns, path);
   return scan;
+}
+
+// PCL 1.13's PCDReader crashes on an empty file and trusts the header's sizes (fuzz_pcd): the
+// header is checked here first, its fields against each other and the data against the file size.
+void checkPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throwInput("cannot open scan", path);
+  std::map<std::string, std::vector<std::string>> header;
+  std::string line;
+  std::streamoff data_start = -1;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::vector<std::string> f = splitFields(line, false);
+    if (f.empty() || f[0][0] == '#') continue;
+    const std::string key = f[0];
+    f.erase(f.begin());
+    header[key] = f;
+    if (key == "DATA") {
+      data_start = in.tellg();
+      break;
+    }
+  }
+  const std::string where = path + " (PCD header)";
+  if (data_start < 0) throwInput("no DATA line", where);
+  auto need = [&](const std::string& key) -> const std::vector<std::string>& {
+    const auto it = header.find(key);
+    if (it == header.end() || it->second.empty()) throwInput("missing " + key, where);
+    return it->second;
+  };
+  const auto& fields = need("FIELDS");
+  const auto& sizes = need("SIZE");
+  const auto& types = need("TYPE");
+  const std::vector<std::string> counts =
+      header.count("COUNT") ? header["COUNT"] : std::vector<std::string>(fields.size(), "1");
+  if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size())
+    throwInput("FIELDS, SIZE, TYPE and COUNT differ in length", where);
+  std::int64_t point_bytes = 0;
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const std::int64_t size = parseInt64(sizes[k], "SIZE", where), count = parseInt64(counts[k], "COUNT", where);
+    if (size != 1 && size != 2 && size != 4 && size != 8) throwInput("SIZE must be 1, 2, 4 or 8", where);
+    if (types[k] != "I" && types[k] != "U" && types[k] != "F") throwInput("TYPE must be I, U or F", where);
+    if (count < 1 || count > 1024) throwInput("COUNT must be in [1, 1024]", where);
+    point_bytes += size * count;
+  }
+  const std::int64_t width = parseInt64(need("WIDTH")[0], "WIDTH", where);
+  const std::int64_t height = parseInt64(need("HEIGHT")[0], "HEIGHT", where);
+  if (width < 0 || height < 0 || width > (1 << 30) || height > (1 << 30))
+    throwInput("WIDTH or HEIGHT out of range", where);
+  const std::int64_t points = width * height;
+  if (header.count("POINTS") && parseInt64(need("POINTS")[0], "POINTS", where) != points)
+    throwInput("POINTS is not WIDTH x HEIGHT", where);
+  const std::string data = need("DATA")[0];
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::int64_t payload = static_cast<std::int64_t>(in.tellg()) - data_start;
+  if (data == "binary") {
+    if (payload < points * point_bytes)
+      throwInput(std::to_string(payload) + " data bytes for " + std::to_string(points) + " points of " +
+                     std::to_string(point_bytes) + " bytes",
+                 where);
+  } else if (data == "binary_compressed") {
+    std::uint32_t lzf_sizes[2] = {0, 0};  // compressed, uncompressed
+    in.seekg(data_start);
+    if (payload < 8 || !in.read(reinterpret_cast<char*>(lzf_sizes), sizeof(lzf_sizes)))
+      throwInput("compressed data has no size header", where);
+    if (static_cast<std::int64_t>(lzf_sizes[1]) != points * point_bytes || lzf_sizes[0] > payload - 8)
+      throwInput("compressed sizes do not match the header", where);
+  } else if (data != "ascii") {
+    throwInput("DATA must be ascii, binary or binary_compressed", where);
+  }
 }
 
 std::string lowerExtension(const std::string& path) {
@@ -169,6 +244,8 @@ LidarScan readKittiBin(const std::string& path) {
   for (std::size_t i = 0; i + 3 < buf.size(); i += 4) {
     const Eigen::Vector3d p(buf[i], buf[i + 1], buf[i + 2]);
     if (!p.allFinite()) continue;
+    if (!std::isfinite(buf[i + 3]))
+      throwInput("record " + std::to_string(i / 4) + " has a non-finite intensity", path);
     scan.points.push_back(p);
     scan.intensity.push_back(buf[i + 3]);
   }
@@ -186,6 +263,7 @@ LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
   pcl::PCLPointCloud2 cloud;
   int rc;
   if (ext == ".pcd") {
+    checkPcdHeader(path);
     pcl::PCDReader reader;
     rc = reader.read(path, cloud);
   } else if (ext == ".ply") {

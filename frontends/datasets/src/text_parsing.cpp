@@ -119,7 +119,7 @@ std::int64_t parseSecondsToNs(const std::string& field, const std::string& where
   std::int64_t whole = 0, frac = 0;
   int digits = 0, frac_digits = 0;
   for (; i < field.size() && field[i] != '.'; ++i, ++digits) {
-    if (field[i] < '0' || field[i] > '9' || digits > 10) throwInput(bad, where);
+    if (field[i] < '0' || field[i] > '9' || digits >= 10) throwInput(bad, where);
     whole = whole * 10 + (field[i] - '0');
   }
   if (i < field.size()) ++i;  // the '.'
@@ -135,6 +135,8 @@ std::int64_t parseSecondsToNs(const std::string& field, const std::string& where
     }
   }
   if (digits == 0 && frac_digits == 0) throwInput(bad, where);
+  // int64 ns reach 9223372036.854775807 s (year 2262); 11 digits would overflow (fuzz_tum).
+  if (whole > 9223372035) throwInput("timestamp out of range: '" + field + "'", where);
   for (int k = std::min(frac_digits, 9); k < 9; ++k) frac *= 10;
   const std::int64_t ns = whole * 1000000000LL + frac + (round_up ? 1 : 0);
   return negative ? -ns : ns;

@@ -1,10 +1,15 @@
+#include <cmath>
 #include <functional>
 #include <map>
+#include <stdexcept>
+#include <type_traits>
 
 #include <yaml-cpp/yaml.h>
 
 #include <strata/core/errors.hpp>
+#include <strata/core/factor_gate.hpp>
 #include <strata/frontends/fusion/estimator_config.hpp>
+#include <strata/frontends/lidar/voxel_map.hpp>
 
 namespace strata::fusion {
 
@@ -16,6 +21,8 @@ Setter set(T& field, T min_value) {
   return [&field, min_value](const YAML::Node& n) {
     const T v = n.as<T>();
     if (!(v >= min_value)) throw std::out_of_range("must be at least " + std::to_string(min_value));
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(v)) throw std::out_of_range("must be finite");
     field = v;
   };
 }
@@ -98,6 +105,18 @@ std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) 
 std::string where(const std::string& path, const YAML::Node& n, const std::string& key) {
   return path + ":" + std::to_string(n.Mark().line + 1) + ", key " + key;
 }
+
+// The rules between keys (the gate's enter/leave order, the map's plane point counts) are the
+// ones the estimator's parts check when built (fuzz_estimator_config); checked here so that the
+// error names the file.
+void checkConsistent(const EstimatorParams& p, const std::string& path) {
+  try {
+    const FactorGate gate(p.gate);
+    const lidar::VoxelMap map(p.lidar.map);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("inconsistent settings (") + e.what() + "), " + path);
+  }
+}
 }  // namespace
 
 void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
@@ -133,6 +152,7 @@ void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
       }
     }
   }
+  checkConsistent(params, yaml_path);
 }
 
 std::string defaultConfigPath() { return STRATA_VLIO_DEFAULT_CONFIG; }
