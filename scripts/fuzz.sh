@@ -11,7 +11,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
-build_dir="${BUILD_DIR:-$root/build-fuzz}"
+build_dir="$(realpath -m "${BUILD_DIR:-$root/build-fuzz}")"  # absolute: the runs cd into their folders
 jobs="${JOBS:-$(nproc)}"
 nice_level="${FUZZ_NICE:-0}"
 data="$root/../shared/data"

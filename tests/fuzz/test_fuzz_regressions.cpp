@@ -9,6 +9,7 @@
 #include <strata/factors/bal_problem.hpp>
 #include <strata/frontends/camera/eqvio_tracks.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
+#include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 #include <strata/frontends/fusion/estimator_config.hpp>
 #include <temp_files.hpp>
@@ -57,6 +58,14 @@ TEST_CASE("estimator config: a gate that leaves before it enters is refused with
   const std::string e = refusal("gate.yaml", "gate:\n  condition_enter: 250\n", apply);
   CHECK(e.find("condition_leave") != std::string::npos);
   refusal("inf.yaml", "estimator:\n  sensor_timeout_s: .inf\n", apply);
+  // A map used as a key escaped as YAML::TypedBadConversion.
+  CHECK(refusal("key.yaml", "imu:\n  ? {a: 1}\n  : 2\n", apply).find("not a name") != std::string::npos);
+}
+
+TEST_CASE("simulator config: a map used as a key is refused with the file", "[fuzz]") {
+  // fuzz_sim_config: YAML::TypedBadConversion escaped from the unknown-key check.
+  const std::string e = refusal("sim.yaml", "imu:\n  ? {rate_hz: 1}\n  : 2\n", sim::loadSimConfig);
+  CHECK(e.find("not a name") != std::string::npos);
 }
 
 TEST_CASE("KITTI .bin: a non-finite intensity on a finite point is refused", "[fuzz]") {
@@ -71,13 +80,18 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
   // fuzz_pcd: PCL 1.13's PCDReader crashed (SEGV) on an empty file.
   const auto read = [](const std::string& p) { readScan(p); };
   refusal("empty.pcd", "", read);
+  // ... and on a header without its VERSION line.
+  CHECK(refusal("noversion.pcd",
+                "VER binary 0.7\nFIELDS x\nSIZE 4\nTYPE F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1\n", read)
+            .find("unknown header line") != std::string::npos);
   const std::string head =
       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n";
   CHECK(refusal("short.pcd", head + "DATA binary\n" + std::string(12, '\0'), read).find("data bytes") !=
         std::string::npos);
-  CHECK(
-      refusal("sizes.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n", read)
-          .find("differ in length") != std::string::npos);
+  CHECK(refusal("sizes.pcd",
+                "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
+                read)
+            .find("differ in length") != std::string::npos);
   // A well-formed binary file still reads.
   const LidarScan s =
       readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
@@ -164,6 +165,10 @@ void checkPcdHeader(const std::string& path) {
     std::vector<std::string> f = splitFields(line, false);
     if (f.empty() || f[0][0] == '#') continue;
     const std::string key = f[0];
+    static const std::set<std::string> known = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+                                                "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    // A header without VERSION made PCL dereference a null pointer (fuzz_pcd).
+    if (!known.count(key)) throwInput("unknown header line '" + key.substr(0, 40) + "'", path + " (PCD header)");
     f.erase(f.begin());
     header[key] = f;
     if (key == "DATA") {
@@ -173,6 +178,7 @@ void checkPcdHeader(const std::string& path) {
   }
   const std::string where = path + " (PCD header)";
   if (data_start < 0) throwInput("no DATA line", where);
+  if (!header.count("VERSION")) throwInput("no VERSION line", where);
   auto need = [&](const std::string& key) -> const std::vector<std::string>& {
     const auto it = header.find(key);
     if (it == header.end() || it->second.empty()) throwInput("missing " + key, where);

@@ -57,7 +57,12 @@ class Section {
   void finish() const {
     if (!node_) return;
     for (const auto& kv : node_) {
-      const auto k = kv.first.as<std::string>();
+      std::string k;
+      try {
+        k = kv.first.as<std::string>();
+      } catch (const YAML::Exception&) {  // a map or list used as a key (fuzz_sim_config)
+        throwInput("key in '" + prefix_ + "' is not a name", at(kv.first));
+      }
       if (!seen_.count(k)) throwInput("unknown key '" + prefix_ + k + "'", at(kv.first));
     }
   }

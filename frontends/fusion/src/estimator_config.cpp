@@ -130,15 +130,23 @@ void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
   if (root.IsNull()) return;
   if (!root.IsMap()) throw InputError("the configuration is not a YAML map, " + yaml_path);
   auto sections = schema(params);
+  // A key that is not a scalar (a YAML map or list used as a key, fuzz_estimator_config).
+  const auto name_of = [&](const YAML::Node& key, const std::string& context) {
+    try {
+      return key.as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw InputError("a key is not a name, " + where(yaml_path, key, context));
+    }
+  };
   for (const auto& section : root) {
-    const std::string name = section.first.as<std::string>();
+    const std::string name = name_of(section.first, "(section)");
     auto s = sections.find(name);
     if (s == sections.end()) throw InputError("unknown section, " + where(yaml_path, section.first, name));
     if (section.second.IsNull()) continue;
     if (!section.second.IsMap())
       throw InputError("section is not a map, " + where(yaml_path, section.first, name));
     for (const auto& kv : section.second) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = name_of(kv.first, name + ".(key)");
       auto k = s->second.find(key);
       if (k == s->second.end())
         throw InputError("unknown key, " + where(yaml_path, kv.first, name + "." + key));
