@@ -92,6 +92,18 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
                 "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n",
                 read)
             .find("differ in length") != std::string::npos);
+  // fuzz_pcd (UBSan): a float 'ring' holding NaN was cast to an integer; integer point stamps
+  // far apart overflowed int64 when differenced.
+  const std::string one = "COUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n";
+  CHECK(refusal("ring.pcd",
+                "VERSION 0.7\nFIELDS x y z ring\nSIZE 4 4 4 8\nTYPE F F F F\n" + one + "1 2 3 nan\n1 2 3 1\n",
+                read)
+            .find("'ring' must be an integer") != std::string::npos);
+  CHECK(refusal("span.pcd",
+                "VERSION 0.7\nFIELDS x y z timestamp\nSIZE 4 4 4 8\nTYPE F F F I\n" + one +
+                    "1 2 3 -9000000000000000000\n1 2 3 9000000000000000000\n",
+                read)
+            .find("more than a sweep") != std::string::npos);
   // A well-formed binary file still reads.
   const LidarScan s =
       readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));

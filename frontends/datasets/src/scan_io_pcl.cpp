@@ -91,6 +91,21 @@ void setTimes(LidarScan& scan, const TimeField& tf, const std::vector<double>& s
               const std::vector<std::int64_t>& ns, std::int64_t stamp_ns, const std::string& path) {
   const std::size_t n = tf.seconds ? sec.size() : ns.size();
   if (n == 0) return;
+  // Spans past a sweep are refused before any ns arithmetic, which could overflow int64 (fuzz_pcd).
+  double first_s = 0.0, span_s = 0.0;
+  if (tf.seconds) {
+    const auto [lo, hi] = std::minmax_element(sec.begin(), sec.end());
+    first_s = *lo;
+    span_s = *hi - *lo;
+  } else {
+    const auto [lo, hi] = std::minmax_element(ns.begin(), ns.end());
+    first_s = 1e-9 * static_cast<double>(*lo);
+    span_s = 1e-9 * (static_cast<double>(*hi) - static_cast<double>(*lo));
+  }
+  if (!(span_s < 4.3) || !(std::abs(first_s + (tf.absolute ? 0.0 : 1e-9 * static_cast<double>(stamp_ns))) < 9.2e9))
+    throwInput("point times span " + std::to_string(span_s) + " s from " + std::to_string(first_s) +
+                   " s: more than a sweep (at most 4.29 s) or out of the int64 ns range",
+               path);
   std::int64_t base = tf.absolute ? 0 : stamp_ns;
   std::vector<std::int64_t> offsets(n);
   if (tf.seconds) {
@@ -119,6 +134,7 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   const TimeField tf = timeField(cloud, path);
   const Field* fi = findField(cloud, {"intensity"});
   const Field* fr = findField(cloud, {"ring"});
+  if (fr && isFloat(fr->datatype)) throwInput("per-point 'ring' must be an integer field", path);
   LidarScan scan;
   scan.t_ns = stamp_ns;
   std::vector<double> sec;
@@ -137,7 +153,11 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
       if (!std::isfinite(scan.intensity.back()))
         throwInput("point " + std::to_string(i) + " has a non-finite intensity", path);
     }
-    if (fr) scan.ring.push_back(static_cast<std::uint16_t>(loadInt64(base + fr->offset, fr->datatype)));
+    if (fr) {
+      const std::int64_t ring = loadInt64(base + fr->offset, fr->datatype);
+      if (ring < 0 || ring > 65535) throwInput("point " + std::to_string(i) + " has ring " + std::to_string(ring), path);
+      scan.ring.push_back(static_cast<std::uint16_t>(ring));
+    }
     if (!tf.field) continue;
     const std::uint8_t* t = base + tf.field->offset;
     if (tf.seconds) {
