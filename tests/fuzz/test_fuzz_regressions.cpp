@@ -104,6 +104,18 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
                     "1 2 3 -9000000000000000000\n1 2 3 9000000000000000000\n",
                 read)
             .find("more than a sweep") != std::string::npos);
+  // fuzz_pcd: PCL went on parsing a binary payload that begins with "COLUMNS" and crashed (SEGV).
+  const std::string columns(
+      "\x43\x4f\x4c\x55\x4d\x4e\x53\x40\x00\x00\x40\x40\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00"
+      "\x00\x00\x40\x00\x00\x40\x40\x9a\x99\x99\x99\x99\x99\xa9\x3f",
+      40);
+  CHECK(
+      refusal("columns.pcd",
+              "VERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 8\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+              "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n" +
+                  columns,
+              read)
+          .find("header line") != std::string::npos);
   // A well-formed binary file still reads.
   const LidarScan s =
       readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));

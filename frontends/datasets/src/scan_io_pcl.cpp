@@ -227,6 +227,16 @@ void checkPcdHeader(const std::string& path) {
   if (header.count("POINTS") && parseInt64(need("POINTS")[0], "POINTS", where) != points)
     throwInput("POINTS is not WIDTH x HEIGHT", where);
   const std::string data = need("DATA")[0];
+  // PCL went on parsing a binary payload that starts like a header line (COLUMNS…) and crashed
+  // (fuzz_pcd): such a payload is refused.
+  if (data != "ascii") {
+    std::string next;
+    std::getline(in, next);
+    const std::vector<std::string> f = splitFields(next.substr(0, 64), false);
+    for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT",
+                            "POINTS", "DATA"})
+      if (!f.empty() && f[0].rfind(key, 0) == 0) throwInput("binary data starts with a header line", where);
+  }
   in.clear();
   in.seekg(0, std::ios::end);
   const std::int64_t payload = static_cast<std::int64_t>(in.tellg()) - data_start;
