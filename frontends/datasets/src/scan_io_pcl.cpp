@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <set>
 
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/scan_io.hpp>
@@ -89,6 +91,21 @@ void setTimes(LidarScan& scan, const TimeField& tf, const std::vector<double>& s
               const std::vector<std::int64_t>& ns, std::int64_t stamp_ns, const std::string& path) {
   const std::size_t n = tf.seconds ? sec.size() : ns.size();
   if (n == 0) return;
+  // Spans past a sweep are refused before any ns arithmetic, which could overflow int64 (fuzz_pcd).
+  double first_s = 0.0, span_s = 0.0;
+  if (tf.seconds) {
+    const auto [lo, hi] = std::minmax_element(sec.begin(), sec.end());
+    first_s = *lo;
+    span_s = *hi - *lo;
+  } else {
+    const auto [lo, hi] = std::minmax_element(ns.begin(), ns.end());
+    first_s = 1e-9 * static_cast<double>(*lo);
+    span_s = 1e-9 * (static_cast<double>(*hi) - static_cast<double>(*lo));
+  }
+  if (!(span_s < 4.3) || !(std::abs(first_s + (tf.absolute ? 0.0 : 1e-9 * static_cast<double>(stamp_ns))) < 9.2e9))
+    throwInput("point times span " + std::to_string(span_s) + " s from " + std::to_string(first_s) +
+                   " s: more than a sweep (at most 4.29 s) or out of the int64 ns range",
+               path);
   std::int64_t base = tf.absolute ? 0 : stamp_ns;
   std::vector<std::int64_t> offsets(n);
   if (tf.seconds) {
@@ -117,6 +134,7 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   const TimeField tf = timeField(cloud, path);
   const Field* fi = findField(cloud, {"intensity"});
   const Field* fr = findField(cloud, {"ring"});
+  if (fr && isFloat(fr->datatype)) throwInput("per-point 'ring' must be an integer field", path);
   LidarScan scan;
   scan.t_ns = stamp_ns;
   std::vector<double> sec;
@@ -130,8 +148,16 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
                             loadDouble(base + fz->offset, fz->datatype));
     if (!p.allFinite()) continue;  // organised clouds mark missing returns with NaN
     scan.points.push_back(p);
-    if (fi) scan.intensity.push_back(static_cast<float>(loadDouble(base + fi->offset, fi->datatype)));
-    if (fr) scan.ring.push_back(static_cast<std::uint16_t>(loadInt64(base + fr->offset, fr->datatype)));
+    if (fi) {
+      scan.intensity.push_back(static_cast<float>(loadDouble(base + fi->offset, fi->datatype)));
+      if (!std::isfinite(scan.intensity.back()))
+        throwInput("point " + std::to_string(i) + " has a non-finite intensity", path);
+    }
+    if (fr) {
+      const std::int64_t ring = loadInt64(base + fr->offset, fr->datatype);
+      if (ring < 0 || ring > 65535) throwInput("point " + std::to_string(i) + " has ring " + std::to_string(ring), path);
+      scan.ring.push_back(static_cast<std::uint16_t>(ring));
+    }
     if (!tf.field) continue;
     const std::uint8_t* t = base + tf.field->offset;
     if (tf.seconds) {
@@ -144,6 +170,91 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   }
   setTimes(scan, tf, sec, ns, stamp_ns, path);
   return scan;
+}
+
+// PCL 1.13's PCDReader crashes on an empty file and trusts the header's sizes (fuzz_pcd): the
+// header is checked here first, its fields against each other and the data against the file size.
+void checkPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throwInput("cannot open scan", path);
+  std::map<std::string, std::vector<std::string>> header;
+  std::string line;
+  std::streamoff data_start = -1;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::vector<std::string> f = splitFields(line, false);
+    if (f.empty() || f[0][0] == '#') continue;
+    const std::string key = f[0];
+    static const std::set<std::string> known = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+                                                "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    // A header without VERSION made PCL dereference a null pointer (fuzz_pcd).
+    if (!known.count(key)) throwInput("unknown header line '" + key.substr(0, 40) + "'", path + " (PCD header)");
+    f.erase(f.begin());
+    header[key] = f;
+    if (key == "DATA") {
+      data_start = in.tellg();
+      break;
+    }
+  }
+  const std::string where = path + " (PCD header)";
+  if (data_start < 0) throwInput("no DATA line", where);
+  if (!header.count("VERSION")) throwInput("no VERSION line", where);
+  auto need = [&](const std::string& key) -> const std::vector<std::string>& {
+    const auto it = header.find(key);
+    if (it == header.end() || it->second.empty()) throwInput("missing " + key, where);
+    return it->second;
+  };
+  const auto& fields = need("FIELDS");
+  const auto& sizes = need("SIZE");
+  const auto& types = need("TYPE");
+  const std::vector<std::string> counts =
+      header.count("COUNT") ? header["COUNT"] : std::vector<std::string>(fields.size(), "1");
+  if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size())
+    throwInput("FIELDS, SIZE, TYPE and COUNT differ in length", where);
+  std::int64_t point_bytes = 0;
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const std::int64_t size = parseInt64(sizes[k], "SIZE", where), count = parseInt64(counts[k], "COUNT", where);
+    if (size != 1 && size != 2 && size != 4 && size != 8) throwInput("SIZE must be 1, 2, 4 or 8", where);
+    if (types[k] != "I" && types[k] != "U" && types[k] != "F") throwInput("TYPE must be I, U or F", where);
+    if (count < 1 || count > 1024) throwInput("COUNT must be in [1, 1024]", where);
+    point_bytes += size * count;
+  }
+  const std::int64_t width = parseInt64(need("WIDTH")[0], "WIDTH", where);
+  const std::int64_t height = parseInt64(need("HEIGHT")[0], "HEIGHT", where);
+  if (width < 0 || height < 0 || width > (1 << 30) || height > (1 << 30))
+    throwInput("WIDTH or HEIGHT out of range", where);
+  const std::int64_t points = width * height;
+  if (header.count("POINTS") && parseInt64(need("POINTS")[0], "POINTS", where) != points)
+    throwInput("POINTS is not WIDTH x HEIGHT", where);
+  const std::string data = need("DATA")[0];
+  // PCL went on parsing a binary payload that starts like a header line (COLUMNS…) and crashed
+  // (fuzz_pcd): such a payload is refused.
+  if (data != "ascii") {
+    std::string next;
+    std::getline(in, next);
+    const std::vector<std::string> f = splitFields(next.substr(0, 64), false);
+    for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT",
+                            "POINTS", "DATA"})
+      if (!f.empty() && f[0].rfind(key, 0) == 0) throwInput("binary data starts with a header line", where);
+  }
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::int64_t payload = static_cast<std::int64_t>(in.tellg()) - data_start;
+  if (data == "binary") {
+    if (payload < points * point_bytes)
+      throwInput(std::to_string(payload) + " data bytes for " + std::to_string(points) + " points of " +
+                     std::to_string(point_bytes) + " bytes",
+                 where);
+  } else if (data == "binary_compressed") {
+    std::uint32_t lzf_sizes[2] = {0, 0};  // compressed, uncompressed
+    in.seekg(data_start);
+    if (payload < 8 || !in.read(reinterpret_cast<char*>(lzf_sizes), sizeof(lzf_sizes)))
+      throwInput("compressed data has no size header", where);
+    if (static_cast<std::int64_t>(lzf_sizes[1]) != points * point_bytes || lzf_sizes[0] > payload - 8)
+      throwInput("compressed sizes do not match the header", where);
+  } else if (data != "ascii") {
+    throwInput("DATA must be ascii, binary or binary_compressed", where);
+  }
 }
 
 std::string lowerExtension(const std::string& path) {
@@ -169,6 +280,8 @@ LidarScan readKittiBin(const std::string& path) {
   for (std::size_t i = 0; i + 3 < buf.size(); i += 4) {
     const Eigen::Vector3d p(buf[i], buf[i + 1], buf[i + 2]);
     if (!p.allFinite()) continue;
+    if (!std::isfinite(buf[i + 3]))
+      throwInput("record " + std::to_string(i / 4) + " has a non-finite intensity", path);
     scan.points.push_back(p);
     scan.intensity.push_back(buf[i + 3]);
   }
@@ -186,6 +299,7 @@ LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
   pcl::PCLPointCloud2 cloud;
   int rc;
   if (ext == ".pcd") {
+    checkPcdHeader(path);
     pcl::PCDReader reader;
     // PCL 1.13 dereferences a header without FIELDS (an empty or cut-off file): refuse it first.
     Eigen::Vector4f origin;
