@@ -38,9 +38,6 @@ if(TARGET strata_frontends_camera)
   strata_add_fuzzer(fuzz_eqvio_tracks fuzz_eqvio_tracks.cpp LIBS strata_frontends_camera)
 endif()
 if(TARGET strata_frontends_fusion)
-  # estimator.hpp has a member clang reports unused (-Wunused-private-field; GCC's -Werror build,
-  # the project's gate, does not): a warning here, so the fuzz build does not depend on it.
-  target_compile_options(strata_frontends_fusion PRIVATE -Wno-error=unused-private-field)
   strata_add_fuzzer(fuzz_estimator_config fuzz_estimator_config.cpp LIBS strata_frontends_fusion)
 endif()
 

@@ -32,6 +32,7 @@ std::string joined(const std::vector<std::string>& ls) {
 // Replaces the file (never writing through a hard link into the fixture it was copied from).
 void rewrite(const fs::path& p, const std::string& text) {
   fs::remove(p);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
   std::ofstream(p, std::ios::binary) << text;
 }
 
@@ -106,6 +107,7 @@ const std::string kImu = "mav0/imu0/data.csv", kLidar = "mav0/lidar0/data.csv", 
                   kTruth = "mav0/state_groundtruth_estimate0/data.csv";
 const std::string kTracks = "eqvio_v1_01_30s/eqvio_processed_30s.csv";
 const std::string kOpenVins = "euroc_v1_01_micro/groundtruth_V1_01_easy_openvins.csv";
+const std::string kEurocGt = "euroc_gt/V1_01_easy.csv";
 
 BadInputCase row(std::string program, std::string kind, std::string input, std::string args,
                  std::string error, std::string where, Make make = {}, bool shared = false) {
@@ -253,14 +255,14 @@ std::vector<BadInputCase> badInputCases() {
   add({
       row("lidar_registration", "missing file", "source scan that does not exist", "{d}/nowhere.pcd " + scan,
           "scan file not found", "{d}/nowhere.pcd", dataset("", {})),
-      row("lidar_registration", "empty file", "empty .pcd", "{d}/empty.pcd " + scan, "PCD header incomplete",
+      row("lidar_registration", "empty file", "empty .pcd", "{d}/empty.pcd " + scan, "no DATA line",
           "{d}/empty.pcd",
           [](const std::string& d) {
             dataset("", {})(d);
             file("empty.pcd", "")(d);
           }),
       row("lidar_registration", "truncated file", ".pcd cut off after 3000 bytes",
-          "{ds}/mav0/lidar0/data/1600000000100000000.pcd " + scan, "PCL could not parse",
+          "{ds}/mav0/lidar0/data/1600000000100000000.pcd " + scan, "data bytes for",
           "{ds}/mav0/lidar0/data/1600000000100000000.pcd",
           datasetCutBytes("mav0/lidar0/data/1600000000100000000.pcd", 3000)),
       row("lidar_registration", "NaN or Inf value", "--init with a nan",
@@ -281,7 +283,7 @@ std::vector<BadInputCase> badInputCases() {
       row("lidar_odometry", "empty file", "folder without scans", "{d}/scans", "no .pcd, .ply or .bin scans",
           "{d}/scans", [](const std::string& d) { fs::create_directories(fs::path(d) / "scans"); }),
       row("lidar_odometry", "truncated file", "lidar0 sweep 2 cut off after 3000 bytes",
-          "{ds} --trajectory {d}/t.tum --csv {d}/s.csv", "PCL could not parse",
+          "{ds} --trajectory {d}/t.tum --csv {d}/s.csv", "data bytes for",
           "{ds}/mav0/lidar0/data/1600000000100000000.pcd",
           datasetCutBytes("mav0/lidar0/data/1600000000100000000.pcd", 3000)),
       row("lidar_odometry", "backwards timestamp", "lidar0/data.csv rows 5 and 6 swapped",
@@ -334,14 +336,64 @@ std::vector<BadInputCase> badInputCases() {
           "max_features must be >= 1", "command line", dataset("", {})),
   });
 
+  // vio_tracks TRACKS --imu-config YAML --groundtruth GT (the shared data's real tracks)
+  const std::string vio_args =
+      " --imu-config {data}/euroc_v1_01_micro/mav0/imu0/sensor.yaml --groundtruth {data}/" + kEurocGt;
+  add({
+      row("vio_tracks", "missing file", "tracks file that does not exist", "{d}/nowhere.csv" + vio_args,
+          "cannot open", "{d}/nowhere.csv", nothing(), true),
+      row("vio_tracks", "truncated file", "tracks file cut off inside row 4000", "{d}/cut.csv" + vio_args,
+          "fields, expected 22", "{d}/cut.csv:4000", sharedCopy(kTracks, "cut.csv", cutAt(4000)), true),
+      row("vio_tracks", "NaN or Inf value", "tracks: u_norm of row 100 is nan", "{d}/nan.csv" + vio_args,
+          "bad u_norm 'nan'", "{d}/nan.csv:100", sharedCopy(kTracks, "nan.csv", fieldSet(100, 18, "nan")), true),
+      row("vio_tracks", "backwards timestamp", "ground truth rows 9 and 10 swapped",
+          "{data}/" + kTracks + " --imu-config {data}/euroc_v1_01_micro/mav0/imu0/sensor.yaml --groundtruth {d}/gt.csv",
+          "goes backwards", "{d}/gt.csv:10", sharedCopy(kEurocGt, "gt.csv", swappedBack(10)), true),
+      row("vio_tracks", "out-of-range option", "--window 1", "{data}/" + kTracks + vio_args + " --window 1",
+          "window_states must be at least 2", "command line", nothing(), true),
+  });
+
+  // gate_confusion DATASET_DIR (a simulated dataset: it reads sim_scenario.yaml)
+  add({
+      row("gate_confusion", "missing file", "dataset folder without sim_scenario.yaml", "{d}/nowhere",
+          "not a simulated dataset", "{d}/nowhere/sim_scenario.yaml"),
+      row("gate_confusion", "out-of-range option", "--match-deg -1", "{ds} --match-deg -1",
+          "must be in (0, 90) deg", "--match-deg", dataset("", {})),
+  });
+
+  // plot_runs --dataset DIR --run NAME=DIR --out SVG
+  const std::string svg = " --out {d}/plot.svg";
+  add({
+      row("plot_runs", "missing file", "run folder that does not exist", "--dataset {ds} --run lio={d}/nowhere" + svg,
+          "run folder not found", "{d}/nowhere", dataset("", {})),
+      row("plot_runs", "empty file", "run folder with empty files", "--dataset {ds} --run lio={d}/run" + svg,
+          "no poses", "{d}/run/trajectory.tum",
+          [](const std::string& d) {
+            dataset("", {})(d);
+            for (const char* f : {"run/trajectory.tum", "run/gate.csv", "run/updates.csv"}) file(f, "")(d);
+          }),
+      row("plot_runs", "NaN or Inf value", "trajectory.tum: x of row 2 is nan", "--dataset {ds} --run lio={d}/run" + svg,
+          "'x' is not a finite number", "{d}/run/trajectory.tum:2",
+          [](const std::string& d) {
+            dataset("", {})(d);
+            file("run/trajectory.tum", "1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n")(d);
+            file("run/gate.csv", "")(d);
+            file("run/updates.csv", "")(d);
+          }),
+      row("plot_runs", "wrong format", "--run without NAME=", "--dataset {ds} --run lio" + svg,
+          "expected NAME=VALUE", "--run", dataset("", {})),
+  });
+
   // vlio_run DATASET_DIR
   add(datasetCases("vlio_run", "--out {d}/out"));
   add({
       row("vlio_run", "truncated file", "lidar0 sweep 2 cut off after 3000 bytes", "{ds} --out {d}/out",
-          "PCL could not parse", "{ds}/mav0/lidar0/data/1600000000100000000.pcd",
+          "data bytes for", "{ds}/mav0/lidar0/data/1600000000100000000.pcd",
           datasetCutBytes("mav0/lidar0/data/1600000000100000000.pcd", 3000)),
       row("vlio_run", "backwards timestamp", "lidar0/data.csv rows 5 and 6 swapped", "{ds} --out {d}/out",
           "goes backwards", "{ds}/" + kLidar + ":6", dataset(kLidar, swappedBack(6))),
+      row("vlio_run", "out-of-range option", "--mode both", "{ds} --mode both --out {d}/out", "unknown mode",
+          "--mode", dataset("", {})),
       row("vlio_run", "out-of-range option", "--gate maybe", "{ds} --gate maybe --out {d}/out",
           "must be on or off", "--gate", dataset("", {})),
       row("vlio_run", "out-of-range option", "--config: lidar.scan_voxel_m -1",

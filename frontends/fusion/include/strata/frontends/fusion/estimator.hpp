@@ -237,7 +237,7 @@ class Estimator {
   std::vector<LidarRecord> lidar_log_;
   std::int64_t last_scan_end_ns_ = -1;
   std::int64_t last_imu_ns_ = -1;
-  bool lidar_silent_ = false, imu_gap_reported_ = false;
+  bool lidar_silent_ = false;
   int failed_registrations_ = 0;
   // The visual source (processFrame, estimator.cpp).
   std::optional<VisualSource> visual_;
