@@ -182,6 +182,10 @@ void checkPcdHeader(const std::string& path) {
   std::streamoff data_start = -1;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // The PCD header is ASCII text (PCD v0.7 spec); PCL misread a header line holding other bytes
+    // and crashed on it under ASan (fuzz_pcd).
+    if (std::any_of(line.begin(), line.end(), [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+      throwInput("header line with non-text bytes", path + " (PCD header)");
     std::vector<std::string> f = splitFields(line, false);
     if (f.empty() || f[0][0] == '#') continue;
     const std::string key = f[0];
@@ -223,6 +227,8 @@ void checkPcdHeader(const std::string& path) {
   const std::int64_t height = parseInt64(need("HEIGHT")[0], "HEIGHT", where);
   if (width < 0 || height < 0 || width > (1 << 30) || height > (1 << 30))
     throwInput("WIDTH or HEIGHT out of range", where);
+  if (header.count("VIEWPOINT") && header["VIEWPOINT"].size() != 7)
+    throwInput("VIEWPOINT needs 7 values (tx ty tz qw qx qy qz)", where);
   const std::int64_t points = width * height;
   if (header.count("POINTS") && parseInt64(need("POINTS")[0], "POINTS", where) != points)
     throwInput("POINTS is not WIDTH x HEIGHT", where);
