@@ -177,6 +177,12 @@ TEST_CASE("the configuration file overrides parameters and names an unknown key'
   CHECK(p.window_states == d.window_states);
   CHECK(p.lidar.scan_voxel_m == d.lidar.scan_voxel_m);
   CHECK(p.lidar.min_scan_points == d.lidar.min_scan_points);
+  CHECK(p.lidar.map.voxel_m == d.lidar.map.voxel_m);
+  CHECK(p.lidar.map.min_spread == d.lidar.map.min_spread);
+  CHECK(p.lidar.map.plane_neighbors == d.lidar.map.plane_neighbors);
+  CHECK(p.lidar.map.max_distance_m == d.lidar.map.max_distance_m);
+  CHECK(p.lidar.registration.sigma_m == d.lidar.registration.sigma_m);
+  CHECK(p.lidar.min_aligned_fraction == d.lidar.min_aligned_fraction);
   CHECK(p.gate.condition_enter == d.gate.condition_enter);
   CHECK(p.gate.signal == d.gate.signal);
   CHECK(p.prior_accel_bias_sigma == d.prior_accel_bias_sigma);

@@ -19,7 +19,7 @@ lidar:
   min_scan_points: 500        # ... halved while fewer points remain (a 2.5 m shaft) ...
   min_scan_voxel_m: 0.0625    # ... down to this
   map_voxel_m: 0.5            # world-frame map voxels (plane neighbourhoods up to this size)
-  map_min_plane_spread: 0.1   # planes need lambda1 >= this * lambda2 of their neighbours (rejects ring lines)
+  map_min_plane_spread: 0.05  # planes need lambda1 >= this * lambda2 of their neighbours (rejects ring lines)
   map_plane_neighbors: 8      # neighbours of a plane fit
   map_max_distance_m: 100.0   # map trimmed around the sensor (bounds memory)
   point_sigma_m: 0.05         # point-to-plane standard deviation
