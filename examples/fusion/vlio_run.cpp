@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
       feed.t_stop_ns =
           (use_lidar && !data.lidar0.empty() ? data.lidar0.front().t_ns : data.imu.front().t_ns) +
           static_cast<std::int64_t>(duration_s * 1e9);
+    // The feed counts sweeps and, with a camera, images: the progress line counts both.
+    const std::size_t measurements =
+        (use_lidar ? data.lidar0.size() : 0) + (use_camera ? data.cam0.size() : 0);
     feed.after_sweep = [&](std::size_t sweeps) {
       for (; log_seen < estimator.lidarLog().size(); ++log_seen) {
         const fusion::LidarRecord& r = estimator.lidarLog()[log_seen];
@@ -121,7 +124,7 @@ int main(int argc, char** argv) {
                 << estimator.smoother().factors().size() << ',' << residentMb() << ",\"" << r.note << "\"\n";
       }
       if (sweeps % 50 == 0)
-        std::cerr << "sweep " << sweeps << "/" << data.lidar0.size() << ", states " << estimator.numStates()
+        std::cerr << "sweep " << sweeps << "/" << measurements << ", states " << estimator.numStates()
                   << ", " << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
                   << std::defaultfloat;
     };
