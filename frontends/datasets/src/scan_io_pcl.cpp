@@ -135,11 +135,19 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   const Field* fi = findField(cloud, {"intensity"});
   const Field* fr = findField(cloud, {"ring"});
   if (fr && isFloat(fr->datatype)) throwInput("per-point 'ring' must be an integer field", path);
+  // PCL can hand back a cloud whose data is shorter than width × height points, or fields that
+  // reach past a point (malformed ASCII rows, fuzz_pcd): every read below stays inside the data.
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  if (cloud.data.size() < n * cloud.point_step)
+    throwInput("the data holds fewer than " + std::to_string(n) + " points", path);
+  for (const Field& f : cloud.fields)
+    if (f.offset + pcl::getFieldSize(f.datatype) * std::max<std::uint32_t>(f.count, 1) > cloud.point_step)
+      throwInput("field '" + f.name + "' reaches past the point's " + std::to_string(cloud.point_step) + " bytes",
+                 path);
   LidarScan scan;
   scan.t_ns = stamp_ns;
   std::vector<double> sec;
   std::vector<std::int64_t> ns;
-  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
   scan.points.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* base = cloud.data.data() + i * cloud.point_step;
