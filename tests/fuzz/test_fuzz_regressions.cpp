@@ -137,7 +137,7 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
                 read)
             .find("VIEWPOINT needs 7 values") != std::string::npos);
   // fuzz_pcd: an ASCII body PCL read into fewer bytes than WIDTH x HEIGHT points; fromCloud2 read
-  // past the cloud's data (ASan heap-buffer-overflow).
+  // past the cloud's data (ASan heap-buffer-overflow). Its rows are now refused before PCL reads them.
   const std::string short_body(
       "\x23\x20\x2e\x50\x43\x44\x20\x76\x30\x2e\x37\x20\x2d\x20\x50\x6f\x69\x6e\x74\x20\x43\x6c\x6f\x75"
       "\x64\x20\x44\x61\x74\x61\x20\x66\x69\x6c\x65\x20\x66\x6f\x72\x6d\x61\x74\x0a\x56\x45\x52\x53\x49"
@@ -153,7 +153,15 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
       "\x20\x31\x30\x20\x34\x30\x0a\x20\x35\x20\x36\x20\x32\x30\x23\x20\x2e\x50\x43\x44\x20\x76\x30\x2e"
       "\x20\x35\x30\x37\x20\x30\x2d\x30\x30\x0a\x20",
       299);
-  CHECK(refusal("short.pcd", short_body, read).find("the data holds fewer than 3 points") != std::string::npos);
+  CHECK(refusal("short.pcd", short_body, read).find("2 values, expected 5") != std::string::npos);
+  // fuzz_pcd: ASCII rows with non-text bytes made PCL's ASCII reader corrupt the heap (ASan CHECK
+  // in the quarantine); and rows must match the points.
+  const std::string ascii_head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n";
+  CHECK(refusal("garbage_row.pcd", ascii_head + "1 2 3\nnan nan nan \xa9\xa9\n", read).find("non-text bytes") !=
+        std::string::npos);
+  CHECK(refusal("one_row.pcd", ascii_head + "1 2 3\n", read).find("1 data rows for 2 points") != std::string::npos);
+  CHECK_NOTHROW(read(testing::writeTempFile("two_rows.pcd", ascii_head + "1 2 3\n4 5 6\n")));
   // A well-formed binary file still reads.
   const LidarScan s =
       readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));

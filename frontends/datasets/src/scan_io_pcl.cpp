@@ -180,6 +180,30 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
   return scan;
 }
 
+// PCL 1.13's ASCII reader writes past its buffers on rows with the wrong number of values or
+// non-text bytes (fuzz_pcd: heap corruption found by ASan): every row is checked first, one row per
+// point, each with one value per FIELDS x COUNT entry, text only.
+void checkPcdAsciiBody(const std::string& path, std::streamoff data_start, std::int64_t points,
+                       std::int64_t fields_per_point) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(data_start);
+  std::string line;
+  std::int64_t rows = 0;
+  for (std::int64_t line_no = 1; std::getline(in, line); ++line_no) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (std::any_of(line.begin(), line.end(), [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+      throwInput("ASCII data row with non-text bytes", path + " (PCD data row " + std::to_string(line_no) + ")");
+    const std::vector<std::string> f = splitFields(line, false);
+    if (f.empty()) continue;
+    if (static_cast<std::int64_t>(f.size()) != fields_per_point)
+      throwInput(std::to_string(f.size()) + " values, expected " + std::to_string(fields_per_point),
+                 path + " (PCD data row " + std::to_string(line_no) + ")");
+    if (++rows > points) break;
+  }
+  if (rows != points)
+    throwInput(std::to_string(rows) + " data rows for " + std::to_string(points) + " points", path + " (PCD data)");
+}
+
 // PCL 1.13's PCDReader crashes on an empty file and trusts the header's sizes (fuzz_pcd): the
 // header is checked here first, its fields against each other and the data against the file size.
 void checkPcdHeader(const std::string& path) {
@@ -223,13 +247,14 @@ void checkPcdHeader(const std::string& path) {
       header.count("COUNT") ? header["COUNT"] : std::vector<std::string>(fields.size(), "1");
   if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size())
     throwInput("FIELDS, SIZE, TYPE and COUNT differ in length", where);
-  std::int64_t point_bytes = 0;
+  std::int64_t point_bytes = 0, fields_per_point = 0;
   for (std::size_t k = 0; k < fields.size(); ++k) {
     const std::int64_t size = parseInt64(sizes[k], "SIZE", where), count = parseInt64(counts[k], "COUNT", where);
     if (size != 1 && size != 2 && size != 4 && size != 8) throwInput("SIZE must be 1, 2, 4 or 8", where);
     if (types[k] != "I" && types[k] != "U" && types[k] != "F") throwInput("TYPE must be I, U or F", where);
     if (count < 1 || count > 1024) throwInput("COUNT must be in [1, 1024]", where);
     point_bytes += size * count;
+    fields_per_point += count;
   }
   const std::int64_t width = parseInt64(need("WIDTH")[0], "WIDTH", where);
   const std::int64_t height = parseInt64(need("HEIGHT")[0], "HEIGHT", where);
@@ -266,7 +291,9 @@ void checkPcdHeader(const std::string& path) {
       throwInput("compressed data has no size header", where);
     if (static_cast<std::int64_t>(lzf_sizes[1]) != points * point_bytes || lzf_sizes[0] > payload - 8)
       throwInput("compressed sizes do not match the header", where);
-  } else if (data != "ascii") {
+  } else if (data == "ascii") {
+    checkPcdAsciiBody(path, data_start, points, fields_per_point);
+  } else {
     throwInput("DATA must be ascii, binary or binary_compressed", where);
   }
 }
