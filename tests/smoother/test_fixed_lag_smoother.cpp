@@ -210,6 +210,20 @@ TEST_CASE("fixed-lag smoother rejects bad input and stays unchanged") {
   CHECK(smoother.estimate<SE3>(X(5)).isApprox(x5));
 }
 
+// ASan holds freed memory in a quarantine (256 MiB by default), so resident memory grows with the
+// allocations made, not with what is kept: the memory bound means nothing in that build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the memory bounded") {
   FixedLagSmootherParams params;
   params.max_states = 10;
@@ -235,7 +249,10 @@ TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the mem
   const double growth = residentMiB() - rss_at_10k;
   const double one_se3_per_step_MiB = (kSteps - 10000) * sizeof(SE3) / (1024.0 * 1024.0);
   INFO("resident memory grew by " << growth << " MiB from step 10000 to " << kSteps);
-  CHECK(growth < 0.2 * one_se3_per_step_MiB);
+  if (kAddressSanitizer)
+    WARN("resident memory not checked under ASan: its quarantine keeps freed blocks resident");
+  else
+    CHECK(growth < 0.2 * one_se3_per_step_MiB);
   CHECK(max_vars == 10);
   // Per state at most odometry, one loop edge and one position fix, plus the one marginal prior.
   CHECK(max_factors <= 3 * 10 + 1);
