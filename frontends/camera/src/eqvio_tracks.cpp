@@ -1,11 +1,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <limits>
 #include <sstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/camera/eqvio_tracks.hpp>
+#include <strata/frontends/datasets/text_parsing.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 
 namespace strata::camera {
@@ -60,6 +60,7 @@ EqvioTracks readEqvioTracks(const std::string& path) {
   std::map<std::string, double> meta;
   std::map<int, TrackFrame> frames;
   std::vector<ImuSample> imu;
+  datasets::StampOrder imu_order;  // repeated IMU stamps: the first row kept, with a warning
   while (std::getline(in, line)) {
     ++line_no;
     if (line_no == 1) continue;  // header
@@ -78,13 +79,7 @@ EqvioTracks readEqvioTracks(const std::string& path) {
         m.gyro[i] = toDouble(f[6 + i], "gyro", where);
         m.accel[i] = toDouble(f[9 + i], "accel", where);
       }
-      if (!imu.empty() && m.t_ns == imu.back().t_ns) {
-        std::cerr << "warning: repeated imu stamp kept once, " << where << "\n";
-        continue;
-      }
-      if (!imu.empty() && m.t_ns < imu.back().t_ns)
-        throw InputError("imu row goes back in time (" + std::to_string(m.t_ns) + " ns), " + where);
-      imu.push_back(m);
+      if (imu_order.keep(m.t_ns, where)) imu.push_back(m);
     } else if (f[0] == "vision_feature") {
       const int frame = toIndex(f[4], "frame_idx", where);
       const int id = toIndex(f[5], "landmark_id", where);
