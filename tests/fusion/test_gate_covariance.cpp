@@ -4,11 +4,13 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <iostream>
+#include <random>
 
 #include <Eigen/Eigenvalues>
 #include <strata/core/key.hpp>
 #include <strata/core/marginals.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/fusion/consistency.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
 #include <temp_files.hpp>
 
@@ -80,49 +82,110 @@ TEST_CASE(
 }
 
 namespace {
-// χ² quantile (Wilson-Hilferty), z the standard normal quantile.
-double chiSquareQuantile(double dof, double z) {
-  const double a = 2.0 / (9.0 * dof);
-  return dof * std::pow(1.0 - a + z * std::sqrt(a), 3);
+// A simulated flight (no camera; no LiDAR when `lidar` is false) of `duration_s`, read back.
+datasets::EurocDataset simulate(const std::string& scenario, int seed, double duration_s, bool lidar,
+                                std::string& root) {
+  datasets::sim::SimConfig c;
+  c.camera.enabled = false;
+  c.lidar.enabled = lidar;
+  root =
+      (testing::testTempDir() / (scenario + "_nees" + std::to_string(seed) + (lidar ? "" : "_imu"))).string();
+  datasets::sim::runSimulation(datasets::sim::makeScenario(scenario), c, static_cast<std::uint64_t>(seed),
+                               duration_s, root);
+  return datasets::loadEuroc(root);
 }
+
+// The ground-truth start moved by a draw from the estimator's own initial prior, so that the
+// prior's covariance describes the initial error (starting exactly on the truth would make every
+// NEES smaller than the estimator's models predict).
+EstimatorState perturbedStart(const datasets::EurocDataset& data, const EstimatorParams& p, int seed) {
+  std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(seed));
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto draw = [&](double sigma) { return Vector3(sigma * n(rng), sigma * n(rng), sigma * n(rng)); };
+  EstimatorState s = groundTruthStart(data);
+  Vector6 d;
+  d << draw(p.prior_rotation_sigma), draw(p.prior_position_sigma);
+  s.nav.pose = s.nav.pose.retract(d);
+  s.nav.velocity += draw(p.prior_velocity_sigma);
+  s.bias += makeImuBias(draw(p.prior_gyro_bias_sigma), draw(p.prior_accel_bias_sigma));
+  return s;
+}
+
+struct NeesSum {
+  double nees = 0.0, dof = 0.0;
+  void add(const PoseNees& n) { nees += n.nees, dof += n.dof; }
+  // Independent runs: the sum is χ²(Σ dof); two-sided 95 % bounds.
+  double lower() const { return chiSquareQuantile(dof, -1.96); }
+  double upper() const { return chiSquareQuantile(dof, 1.96); }
+};
 }  // namespace
 
-// Issue 21's consistency check, not met today: the map is built from the estimates, so the
-// registration's (mm-level) covariance does not contain the drift that accumulates with the map.
-// Hidden from ctest: run test_gate_covariance "[known_failure]" (prints the NEES per seed).
+// The IMU factor chain, the simulator's noise densities as read from imu0/sensor.yaml, the
+// smoother's marginal prior and the covariance extraction, alone: one NEES of the final pose
+// per independent run (6 dof each), summed over seeds, lies within χ²(6·seeds) bounds.
+TEST_CASE(
+    "the IMU-only estimator is consistent: the final-pose NEES over seeds lies in its chi-square bounds") {
+  NeesSum sum;
+  for (int seed = 0; seed < 10; ++seed) {
+    std::string root;
+    const datasets::EurocDataset data = simulate("elevator_shaft", seed, 12.0, false, root);
+    EstimatorParams p = datasetParams(data, root);
+    p.on_message = [](const std::string&) {};
+    Estimator est(p);
+    est.initialize(perturbedStart(data, p, seed));
+    feedDataset(data, root, est);
+    REQUIRE(est.numStates() > p.window_states);  // the marginal prior is part of the test
+    const std::optional<SE3> truth = truthPoseAt(data.ground_truth, est.estimate().t_ns);
+    REQUIRE(truth);
+    const PoseNees n = newestPoseNees(est, *truth, {});
+    REQUIRE(n.dof == 6);
+    sum.add(n);
+  }
+  std::cout << "IMU alone: NEES " << sum.nees << " over " << sum.dof << " dof, 95 % bounds [" << sum.lower()
+            << ", " << sum.upper() << "]\n";
+  CHECK(sum.nees > sum.lower());
+  CHECK(sum.nees < sum.upper());
+}
+
+// Issue 21's consistency check with the LiDAR, not met today (nees-report.md): the shaft
+// state's NEES in the accepted subspace 5 s into the flight, summed over seeds, (a) with the map built from
+// the true poses (EstimatorParams::evaluation_map_pose), (b) with the map the estimator builds itself.
+// Measured: (a) ~100 per dof (a yaw bias of the registration in the 2.5 m shaft with 0.5 m map voxels), (b)
+// ~2e4 per dof (the map's drift is in no covariance). Hidden from ctest: run test_gate_covariance
+// "[known_failure]" (prints the NEES per seed).
 TEST_CASE("NEES of the shaft estimate in the accepted subspace is within chi-square bounds over seeds",
           "[.][known_failure]") {
-  double nees = 0.0, dof = 0.0;
-  for (int seed = 0; seed < 3; ++seed) {
-    datasets::sim::SimConfig c;
-    c.camera.enabled = false;
-    const std::string root =
-        (testing::testTempDir() / ("elevator_shaft_nees" + std::to_string(seed))).string();
-    datasets::sim::runSimulation(datasets::sim::makeScenario("elevator_shaft"), c, seed, 15.0, root);
-    const datasets::EurocDataset data = datasets::loadEuroc(root);
-    Estimator est = makeEstimator(datasetParams(data, root), data);
-    feedDataset(data, root, est);
-    const FixedLagSmoother& s = est.smoother();
-    const Matrix6 C = Marginals(s.factors(), s.estimate()).covariance(X(est.numStates() - 1));
-    // Error in the chart of the estimate's tangent: [Log(R_gtᵀR); R_gtᵀ(t − t_gt)].
-    const SE3 T = est.estimate().nav.pose, G = nearestTruth(data.ground_truth, est.estimate().t_ns)->T_W_B();
-    Vector6 e;
-    e << (G.rotation().inverse() * T.rotation()).log(),
-        G.rotation().inverse() * (T.translation() - G.translation());
-    // The accepted subspace: the orthogonal complement of the last decision's withheld directions.
-    const std::vector<Vector6>& U = est.gate().log().back().withheld;
-    Eigen::MatrixXd Um(6, static_cast<Eigen::Index>(U.size()));
-    for (std::size_t j = 0; j < U.size(); ++j) Um.col(static_cast<Eigen::Index>(j)) = U[j].normalized();
-    const Eigen::SelfAdjointEigenSolver<Matrix6> es(Matrix6::Identity() - Um * Um.transpose());
-    const Eigen::MatrixXd V = es.eigenvectors().rightCols(6 - Um.cols());
-    const Eigen::VectorXd ev = V.transpose() * e;
-    const double n = ev.dot((V.transpose() * C * V).ldlt().solve(ev));
-    std::cout << "seed " << seed << ": NEES " << n << " over " << V.cols() << " accepted directions\n";
-    nees += n;
-    dof += static_cast<double>(V.cols());
+  for (const bool map_truth : {true, false}) {
+    NeesSum sum;
+    for (int seed = 0; seed < 3; ++seed) {
+      std::string root;
+      const datasets::EurocDataset data = simulate("elevator_shaft", seed, 15.0, true, root);
+      EstimatorParams p = datasetParams(data, root);
+      p.on_message = [](const std::string&) {};
+      if (map_truth)
+        p.evaluation_map_pose = [&](std::int64_t t) { return *truthPoseAt(data.ground_truth, t); };
+      Estimator est(p);
+      est.initialize(perturbedStart(data, p, seed));
+      // One NEES per run: the first sweep that entered 5 s into the flight (with the true-pose map
+      // a vertical estimate that drifts above the truth climbs out of the map: later sweeps there
+      // find no correspondences).
+      std::optional<PoseNees> n;
+      FeedOptions feed;
+      const std::int64_t t_sample = data.lidar0.front().t_ns + 5000000000LL;
+      feed.after_sweep = [&](std::size_t) {
+        if (n || est.estimate().t_ns < t_sample) return;
+        if (const std::optional<SE3> truth = truthPoseAt(data.ground_truth, est.estimate().t_ns))
+          n = newestPoseNees(est, *truth);
+      };
+      feedDataset(data, root, est, feed);
+      REQUIRE(n);
+      std::cout << "map from " << (map_truth ? "truth" : "estimates") << ", seed " << seed << ": NEES "
+                << n->nees << " over " << n->dof << " accepted directions\n";
+      sum.add(*n);
+    }
+    std::cout << "total NEES " << sum.nees << ", dof " << sum.dof << ", 95 % bounds [" << sum.lower() << ", "
+              << sum.upper() << "]\n";
+    CHECK(sum.nees > sum.lower());
+    CHECK(sum.nees < sum.upper());
   }
-  std::cout << "total NEES " << nees << ", dof " << dof << ", 95 % bounds [" << chiSquareQuantile(dof, -1.96)
-            << ", " << chiSquareQuantile(dof, 1.96) << "]\n";
-  CHECK(nees > chiSquareQuantile(dof, -1.96));
-  CHECK(nees < chiSquareQuantile(dof, 1.96));
 }

@@ -346,7 +346,8 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
     map_.clear();
     failed_registrations_ = 0;
   }
-  if (!source.empty() && (trusted || map_.empty())) lidar::extendMap(map_, source, last_.nav.pose * lp.T_B_L);
+  const SE3 T_W_B_map = params_.evaluation_map_pose ? params_.evaluation_map_pose(t_end) : last_.nav.pose;
+  if (!source.empty() && (trusted || map_.empty())) lidar::extendMap(map_, source, T_W_B_map * lp.T_B_L);
   rec.update_ms = msSince(t0);
   lidar_log_.push_back(rec);
 }

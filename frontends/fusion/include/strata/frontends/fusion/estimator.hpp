@@ -136,6 +136,12 @@ struct EstimatorParams {
   double prior_gyro_bias_sigma = 1e-3, prior_accel_bias_sigma = 1e-2;
   /// Receives the estimator's messages (sensor outages, initialisation); default: stderr.
   std::function<void(const std::string&)> on_message;
+  /// Evaluation only, never in a deployed estimator: when set, every sweep enters the LiDAR map
+  /// at the body pose this returns for the sweep's end time (a simulator's true T_W_B) instead
+  /// of the estimate, so the map carries no drift of the estimator's own. What it separates: an
+  /// estimator that is consistent with this map and not with its own has correct factors, noise
+  /// models and covariances, and an error budget that lacks the map (nees-report.md).
+  std::function<SE3(std::int64_t t_ns)> evaluation_map_pose;
 };
 
 /// A full state at a time.
