@@ -31,6 +31,7 @@ lidar:
   restart_map_after_failures: 10  # consecutive failures before the map restarts at the estimate
   max_correction_m: 1.0       # a registration farther from the IMU prediction is refused
   max_correction_rad: 0.2
+  map_relative: false         # registrations relative to the pose that last extended the map (covariance grows like odometry; nees-report.md)
 
 gate:
   enabled: true               # false: every registration enters with its full information

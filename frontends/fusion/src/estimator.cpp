@@ -10,6 +10,7 @@
 #include <strata/factors/imu_factor.hpp>
 #include <strata/factors/prior_factor.hpp>
 #include <strata/frontends/fusion/estimator.hpp>
+#include <strata/frontends/fusion/map_relative_factor.hpp>
 #include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/lidar/scan_to_map.hpp>
 
@@ -344,10 +345,14 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
     message("lidar: " + std::to_string(failed_registrations_) + " registrations failed in a row (last: " +
             rec.note + "): map restarted at the estimated pose, " + stampText(t_end));
     map_.clear();
+    map_anchor_.reset();
     failed_registrations_ = 0;
   }
   const SE3 T_W_B_map = params_.evaluation_map_pose ? params_.evaluation_map_pose(t_end) : last_.nav.pose;
-  if (!source.empty() && (trusted || map_.empty())) lidar::extendMap(map_, source, T_W_B_map * lp.T_B_L);
+  if (!source.empty() && (trusted || map_.empty())) {
+    lidar::extendMap(map_, source, T_W_B_map * lp.T_B_L);
+    map_anchor_ = p.k;
+  }
   rec.update_ms = msSince(t0);
   lidar_log_.push_back(rec);
 }
@@ -395,14 +400,27 @@ FactorGraph Estimator::gateRegistration(const lidar::PointCloud& source, const P
   FactorGraph factors;
   if (!params_.gate_enabled) {
     rec.outcome = rec.registered ? GateOutcome::kAccept : GateOutcome::kReject;
-    if (rec.registered) factors.emplace<PartialPoseFactor>(X(p.k), *in.pose, H_B);
+    if (rec.registered)
+      factors.add(relativeToMap(std::make_shared<PartialPoseFactor>(X(p.k), *in.pose, H_B)));
     return factors;
   }
   rec.outcome = d.outcome;
   if (d.outcome == GateOutcome::kPartial) rec.withheld = 6 - d.record.directions_kept;
   if (d.outcome == GateOutcome::kReject && rec.note.empty()) rec.note = d.record.reason;
-  for (const FactorPtr& f : d.factors) factors.add(f);
+  for (const FactorPtr& f : d.factors) factors.add(relativeToMap(f));
   return factors;
+}
+
+// LidarSourceParams::map_relative: the gate's PartialPoseFactor on X(k) re-expressed relative to
+// the map's anchor (map_relative_factor.hpp); unchanged while off, without an anchor in the window,
+// or for a factor of another kind.
+FactorPtr Estimator::relativeToMap(const FactorPtr& f) const {
+  const auto* registered = dynamic_cast<const PartialPoseFactor*>(f.get());
+  if (!params_.lidar.map_relative || !registered || !map_anchor_ ||
+      !smoother_.estimate().exists(X(*map_anchor_)))
+    return f;
+  return std::make_shared<MapRelativeFactor>(X(*map_anchor_), smoother_.estimate<SE3>(X(*map_anchor_)),
+                                             *registered);
 }
 
 EstimatorState Estimator::estimate() const {

@@ -96,6 +96,11 @@ struct LidarSourceParams {
   /// elsewhere: one sweep of IMU drift is centimetres).
   double max_correction_m = 1.0;
   double max_correction_rad = 0.2;
+  /// true: a registration enters relative to the anchor, the newest state whose sweep extended
+  /// the map (MapRelativeFactor), while that state is in the window; the map's drift is then in
+  /// the covariance, which grows like an odometry's. false: absolute (PartialPoseFactor), the
+  /// map's error in no covariance. Measured in nees-report.md (NEES and ATE, both settings).
+  bool map_relative = false;
 };
 
 struct StaticInitParams {
@@ -224,6 +229,7 @@ class Estimator {
   };
   Prediction predict(std::int64_t t_ns);
   FactorGraph gateRegistration(const lidar::PointCloud& source, const Prediction& p, LidarRecord& rec);
+  FactorPtr relativeToMap(const FactorPtr& f) const;
   void commit(const Prediction& p, const FactorGraph& source_factors, const Values& source_values = {},
               const std::map<Key, std::int64_t>& source_stamps = {});
   void recordWindow();
@@ -245,6 +251,7 @@ class Estimator {
   std::int64_t last_imu_ns_ = -1;
   bool lidar_silent_ = false;
   int failed_registrations_ = 0;
+  std::optional<std::uint64_t> map_anchor_;  // the newest state whose sweep extended the map
   // The visual source (processFrame, estimator.cpp).
   std::optional<VisualSource> visual_;
   std::deque<VisualFrame> pending_frames_;
