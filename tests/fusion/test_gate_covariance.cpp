@@ -147,42 +147,77 @@ TEST_CASE(
   CHECK(sum.nees < sum.upper());
 }
 
-// Issue 21's consistency check with the LiDAR, not met today (nees-report.md): the shaft
-// state's NEES in the accepted subspace 5 s into the flight, summed over seeds, (a) with the map built from
-// the true poses (EstimatorParams::evaluation_map_pose), (b) with the map the estimator builds itself.
-// Measured: (a) ~100 per dof (a yaw bias of the registration in the 2.5 m shaft with 0.5 m map voxels), (b)
-// ~2e4 per dof (the map's drift is in no covariance). Hidden from ctest: run test_gate_covariance
-// "[known_failure]" (prints the NEES per seed).
+namespace {
+enum class MapFrom { kTruth, kEstimates, kEstimatesRelative };
+const char* toString(MapFrom m) {
+  return m == MapFrom::kTruth       ? "truth"
+         : m == MapFrom::kEstimates ? "estimates"
+                                    : "estimates, relative factors";
+}
+
+// One NEES per run, at the first sweep that entered `t_sample_s` into the flight, in the
+// subspace the gate accepted for it; the start is perturbed by a draw from the prior.
+PoseNees lidarNees(const std::string& scenario, int seed, double duration_s, double t_sample_s, MapFrom map) {
+  std::string root;
+  const datasets::EurocDataset data = simulate(scenario, seed, duration_s, true, root);
+  EstimatorParams p = datasetParams(data, root);
+  p.on_message = [](const std::string&) {};
+  if (map == MapFrom::kTruth)
+    p.evaluation_map_pose = [&](std::int64_t t) { return *truthPoseAt(data.ground_truth, t); };
+  p.lidar.map_relative = map == MapFrom::kEstimatesRelative;
+  Estimator est(p);
+  est.initialize(perturbedStart(data, p, seed));
+  std::optional<PoseNees> n;
+  FeedOptions feed;
+  const std::int64_t t_sample = data.lidar0.front().t_ns + static_cast<std::int64_t>(t_sample_s * 1e9);
+  feed.after_sweep = [&](std::size_t) {
+    if (n || est.estimate().t_ns < t_sample) return;
+    if (const std::optional<SE3> truth = truthPoseAt(data.ground_truth, est.estimate().t_ns))
+      n = newestPoseNees(est, *truth);
+  };
+  feed.t_stop_ns = t_sample + 2000000000LL;
+  feedDataset(data, root, est, feed);
+  REQUIRE(n);
+  std::cout << scenario << ", map from " << toString(map) << ", seed " << seed << ": NEES " << n->nees
+            << " over " << n->dof << " accepted directions\n";
+  return *n;
+}
+}  // namespace
+
+// With the map the estimator builds itself, relative factors (lidar.map_relative) put the map's
+// drift into the covariance: in the corridor the estimate is then not over-confident, where the
+// absolute factors (the default) are (measured NEES per dof, 30 s, 56 states, nees-report.md:
+// 0.03 relative, 400-560 absolute). One-sided: the relative estimate is conservative here (its
+// anchor is the newest sweep, while the corridor's map was built by older, better-known poses).
+TEST_CASE(
+    "with relative map factors the corridor estimate is not over-confident (NEES below its chi-square "
+    "bound)") {
+  NeesSum relative, absolute;
+  for (int seed = 0; seed < 3; ++seed) {
+    relative.add(lidarNees("corridor", seed, 15.0, 8.0, MapFrom::kEstimatesRelative));
+    absolute.add(lidarNees("corridor", seed, 15.0, 8.0, MapFrom::kEstimates));
+  }
+  std::cout << "corridor: NEES relative " << relative.nees << ", absolute " << absolute.nees << ", dof "
+            << relative.dof << " / " << absolute.dof << ", 95 % upper bounds " << relative.upper() << " / "
+            << absolute.upper() << "\n";
+  CHECK(relative.nees < relative.upper());
+  CHECK(absolute.nees > absolute.upper());  // the default is over-confident: the check can fail
+}
+
+// Issue 21's consistency check in the shaft, not met today (nees-report.md): the NEES in the
+// accepted subspace 5 s into the flight, summed over seeds, with the map (a) built from the true
+// poses (EstimatorParams::evaluation_map_pose), (b) self-built, absolute factors (the default),
+// (c) self-built, relative factors. Measured per dof (30 s, 56 states): (a) ~100, a yaw bias of
+// the registration with 0.5 m map voxels in the 2.5 m shaft (0.02 rad within 1.5 s at rest);
+// (b) ~2e4; (c) ~33.
+// Hidden from ctest: run test_gate_covariance "[known_failure]" (prints the NEES per seed).
 TEST_CASE("NEES of the shaft estimate in the accepted subspace is within chi-square bounds over seeds",
           "[.][known_failure]") {
-  for (const bool map_truth : {true, false}) {
+  for (const MapFrom map : {MapFrom::kTruth, MapFrom::kEstimates, MapFrom::kEstimatesRelative}) {
     NeesSum sum;
-    for (int seed = 0; seed < 3; ++seed) {
-      std::string root;
-      const datasets::EurocDataset data = simulate("elevator_shaft", seed, 15.0, true, root);
-      EstimatorParams p = datasetParams(data, root);
-      p.on_message = [](const std::string&) {};
-      if (map_truth)
-        p.evaluation_map_pose = [&](std::int64_t t) { return *truthPoseAt(data.ground_truth, t); };
-      Estimator est(p);
-      est.initialize(perturbedStart(data, p, seed));
-      // One NEES per run: the first sweep that entered 5 s into the flight (with the true-pose map
-      // a vertical estimate that drifts above the truth climbs out of the map: later sweeps there
-      // find no correspondences).
-      std::optional<PoseNees> n;
-      FeedOptions feed;
-      const std::int64_t t_sample = data.lidar0.front().t_ns + 5000000000LL;
-      feed.after_sweep = [&](std::size_t) {
-        if (n || est.estimate().t_ns < t_sample) return;
-        if (const std::optional<SE3> truth = truthPoseAt(data.ground_truth, est.estimate().t_ns))
-          n = newestPoseNees(est, *truth);
-      };
-      feedDataset(data, root, est, feed);
-      REQUIRE(n);
-      std::cout << "map from " << (map_truth ? "truth" : "estimates") << ", seed " << seed << ": NEES "
-                << n->nees << " over " << n->dof << " accepted directions\n";
-      sum.add(*n);
-    }
+    // With the true-pose map a vertical estimate that drifts above the truth climbs out of the
+    // map (no correspondences), hence the early sample.
+    for (int seed = 0; seed < 3; ++seed) sum.add(lidarNees("elevator_shaft", seed, 15.0, 5.0, map));
     std::cout << "total NEES " << sum.nees << ", dof " << sum.dof << ", 95 % bounds [" << sum.lower() << ", "
               << sum.upper() << "]\n";
     CHECK(sum.nees > sum.lower());
