@@ -361,6 +361,13 @@ std::vector<BadInputCase> badInputCases() {
           "must be in (0, 90) deg", "--match-deg", dataset("", {})),
   });
 
+  // nees_eval DATASET_DIR (needs a ground truth)
+  add(datasetCases("nees_eval", ""));
+  add({
+      row("nees_eval", "out-of-range option", "--every 0", "{ds} --every 0", "must be >= 1", "--every",
+          dataset("", {})),
+  });
+
   // plot_runs --dataset DIR --run NAME=DIR --out SVG
   const std::string svg = " --out {d}/plot.svg";
   add({
