@@ -175,7 +175,7 @@ PoseNees lidarNees(const std::string& scenario, int seed, double duration_s, dou
     if (const std::optional<SE3> truth = truthPoseAt(data.ground_truth, est.estimate().t_ns))
       n = newestPoseNees(est, *truth);
   };
-  feed.t_stop_ns = t_sample + 2000000000LL;
+  feed.t_stop_ns = t_sample + 500000000LL;  // the sample needs no more
   feedDataset(data, root, est, feed);
   REQUIRE(n);
   std::cout << scenario << ", map from " << toString(map) << ", seed " << seed << ": NEES " << n->nees
@@ -189,6 +189,8 @@ PoseNees lidarNees(const std::string& scenario, int seed, double duration_s, dou
 // absolute factors (the default) are (measured NEES per dof, 30 s, 56 states, nees-report.md:
 // 0.03 relative, 400-560 absolute). One-sided: the relative estimate is conservative here (its
 // anchor is the newest sweep, while the corridor's map was built by older, better-known poses).
+// Not on every flight: the same path flown in 8 s (twice as fast) is over-confident with relative
+// factors too (hidden case below).
 TEST_CASE(
     "with relative map factors the corridor estimate is not over-confident (NEES below its chi-square "
     "bound)") {
@@ -202,6 +204,19 @@ TEST_CASE(
             << absolute.upper() << "\n";
   CHECK(relative.nees < relative.upper());
   CHECK(absolute.nees > absolute.upper());  // the default is over-confident: the check can fail
+}
+
+// The corridor flown twice as fast (8 s), sampled at 6 s: relative factors over-confident too.
+// Measured: NEES 130 over 14 dof (bound 26.1), absolute 2.1e5 over 11; two of three seeds accept
+// the axis at that state (5 dof). Hidden: run test_gate_covariance "[known_failure]".
+TEST_CASE("with relative map factors the fast corridor estimate is not over-confident",
+          "[.][known_failure]") {
+  NeesSum relative;
+  for (int seed = 0; seed < 3; ++seed)
+    relative.add(lidarNees("corridor", seed, 8.0, 6.0, MapFrom::kEstimatesRelative));
+  std::cout << "fast corridor: NEES relative " << relative.nees << ", dof " << relative.dof
+            << ", upper bound " << relative.upper() << "\n";
+  CHECK(relative.nees < relative.upper());
 }
 
 // Issue 21's consistency check in the shaft, not met today (nees-report.md): the NEES in the
