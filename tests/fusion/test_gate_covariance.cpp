@@ -131,6 +131,10 @@ TEST_CASE(
     const datasets::EurocDataset data = simulate("elevator_shaft", seed, 12.0, false, root);
     EstimatorParams p = datasetParams(data, root);
     p.on_message = [](const std::string&) {};
+    // A start known this well leaves the IMU's own noise (densities, random walks) to make
+    // the covariance: with the default prior its propagation dominates the 12 s.
+    p.prior_rotation_sigma = p.prior_position_sigma = p.prior_velocity_sigma = 1e-5;
+    p.prior_gyro_bias_sigma = p.prior_accel_bias_sigma = 1e-6;
     Estimator est(p);
     est.initialize(perturbedStart(data, p, seed));
     feedDataset(data, root, est);
