@@ -6,6 +6,7 @@
 #include <fstream>
 #include <strata/core/errors.hpp>
 #include <strata/frontends/datasets/euroc.hpp>
+#include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/text_parsing.hpp>
 #include <strata/frontends/datasets/trajectory.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
@@ -121,4 +122,40 @@ TEST_CASE("Every stamped reader refuses a stamp going backwards, and a repeated 
   const std::string nan = testing::writeTempFile("rep_nan.csv", "1000,0,0,0,0,0,9.8\n1000,nan,0,0,0,0,9.8\n");
   CHECK_THAT(errorOf([&] { readEurocImu(nan); }), Catch::Contains("w_x") && Catch::EndsWith(nan + ":2"));
   CHECK(w.seen.empty());
+}
+
+TEST_CASE("A scan folder repeating a stamp keeps the first scan and names the one dropped", "[datasets]") {
+  Warnings w;
+  const auto emptyScan = [](const fs::path& p) { std::ofstream(p, std::ios::binary); };  // .bin, 0 points
+  // Stamp names: "1600000000.100000000" and "1600000000100000000" are the same stamp.
+  const fs::path named = testing::testTempDir() / "named";
+  fs::remove_all(named);
+  fs::create_directories(named);
+  for (const char* f : {"1600000000.100000000.bin", "1600000000100000000.bin", "1600000000200000000.bin"})
+    emptyScan(named / f);
+  const auto refs = scanFolder(named.string());
+  REQUIRE(refs.size() == 2);
+  CHECK_THAT(refs[0].scan_path, Catch::EndsWith("1600000000.100000000.bin"));
+  CHECK(refs[1].t_ns == 1'600'000'000'200'000'000LL);
+  REQUIRE(w.seen.size() == 1);
+  CHECK_THAT(w.seen[0], Catch::Contains("repeated timestamp 1600000000.100000000 s") &&
+                            Catch::EndsWith((named / "1600000000100000000.bin").string()));
+
+  // KITTI frame indices with times.txt: the warning names its line and the scan dropped.
+  const fs::path kitti = testing::testTempDir() / "kitti";
+  fs::remove_all(kitti);
+  fs::create_directories(kitti);
+  for (const char* f : {"000000.bin", "000001.bin", "000002.bin", "000003.bin"}) emptyScan(kitti / f);
+  std::ofstream(kitti / "times.txt") << "0.0\n0.1\n0.1\n0.2\n";
+  const auto k = scanFolder(kitti.string());
+  REQUIRE(k.size() == 3);
+  CHECK_THAT(k[1].scan_path, Catch::EndsWith("000001.bin"));
+  CHECK_THAT(k[2].scan_path, Catch::EndsWith("000003.bin"));
+  REQUIRE(w.seen.size() == 2);
+  CHECK_THAT(w.seen[1], Catch::EndsWith((kitti / "times.txt").string() + ":3 (scan 000002.bin)"));
+
+  // Going backwards is an error naming the line.
+  std::ofstream(kitti / "times.txt") << "0.0\n0.2\n0.1\n0.3\n";
+  CHECK_THAT(errorOf([&] { scanFolder(kitti.string()); }),
+             Catch::Contains("goes backwards") && Catch::Contains((kitti / "times.txt").string() + ":3"));
 }

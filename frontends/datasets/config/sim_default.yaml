@@ -22,6 +22,7 @@ lidar:   # Velodyne Puck Lite pattern, mounted horizontally
   max_range_m: 100
   range_noise_sigma_m: 0.03
   T_B_L: [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0.12,  0, 0, 0, 1]
+  drop_s: []   # sensor loss: no sweep starting in these [begin, end) windows (s since the first sample)
 camera:   # global shutter, equidistant fisheye r = f*theta, grey
   enabled: true
   rate_hz: 15
@@ -32,3 +33,5 @@ camera:   # global shutter, equidistant fisheye r = f*theta, grey
   exposure: 1
   read_noise_dn: 1.5
   T_B_C: [0, 0, 1, 0.08,  -1, 0, 0, 0,  0, -1, 0, 0.02,  0, 0, 0, 1]   # camera z = body x (forward)
+  blank_s: []   # sensor loss: frames in these [begin, end) windows (s since the first sample) are blank
+  blank_level: 0   # their pixel value: 0 black (lens covered, lights out), 255 saturated

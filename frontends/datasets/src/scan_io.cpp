@@ -51,52 +51,67 @@ bool isStampName(const std::string& stem) {
 }
 
 namespace {
+// One stamp per scan file and where it came from (the file name, or times.txt's line).
+struct FolderStamp {
+  std::int64_t t_ns;
+  std::string where;
+};
+
 // KITTI odometry keeps times.txt next to velodyne/ (sequences/00/times.txt), raw exports in the
 // scan folder itself.
-std::vector<std::int64_t> readTimesTxt(const fs::path& file, std::size_t expected) {
+std::vector<FolderStamp> readTimesTxt(const fs::path& file, const std::vector<std::string>& scans) {
   LineReader reader(file.string());
-  std::vector<std::int64_t> out;
+  std::vector<FolderStamp> out;
   std::string line;
   while (reader.next(line)) {
     const auto f = splitFields(line, false);
     if (f.size() != 1)
       throwInput("times.txt line needs 1 field (seconds), got " + std::to_string(f.size()), reader.where());
-    out.push_back(parseSecondsToNs(f[0], reader.where()));
+    const std::string scan =
+        out.size() < scans.size() ? " (scan " + fs::path(scans[out.size()]).filename().string() + ")" : "";
+    out.push_back({parseSecondsToNs(f[0], reader.where()), reader.where() + scan});
   }
-  if (out.size() != expected)
-    throwInput(std::to_string(out.size()) + " stamps for " + std::to_string(expected) + " scans",
+  if (out.size() != scans.size())
+    throwInput(std::to_string(out.size()) + " stamps for " + std::to_string(scans.size()) + " scans",
                file.string());
   return out;
+}
+
+std::vector<FolderStamp> folderStamps(const std::string& folder, const std::vector<std::string>& files,
+                                      std::optional<double> period_s) {
+  fs::path dir(folder);
+  if (dir.filename().empty()) dir = dir.parent_path();  // "velodyne/"
+  bool named = true;
+  for (const auto& f : files) named = named && isStampName(fs::path(f).stem().string());
+  std::vector<FolderStamp> stamps;
+  if (named) {
+    for (const auto& f : files) stamps.push_back({parseStampNs(fs::path(f).stem().string(), f), f});
+  } else if (const fs::path t = dir / "times.txt"; fs::is_regular_file(t)) {
+    stamps = readTimesTxt(t, files);
+  } else if (const fs::path p = dir.parent_path() / "times.txt"; fs::is_regular_file(p)) {
+    stamps = readTimesTxt(p, files);
+  } else if (period_s) {
+    if (!(*period_s > 0.0)) throwInput("scan period must be > 0, got " + std::to_string(*period_s), folder);
+    for (std::size_t k = 0; k < files.size(); ++k)
+      stamps.push_back(
+          {static_cast<std::int64_t>(std::llround(static_cast<double>(k) * *period_s * 1e9)), files[k]});
+  } else {
+    throwInput("scan names are frame indices, not stamps, and there is no times.txt: give the scan period",
+               folder);
+  }
+  return stamps;
 }
 }  // namespace
 
 std::vector<LidarScanRef> scanFolder(const std::string& folder, std::optional<double> period_s) {
   const std::vector<std::string> files = listScans(folder);
-  fs::path dir(folder);
-  if (dir.filename().empty()) dir = dir.parent_path();  // "velodyne/"
-  std::vector<std::int64_t> stamps;
-  bool named = true;
-  for (const auto& f : files) named = named && isStampName(fs::path(f).stem().string());
-  if (named) {
-    for (const auto& f : files) {
-      const std::string stem = fs::path(f).stem().string();
-      stamps.push_back(parseStampNs(stem, f));
-    }
-  } else if (const fs::path t = dir / "times.txt"; fs::is_regular_file(t)) {
-    stamps = readTimesTxt(t, files.size());
-  } else if (const fs::path p = dir.parent_path() / "times.txt"; fs::is_regular_file(p)) {
-    stamps = readTimesTxt(p, files.size());
-  } else if (period_s) {
-    if (!(*period_s > 0.0)) throwInput("scan period must be > 0, got " + std::to_string(*period_s), folder);
-    for (std::size_t k = 0; k < files.size(); ++k)
-      stamps.push_back(static_cast<std::int64_t>(std::llround(static_cast<double>(k) * *period_s * 1e9)));
-  } else {
-    throwInput("scan names are frame indices, not stamps, and there is no times.txt: give the scan period",
-               folder);
-  }
-  requireStrictlyIncreasing(stamps, folder);
+  const std::vector<FolderStamp> stamps = folderStamps(folder, files, period_s);
+  // The readers' one stamp rule: a repeated stamp keeps the first scan (by name), with a warning
+  // naming the one dropped; a stamp going backwards is an error.
+  StampOrder order;
   std::vector<LidarScanRef> out;
-  for (std::size_t k = 0; k < files.size(); ++k) out.push_back({stamps[k], files[k]});
+  for (std::size_t k = 0; k < files.size(); ++k)
+    if (order.keep(stamps[k].t_ns, stamps[k].where)) out.push_back({stamps[k].t_ns, files[k]});
   return out;
 }
 

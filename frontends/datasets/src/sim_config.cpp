@@ -1,4 +1,5 @@
 #include <yaml-cpp/yaml.h>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -50,6 +51,25 @@ class Section {
     for (int i = 0; i < 16; ++i) M(i / 4, i % 4) = d[static_cast<std::size_t>(i)];
     T = checkedRigidTransform(M, "key '" + prefix_ + key + "'", at(v));
   }
+  // A list of [begin_s, end_s] pairs with 0 <= begin < end (sensor-loss windows).
+  void windows(const std::string& key, std::vector<TimeWindow>& w) {
+    seen_.insert(key);
+    if (!node_ || !node_[key]) return;
+    const YAML::Node v = node_[key];
+    std::vector<std::vector<double>> pairs;
+    try {
+      pairs = v.as<std::vector<std::vector<double>>>();
+    } catch (const YAML::Exception&) {
+      throwInput("key '" + prefix_ + key + "' must be a list of [begin_s, end_s] pairs", at(v));
+    }
+    w.clear();
+    for (const auto& p : pairs) {
+      if (p.size() != 2 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !(p[0] >= 0.0 && p[0] < p[1]))
+        throwInput("key '" + prefix_ + key + "': each window is [begin_s, end_s] with 0 <= begin < end",
+                   at(v));
+      w.push_back({p[0], p[1]});
+    }
+  }
   Section sub(const std::string& key) {
     seen_.insert(key);
     return Section(node_ ? node_[key] : YAML::Node(), path_, prefix_ + key + ".");
@@ -81,6 +101,15 @@ std::string matrixList(const SE3& T) {
   const Eigen::Matrix4d M = T.matrix();
   o << "[";
   for (int i = 0; i < 16; ++i) o << (i ? (i % 4 ? ", " : ",  ") : "") << M(i / 4, i % 4);
+  return o.str() + "]";
+}
+
+std::string windowList(const std::vector<TimeWindow>& w) {
+  std::ostringstream o;
+  o.precision(10);
+  o << "[";
+  for (std::size_t i = 0; i < w.size(); ++i)
+    o << (i ? ", " : "") << "[" << w[i].begin_s << ", " << w[i].end_s << "]";
   return o.str() + "]";
 }
 }  // namespace
@@ -133,6 +162,7 @@ SimConfig loadSimConfig(const std::string& path) {
     s.positive("max_range_m", c.lidar.max_range_m);
     s.nonNegative("range_noise_sigma_m", c.lidar.range_noise_sigma_m);
     s.transform("T_B_L", c.lidar.T_B_L);
+    s.windows("drop_s", c.lidar.drop);
     s.finish();
   }
   {
@@ -147,6 +177,10 @@ SimConfig loadSimConfig(const std::string& path) {
     s.nonNegative("exposure", c.camera.exposure);
     s.nonNegative("read_noise_dn", c.camera.read_noise_dn);
     s.transform("T_B_C", c.camera.T_B_C);
+    s.windows("blank_s", c.camera.blank);
+    s.read("blank_level", c.camera.blank_level);
+    if (c.camera.blank_level < 0 || c.camera.blank_level > 255)
+      throwInput("key 'camera.blank_level' must be in [0, 255]", path);
     s.finish();
   }
   top.finish();
@@ -185,13 +219,18 @@ void writeSimConfig(const std::string& path, const SimConfig& c) {
     << "  min_range_m: " << c.lidar.min_range_m << "\n  max_range_m: " << c.lidar.max_range_m << "\n"
     << "  range_noise_sigma_m: " << c.lidar.range_noise_sigma_m << "\n"
     << "  T_B_L: " << matrixList(c.lidar.T_B_L) << "\n"
+    << "  drop_s: " << windowList(c.lidar.drop)
+    << "   # sensor loss: no sweep starting in these [begin, end) windows (s since the first sample)\n"
     << "camera:   # global shutter, equidistant fisheye r = f*theta, grey\n"
     << "  enabled: " << (c.camera.enabled ? "true" : "false") << "\n"
     << "  rate_hz: " << c.camera.rate_hz << "\n  width: " << c.camera.width
     << "\n  height: " << c.camera.height << "\n"
     << "  focal_px: " << c.camera.focal_px << "\n  fov_deg: " << c.camera.fov_deg << "\n"
     << "  exposure: " << c.camera.exposure << "\n  read_noise_dn: " << c.camera.read_noise_dn << "\n"
-    << "  T_B_C: " << matrixList(c.camera.T_B_C) << "   # camera z = body x (forward)\n";
+    << "  T_B_C: " << matrixList(c.camera.T_B_C) << "   # camera z = body x (forward)\n"
+    << "  blank_s: " << windowList(c.camera.blank)
+    << "   # sensor loss: frames in these [begin, end) windows (s since the first sample) are blank\n"
+    << "  blank_level: " << c.camera.blank_level << "   # their pixel value: 0 black, 255 saturated\n";
   writeTextFile(path, o.str());
 }
 

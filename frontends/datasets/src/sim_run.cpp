@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -6,6 +7,12 @@
 
 namespace strata::datasets::sim {
 namespace fs = std::filesystem;
+
+bool inAnyWindow(const std::vector<TimeWindow>& windows, double t_s) {
+  for (const TimeWindow& w : windows)
+    if (w.contains(t_s)) return true;
+  return false;
+}
 
 namespace {
 double seconds(std::chrono::steady_clock::time_point a) {
@@ -60,6 +67,11 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
       stamps.push_back(stamp(t));
       const LidarScan scan = simulateLidarScan(scenario.scene, traj, c.lidar, t, stamps.back(), rng_lidar);
       sum.lidar_s += seconds(t0);
+      if (inAnyWindow(c.lidar.drop, t)) {  // simulated (the generator advances), not written
+        stamps.pop_back();
+        ++sum.lidar_dropped;
+        continue;
+      }
       t0 = std::chrono::steady_clock::now();
       writePcd((mav0 / "lidar0" / "data" / (std::to_string(stamps.back()) + ".pcd")).string(), scan);
       sum.write_s += seconds(t0);
@@ -68,7 +80,7 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
     }
     writeEurocFrameList((mav0 / "lidar0" / "data.csv").string(), stamps, "pcd");
     writeLidarSensorYaml((mav0 / "lidar0" / "sensor.yaml").string(), lidarCalibration(c.lidar));
-    sum.lidar_scans = scans;
+    sum.lidar_scans = stamps.size();
   }
   if (frames > 0) {
     fs::create_directories(mav0 / "cam0" / "data");
@@ -76,7 +88,11 @@ SimulationSummary runSimulation(const Scenario& scenario, const SimConfig& c, st
     for (std::size_t k = 0; k < frames; ++k) {
       const double t = std::min(run_s, static_cast<double>(k) / c.camera.rate_hz);
       t0 = std::chrono::steady_clock::now();
-      const auto img = renderFisheye(scenario.scene, c.camera, traj.pose(t) * c.camera.T_B_C, rng_cam);
+      auto img = renderFisheye(scenario.scene, c.camera, traj.pose(t) * c.camera.T_B_C, rng_cam);
+      if (inAnyWindow(c.camera.blank, t)) {  // rendered (the generator advances), written blank
+        std::fill(img.begin(), img.end(), static_cast<std::uint8_t>(c.camera.blank_level));
+        ++sum.camera_blanked;
+      }
       sum.camera_s += seconds(t0);
       t0 = std::chrono::steady_clock::now();
       stamps.push_back(stamp(t));

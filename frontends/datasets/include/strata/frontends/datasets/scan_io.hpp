@@ -43,8 +43,11 @@ bool isStampName(const std::string& stem);
 
 /// The scans of a folder with their stamps: the file names when every one is stamp-like; else
 /// KITTI's times.txt (seconds, one line per scan, in the folder or its parent); else
-/// index · period_s when a period is given. InputError naming the folder or file otherwise, when
-/// times.txt has another number of lines, or when stamps do not increase.
+/// index · period_s when a period is given. InputError naming the folder or file otherwise, or when
+/// times.txt has another number of lines. Stamps follow the readers' one rule (StampOrder,
+/// text_parsing.hpp): a scan repeating the previous scan's stamp is dropped with a warning naming
+/// its file (or times.txt's line), the first one by name kept; a stamp going backwards is an
+/// InputError naming the file or line.
 std::vector<LidarScanRef> scanFolder(const std::string& folder,
                                      std::optional<double> period_s = std::nullopt);
 

@@ -27,6 +27,14 @@ struct ImuConfig {
   double initial_accel_bias_sigma = 0.05;       ///< m/s²
 };
 
+/// A stretch of a run, in seconds since the dataset's first sample (the rest included): [begin_s, end_s).
+struct TimeWindow {
+  double begin_s = 0.0, end_s = 0.0;
+  bool contains(double t_s) const { return t_s >= begin_s && t_s < end_s; }
+};
+/// Whether `t_s` lies in any of the windows.
+bool inAnyWindow(const std::vector<TimeWindow>& windows, double t_s);
+
 struct LidarConfig {
   bool enabled = true;
   double rate_hz = 10.0;
@@ -36,6 +44,10 @@ struct LidarConfig {
   double min_range_m = 0.4, max_range_m = 100.0;
   double range_noise_sigma_m = 0.03;
   SE3 T_B_L = SE3(SO3(), Vector3(0.0, 0.0, 0.12));  ///< horizontal, on top of the IMU
+  /// Sensor loss: no sweep that starts in one of these windows is written (the driver stopped
+  /// publishing; lidar0/data.csv has the gap). The sweeps are still simulated, so every other
+  /// sweep is the one a run without the loss writes.
+  std::vector<TimeWindow> drop;
 };
 
 struct CameraConfig {
@@ -46,6 +58,11 @@ struct CameraConfig {
   double fov_deg = 190.0;  ///< pixels beyond fov/2 from the axis are black
   double exposure = 1.0;
   double read_noise_dn = 1.5;
+  /// Sensor loss: frames taken in these windows are written with every pixel at blank_level
+  /// (0: black, a covered lens or the lights out; 255: saturated, a flash or the sun). The frames
+  /// are still rendered, so every other frame is the one a run without the loss writes.
+  std::vector<TimeWindow> blank;
+  int blank_level = 0;
   /// Forward-looking: camera z = body x, camera x = −body y, camera y = −body z.
   SE3 T_B_C =
       SE3(SO3(Matrix3((Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished())), Vector3(0.08, 0.0, 0.02));
@@ -113,6 +130,8 @@ void writePngGray(const std::string& path, int width, int height, const std::vec
 
 struct SimulationSummary {
   std::size_t imu_samples = 0, camera_frames = 0, lidar_scans = 0, lidar_points = 0;
+  std::size_t lidar_dropped = 0,
+              camera_blanked = 0;  ///< sensor loss (LidarConfig::drop, CameraConfig::blank)
   double path_length_m = 0.0, max_speed_mps = 0.0;
   double imu_s = 0.0, lidar_s = 0.0, camera_s = 0.0, write_s = 0.0;  ///< wall-clock time per stage
 };
