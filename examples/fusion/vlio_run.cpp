@@ -40,7 +40,7 @@ double residentMb() {
 
 int main(int argc, char** argv) {
   CLI::App app{"IMU-centric estimator: LiDAR-, visual- or visual-LiDAR-inertial"};
-  std::string root, mode = "lio", lidar_depth = "on", config_path, out_dir = "vlio_out", gate = "on", init;
+  std::string root, mode = "lio", lidar_depth, config_path, out_dir = "vlio_out", gate = "on", init;
   double duration_s = 0.0;
   bool json = false;
   app.add_option("DATASET_DIR", root, "dataset folder (holding mav0/, or mav0 itself)")->required();
@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (default vlio_out)");
   app.add_option("--gate", gate, "on | off: off enters every registration with its full information");
   app.add_option("--init", init, "groundtruth | static (default: groundtruth when the dataset has one)");
-  app.add_option("--lidar-depth", lidar_depth, "on | off: LiDAR depth of the features (fused mode)");
+  app.add_option(
+      "--lidar-depth", lidar_depth,
+      "on | off: LiDAR depth of the features (fused mode; default: the config's visual.lidar_depth, on)");
   app.add_option("--duration", duration_s, "process only the first S seconds of sweeps (0: all)");
   app.add_flag("--json", json, "print one JSON object as the last line");
   return examples::runProgram(app, argc, argv, [&]() {
@@ -71,10 +73,12 @@ int main(int argc, char** argv) {
       std::cerr << "warning: no lidar0/ sweeps: the states run on the " << (use_camera ? "camera and " : "")
                 << "IMU alone\n";
 
+    // Precedence: defaults < the dataset's sensor.yaml files < --config < the options below.
     fusion::EstimatorParams params = fusion::datasetParams(data, root);
-    if (!config_path.empty()) fusion::applyConfig(config_path, params);
-    if (gate == "off") params.gate_enabled = false;
     if (use_camera) params.visual = fusion::datasetVisualParams(data, root);
+    fusion::ImageFrontendParams frontend_params;
+    if (!config_path.empty()) fusion::applyConfig(config_path, params, frontend_params);
+    if (gate == "off") params.gate_enabled = false;
     if (!use_lidar) {  // no LiDAR in this mode: its silence is expected
       params.on_message = [](const std::string& m) {
         if (m.rfind("lidar:", 0) != 0) std::cerr << m << "\n";
@@ -83,10 +87,11 @@ int main(int argc, char** argv) {
     fs::create_directories(out_dir);
     fusion::Estimator estimator(params);
     std::optional<fusion::ImageFrontend> frontend;
-    if (lidar_depth != "on" && lidar_depth != "off")
+    if (!lidar_depth.empty() && lidar_depth != "on" && lidar_depth != "off")
       throw examples::BadInput("must be on or off", "--lidar-depth");
-    fusion::ImageFrontendParams frontend_params;
     if (lidar_depth == "off") frontend_params.max_depth_age_s = -1.0;
+    if (lidar_depth == "on" && frontend_params.max_depth_age_s < 0.0)
+      frontend_params.max_depth_age_s = fusion::ImageFrontendParams{}.max_depth_age_s;
     if (use_camera) frontend.emplace(*params.visual.camera, params.visual.T_B_C, frontend_params);
 
     // The initial state: the ground truth at the first sweep's start (or the first IMU sample).
@@ -124,8 +129,8 @@ int main(int argc, char** argv) {
                 << estimator.smoother().factors().size() << ',' << residentMb() << ",\"" << r.note << "\"\n";
       }
       if (sweeps % 50 == 0)
-        std::cerr << "sweep " << sweeps << "/" << measurements << ", states " << estimator.numStates()
-                  << ", " << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
+        std::cerr << "sweep " << sweeps << "/" << measurements << ", states " << estimator.numStates() << ", "
+                  << std::fixed << std::setprecision(1) << residentMb() << " MB\n"
                   << std::defaultfloat;
     };
     // Everything estimated so far is written out, also when the run stops on an error.

@@ -8,6 +8,7 @@
 #include <strata/core/errors.hpp>
 #include <strata/frontends/fusion/estimator.hpp>
 #include <strata/frontends/fusion/estimator_config.hpp>
+#include <strata/frontends/fusion/image_feed.hpp>
 #include <temp_files.hpp>
 
 using namespace strata;
@@ -199,4 +200,82 @@ TEST_CASE("the configuration file overrides parameters and names an unknown key'
                     Catch::Contains(bad + ":3") && Catch::Contains("gate.condition_entr"));
   const std::string range = testing::writeTempFile("range.yaml", "estimator:\n  window_states: 1\n");
   CHECK_THROWS_WITH(applyConfig(range, p), Catch::Contains(range + ":2") && Catch::Contains("at least 2"));
+}
+
+TEST_CASE("the visual section: the documented defaults are the code's, and bad values name file and line") {
+  // Every field moved off its default first: a key missing from the file would leave it there.
+  EstimatorParams p;
+  ImageFrontendParams f;
+  VisualSourceParams& v = p.visual;
+  visual::HealthThresholds& h = f.health;
+  for (double* x :
+       {&v.pixel_sigma, &v.keyframe_parallax_px, &v.keyframe_max_interval_s, &v.keyframe_min_interval_s,
+        &v.max_prediction_error_px, &v.min_parallax_deg, &v.default_depth_m, &v.min_depth_m, &v.max_depth_m,
+        &v.inverse_depth_prior_sigma, &v.stationary_parallax_px, &v.stationary_velocity_sigma,
+        &h.failed_min_snr, &h.degraded_min_snr})
+    *x = 2.0 * *x + 1.0;
+  v.keyframe_min_shared_ratio = 0.9;
+  h.failed_outlier_share = h.degraded_outlier_share = 0.99;
+  for (int* x : {&v.stationary_min_shared, &v.max_landmarks, &v.failed_frames_to_declare,
+                 &f.tracker.max_features, &h.failed_min_tracked, &h.degraded_min_tracked})
+    *x = 2 * *x + 1;
+  f.max_depth_age_s = -1.0;  // LiDAR depth off
+  applyConfig(defaultConfigPath(), p, f);
+  const VisualSourceParams dv;
+  const ImageFrontendParams df;
+  CHECK(v.pixel_sigma == dv.pixel_sigma);
+  CHECK(v.keyframe_parallax_px == dv.keyframe_parallax_px);
+  CHECK(v.keyframe_min_shared_ratio == dv.keyframe_min_shared_ratio);
+  CHECK(v.keyframe_max_interval_s == dv.keyframe_max_interval_s);
+  CHECK(v.keyframe_min_interval_s == dv.keyframe_min_interval_s);
+  CHECK(v.max_prediction_error_px == dv.max_prediction_error_px);
+  CHECK(v.min_parallax_deg == dv.min_parallax_deg);
+  CHECK(v.default_depth_m == dv.default_depth_m);
+  CHECK(v.min_depth_m == dv.min_depth_m);
+  CHECK(v.max_depth_m == dv.max_depth_m);
+  CHECK(v.inverse_depth_prior_sigma == dv.inverse_depth_prior_sigma);
+  CHECK(v.stationary_parallax_px == dv.stationary_parallax_px);
+  CHECK(v.stationary_min_shared == dv.stationary_min_shared);
+  CHECK(v.stationary_velocity_sigma == dv.stationary_velocity_sigma);
+  CHECK(v.max_landmarks == dv.max_landmarks);
+  CHECK(v.failed_frames_to_declare == dv.failed_frames_to_declare);
+  CHECK(f.tracker.max_features == df.tracker.max_features);
+  CHECK(f.max_depth_age_s == df.max_depth_age_s);
+  CHECK(h.failed_min_tracked == df.health.failed_min_tracked);
+  CHECK(h.degraded_min_tracked == df.health.degraded_min_tracked);
+  CHECK(h.failed_outlier_share == df.health.failed_outlier_share);
+  CHECK(h.degraded_outlier_share == df.health.degraded_outlier_share);
+  CHECK(h.failed_min_snr == df.health.failed_min_snr);
+  CHECK(h.degraded_min_snr == df.health.degraded_min_snr);
+
+  // A key changes its one field; lidar_depth: false turns the frontend's depth off.
+  const std::string good = testing::writeTempFile(
+      "visual.yaml",
+      "visual:\n  keyframe_parallax_px: 20\n  lidar_depth: false\n  health_failed_min_snr: 2\n");
+  applyConfig(good, p, f);
+  CHECK(v.keyframe_parallax_px == 20.0);
+  CHECK(f.max_depth_age_s < 0.0);
+  CHECK(h.failed_min_snr == 2.0);
+  CHECK(v.pixel_sigma == dv.pixel_sigma);
+
+  const std::string range =
+      testing::writeTempFile("share.yaml", "visual:\n  keyframe_min_shared_ratio: 1.5\n");
+  CHECK_THROWS_WITH(applyConfig(range, p, f), Catch::Contains(range + ":2") &&
+                                                  Catch::Contains("visual.keyframe_min_shared_ratio") &&
+                                                  Catch::Contains("must be in"));
+  const std::string type = testing::writeTempFile("type.yaml", "visual:\n\n  max_landmarks: many\n");
+  CHECK_THROWS_WITH(applyConfig(type, p, f), Catch::Contains(type + ":3") && Catch::Contains("wrong type"));
+  const std::string depths =
+      testing::writeTempFile("depths.yaml", "visual:\n  min_depth_m: 10\n  max_depth_m: 1\n");
+  CHECK_THROWS_WITH(applyConfig(depths, p, f), Catch::Contains("inconsistent settings") &&
+                                                   Catch::Contains("min_depth_m") && Catch::EndsWith(depths));
+  const std::string health = testing::writeTempFile(
+      "health.yaml", "visual:\n  health_failed_min_tracked: 50\n");  // above degraded (40)
+  EstimatorParams fresh;
+  ImageFrontendParams fresh_frontend;
+  CHECK_THROWS_WITH(applyConfig(health, fresh, fresh_frontend),
+                    Catch::Contains("inconsistent settings") && Catch::Contains("degraded_min_tracked"));
+  // The overload without the frontend checks its keys all the same.
+  EstimatorParams q;
+  CHECK_THROWS_WITH(applyConfig(range, q), Catch::Contains(range + ":2"));
 }

@@ -44,6 +44,34 @@ gate:
   min_kept_directions: 1
   reference_snap_deg: 15.0    # a withheld translation this close to the world vertical is withheld exactly along it (0: off)
 
+visual:
+  # The visual source (--mode vio | fused; visual_source.hpp) and its image frontend (image_feed.hpp).
+  pixel_sigma: 1.0                  # px, an observation's noise (Huber at 1.345 sigma on top): lower trusts tracks more against the IMU and LiDAR
+  keyframe_parallax_px: 10.0        # a new keyframe (a state) once the median shared track moved this far: more gives better-conditioned depths and a longer window in time, but longer IMU factors between keyframes
+  keyframe_min_shared_ratio: 0.5    # ... or once fewer than this share of the last keyframe's tracks is still seen
+  keyframe_max_interval_s: 0.5      # ... or after this long (bounds an IMU factor's length when nothing moves)
+  keyframe_min_interval_s: 0.04     # never two keyframes closer than this (an IMU factor over ms has no usable covariance)
+  max_prediction_error_px: 10.0     # an observation this far from its IMU-predicted reprojection is an outlier, left out: lower refuses track jumps sooner, and good tracks after a poor prediction
+  min_parallax_deg: 1.0             # a landmark is triangulated from two rays parting at least this much ...
+  default_depth_m: 5.0              # ... else starts at this depth (0: such tracks wait for parallax; a far default suits corridors, a near one rooms)
+  min_depth_m: 0.1                  # landmark depths outside [min, max] are refused
+  max_depth_m: 200.0
+  inverse_depth_prior_sigma: 0.5    # 1/m, the weak prior on every landmark's inverse depth: keeps a low-parallax landmark from making the window singular; smaller trusts the initial depth more
+  stationary_parallax_px: 0.5       # a keyframe whose shared tracks moved less than this (median) adds a zero-velocity prior (0: off) ...
+  stationary_min_shared: 8          # ... when at least this many tracks are shared
+  stationary_velocity_sigma: 0.01   # m/s, that prior's sigma
+  max_landmarks: 120                # live landmarks at most: bounds one update's cost; fewer constrain the pose less
+  failed_frames_to_declare: 10      # refused frames in a row before the visual side is declared failed (tracks dropped, restart from the fused state)
+  max_features: 150                 # features the KLT tracker keeps (VINS-Mono's MAX_CNT): more costs tracking time
+  lidar_depth: true                 # fused mode: a feature's LiDAR range becomes a depth factor (false: vision alone triangulates; vlio_run --lidar-depth overrides)
+  lidar_depth_max_age_s: 0.05       # ... looked up in the newest sweep when it ended within this long of the image (at 1 m/s, 5 cm of motion)
+  health_failed_min_tracked: 15     # fewer tracked features: the frame's health is failed (the gate rejects it) ...
+  health_degraded_min_tracked: 40   # ... fewer than this: degraded (the gate rejects degraded frames too)
+  health_failed_outlier_share: 0.5  # a larger share of outliers, spread over the image: failed ...
+  health_degraded_outlier_share: 0.2  # ... larger than this: degraded
+  health_failed_min_snr: 3.0        # raw image signal/noise below this: failed (a dark, blank or saturated image) ...
+  health_degraded_min_snr: 6.0      # ... below this: degraded; higher limits refuse dim images sooner, and lose the frames they could still use
+
 estimator:
   window_states: 20           # fixed-lag window (2 s at 10 Hz); older states are marginalised
   max_iterations: 10          # Levenberg-Marquardt iterations per update

@@ -26,6 +26,16 @@ Setter set(T& field, T min_value) {
     field = v;
   };
 }
+template <class T>
+Setter setIn(T& field, T min_value, T max_value) {
+  return [&field, min_value, max_value](const YAML::Node& n) {
+    const T v = n.as<T>();
+    if (!(v >= min_value && v <= max_value))
+      throw std::out_of_range("must be in [" + std::to_string(min_value) + ", " + std::to_string(max_value) +
+                              "]");
+    field = v;
+  };
+}
 Setter setFlag(bool& field) {
   return [&field](const YAML::Node& n) { field = n.as<bool>(); };
 }
@@ -43,10 +53,23 @@ Setter setSignal(GatePolicy::Signal& field) {
   };
 }
 
-std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) {
+// The frontend's LiDAR depth as two keys (on/off, and how old a sweep may be), one field.
+struct LidarDepthKeys {
+  bool on;
+  double max_age_s;
+  explicit LidarDepthKeys(const ImageFrontendParams& f)
+      : on(f.max_depth_age_s >= 0.0),
+        max_age_s(on ? f.max_depth_age_s : ImageFrontendParams{}.max_depth_age_s) {}
+  void applyTo(ImageFrontendParams& f) const { f.max_depth_age_s = on ? max_age_s : -1.0; }
+};
+
+std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p, ImageFrontendParams& f,
+                                                            LidarDepthKeys& depth) {
   ImuParams& i = p.imu;
   LidarSourceParams& l = p.lidar;
   GatePolicy& g = p.gate;
+  VisualSourceParams& v = p.visual;
+  visual::HealthThresholds& h = f.health;
   return {
       {"imu",
        {{"gyroscope_noise_density", set(i.gyro_noise_density, 0.0)},
@@ -84,6 +107,32 @@ std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) 
         {"partial", setFlag(g.partial)},
         {"min_kept_directions", set(g.min_kept_directions, 1)},
         {"reference_snap_deg", set(g.reference_snap_deg, 0.0)}}},
+      {"visual",
+       {{"pixel_sigma", set(v.pixel_sigma, 1e-6)},
+        {"keyframe_parallax_px", set(v.keyframe_parallax_px, 0.0)},
+        {"keyframe_min_shared_ratio", setIn(v.keyframe_min_shared_ratio, 0.0, 1.0)},
+        {"keyframe_max_interval_s", set(v.keyframe_max_interval_s, 1e-3)},
+        {"keyframe_min_interval_s", set(v.keyframe_min_interval_s, 0.0)},
+        {"max_prediction_error_px", set(v.max_prediction_error_px, 1e-3)},
+        {"min_parallax_deg", set(v.min_parallax_deg, 0.0)},
+        {"default_depth_m", set(v.default_depth_m, 0.0)},
+        {"min_depth_m", set(v.min_depth_m, 1e-6)},
+        {"max_depth_m", set(v.max_depth_m, 1e-6)},
+        {"inverse_depth_prior_sigma", set(v.inverse_depth_prior_sigma, 1e-9)},
+        {"stationary_parallax_px", set(v.stationary_parallax_px, 0.0)},
+        {"stationary_min_shared", set(v.stationary_min_shared, 1)},
+        {"stationary_velocity_sigma", set(v.stationary_velocity_sigma, 1e-9)},
+        {"max_landmarks", set(v.max_landmarks, 1)},
+        {"failed_frames_to_declare", set(v.failed_frames_to_declare, 1)},
+        {"max_features", set(f.tracker.max_features, 1)},
+        {"lidar_depth", setFlag(depth.on)},
+        {"lidar_depth_max_age_s", set(depth.max_age_s, 0.0)},
+        {"health_failed_min_tracked", set(h.failed_min_tracked, 0)},
+        {"health_degraded_min_tracked", set(h.degraded_min_tracked, 0)},
+        {"health_failed_outlier_share", setIn(h.failed_outlier_share, 0.0, 1.0)},
+        {"health_degraded_outlier_share", setIn(h.degraded_outlier_share, 0.0, 1.0)},
+        {"health_failed_min_snr", set(h.failed_min_snr, 0.0)},
+        {"health_degraded_min_snr", set(h.degraded_min_snr, 0.0)}}},
       {"estimator",
        {{"window_states", set(p.window_states, 2)},
         {"max_iterations", set(p.max_iterations, 1)},
@@ -109,10 +158,18 @@ std::string where(const std::string& path, const YAML::Node& n, const std::strin
 // The rules between keys (the gate's enter/leave order, the map's plane point counts) are the
 // ones the estimator's parts check when built (fuzz_estimator_config); checked here so that the
 // error names the file.
-void checkConsistent(const EstimatorParams& p, const std::string& path) {
+void checkConsistent(const EstimatorParams& p, const ImageFrontendParams& f, const std::string& path) {
   try {
     const FactorGate gate(p.gate);
     const lidar::VoxelMap map(p.lidar.map);
+    const VisualSource visual(p.visual);
+    const visual::HealthThresholds& h = f.health;
+    if (h.degraded_min_tracked < h.failed_min_tracked || h.degraded_outlier_share > h.failed_outlier_share ||
+        h.degraded_min_snr < h.failed_min_snr)
+      throw std::invalid_argument(
+          "visual health: each degraded limit must lie on the healthy side of its failed limit "
+          "(degraded_min_tracked >= failed_min_tracked, degraded_outlier_share <= failed_outlier_share, "
+          "degraded_min_snr >= failed_min_snr)");
   } catch (const std::invalid_argument& e) {
     throw InputError(std::string("inconsistent settings (") + e.what() + "), " + path);
   }
@@ -120,6 +177,11 @@ void checkConsistent(const EstimatorParams& p, const std::string& path) {
 }  // namespace
 
 void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
+  ImageFrontendParams unused;  // the visual section's frontend keys are checked, not used
+  applyConfig(yaml_path, params, unused);
+}
+
+void applyConfig(const std::string& yaml_path, EstimatorParams& params, ImageFrontendParams& frontend) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(yaml_path);
@@ -129,7 +191,8 @@ void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
   }
   if (root.IsNull()) return;
   if (!root.IsMap()) throw InputError("the configuration is not a YAML map, " + yaml_path);
-  auto sections = schema(params);
+  LidarDepthKeys depth(frontend);
+  auto sections = schema(params, frontend, depth);
   // A key that is not a scalar (a YAML map or list used as a key, fuzz_estimator_config).
   const auto name_of = [&](const YAML::Node& key, const std::string& context) {
     try {
@@ -160,7 +223,8 @@ void applyConfig(const std::string& yaml_path, EstimatorParams& params) {
       }
     }
   }
-  checkConsistent(params, yaml_path);
+  depth.applyTo(frontend);
+  checkConsistent(params, frontend, yaml_path);
 }
 
 std::string defaultConfigPath() { return STRATA_VLIO_DEFAULT_CONFIG; }
