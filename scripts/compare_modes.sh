@@ -79,6 +79,25 @@ table() {
         }
         print line (judged ? sprintf(" %d / %d seeds |", ok, judged) : " n/a |")
       }
+      # Per seed: the rule "fused never worse than the better single-source mode by more than 10 %".
+      printf "\nPer seed: fused / better single mode (rule: ≤ 1.10)\n\n"
+      print "| scene | seed | lio | vio | fused | fused / better | holds |"; print "|---|---|---|---|---|---|---|"
+      for (s = 1; s <= n_scenes; s++) {
+        sc = scenes[s]
+        for (j = 1; j <= n_seeds[sc]; j++) {
+          seed = seed_list[sc, j]; line = "| " sc " | " seed " |"
+          for (m = 1; m <= 3; m++) {
+            mode = (m == 1 ? "lio" : (m == 2 ? "vio" : "fused"))
+            line = line (((sc, seed, mode) in ate) ? sprintf(" %.3f |", ate[sc, seed, mode]) : " n/a |")
+          }
+          best = ""
+          if ((sc, seed, "lio") in ate) best = ate[sc, seed, "lio"]
+          if ((sc, seed, "vio") in ate && (best == "" || ate[sc, seed, "vio"] < best)) best = ate[sc, seed, "vio"]
+          if (best == "" || !((sc, seed, "fused") in ate)) { print line " n/a | n/a |"; continue }
+          ratio = best > 0 ? ate[sc, seed, "fused"] / best : 0
+          print line sprintf(" %.2f | %s |", ratio, ate[sc, seed, "fused"] <= 1.1 * best ? "yes" : "**no**")
+        }
+      }
     }' "$1"
 }
 if [ -n "$table_only" ]; then

@@ -325,6 +325,11 @@ std::vector<BadInputCase> badInputCases() {
           "duration must be in", "--duration"),
       row("simulate", "out-of-range option", "--scenario nope", "--scenario nope --out {d}/out",
           "unknown scenario", "--scenario"),
+      row("simulate", "out-of-range option", "--camera-blank 5:3 (ends before it begins)",
+          sim + " --camera-blank 5:3", "is not T0:T1 seconds", "--camera-blank"),
+      row("simulate", "out-of-range option", "--config camera.blank_s: [[3, 2]]",
+          sim + " --config {d}/b.yaml", "each window is [begin_s, end_s]", "{d}/b.yaml:2",
+          file("b.yaml", "camera:\n  blank_s: [[3, 2]]\n")),
   });
 
   // track_features DATASET_DIR
@@ -345,9 +350,11 @@ std::vector<BadInputCase> badInputCases() {
       row("vio_tracks", "truncated file", "tracks file cut off inside row 4000", "{d}/cut.csv" + vio_args,
           "fields, expected 22", "{d}/cut.csv:4000", sharedCopy(kTracks, "cut.csv", cutAt(4000)), true),
       row("vio_tracks", "NaN or Inf value", "tracks: u_norm of row 100 is nan", "{d}/nan.csv" + vio_args,
-          "bad u_norm 'nan'", "{d}/nan.csv:100", sharedCopy(kTracks, "nan.csv", fieldSet(100, 18, "nan")), true),
+          "bad u_norm 'nan'", "{d}/nan.csv:100", sharedCopy(kTracks, "nan.csv", fieldSet(100, 18, "nan")),
+          true),
       row("vio_tracks", "backwards timestamp", "ground truth rows 9 and 10 swapped",
-          "{data}/" + kTracks + " --imu-config {data}/euroc_v1_01_micro/mav0/imu0/sensor.yaml --groundtruth {d}/gt.csv",
+          "{data}/" + kTracks +
+              " --imu-config {data}/euroc_v1_01_micro/mav0/imu0/sensor.yaml --groundtruth {d}/gt.csv",
           "goes backwards", "{d}/gt.csv:10", sharedCopy(kEurocGt, "gt.csv", swappedBack(10)), true),
       row("vio_tracks", "out-of-range option", "--window 1", "{data}/" + kTracks + vio_args + " --window 1",
           "window_states must be at least 2", "command line", nothing(), true),
@@ -364,16 +371,17 @@ std::vector<BadInputCase> badInputCases() {
   // plot_runs --dataset DIR --run NAME=DIR --out SVG
   const std::string svg = " --out {d}/plot.svg";
   add({
-      row("plot_runs", "missing file", "run folder that does not exist", "--dataset {ds} --run lio={d}/nowhere" + svg,
-          "run folder not found", "{d}/nowhere", dataset("", {})),
+      row("plot_runs", "missing file", "run folder that does not exist",
+          "--dataset {ds} --run lio={d}/nowhere" + svg, "run folder not found", "{d}/nowhere",
+          dataset("", {})),
       row("plot_runs", "empty file", "run folder with empty files", "--dataset {ds} --run lio={d}/run" + svg,
           "no poses", "{d}/run/trajectory.tum",
           [](const std::string& d) {
             dataset("", {})(d);
             for (const char* f : {"run/trajectory.tum", "run/gate.csv", "run/updates.csv"}) file(f, "")(d);
           }),
-      row("plot_runs", "NaN or Inf value", "trajectory.tum: x of row 2 is nan", "--dataset {ds} --run lio={d}/run" + svg,
-          "'x' is not a finite number", "{d}/run/trajectory.tum:2",
+      row("plot_runs", "NaN or Inf value", "trajectory.tum: x of row 2 is nan",
+          "--dataset {ds} --run lio={d}/run" + svg, "'x' is not a finite number", "{d}/run/trajectory.tum:2",
           [](const std::string& d) {
             dataset("", {})(d);
             file("run/trajectory.tum", "1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n")(d);
@@ -401,6 +409,18 @@ std::vector<BadInputCase> badInputCases() {
           [](const std::string& d) {
             dataset("", {})(d);
             file("c.yaml", "lidar:\n  scan_voxel_m: -1\n")(d);
+          }),
+      row("vlio_run", "out-of-range option", "--config: visual.keyframe_min_shared_ratio 2",
+          "{ds} --config {d}/c.yaml --out {d}/out", "must be in [0", "{d}/c.yaml:2",
+          [](const std::string& d) {
+            dataset("", {})(d);
+            file("c.yaml", "visual:\n  keyframe_min_shared_ratio: 2\n")(d);
+          }),
+      row("vlio_run", "out-of-range option", "--config: visual.max_depth_m below visual.min_depth_m",
+          "{ds} --config {d}/c.yaml --out {d}/out", "inconsistent settings", "{d}/c.yaml",
+          [](const std::string& d) {
+            dataset("", {})(d);
+            file("c.yaml", "visual:\n  min_depth_m: 10\n  max_depth_m: 1\n")(d);
           }),
   });
   return t;
