@@ -11,3 +11,4 @@ strata_add_test(test_vio_tracks test_vio_tracks.cpp LIBS strata_frontends_fusion
 if(TARGET vio_tracks)
   add_dependencies(test_vio_tracks vio_tracks)
 endif()
+strata_add_test(test_sensor_loss test_sensor_loss.cpp LIBS strata_frontends_fusion)

@@ -1,7 +1,8 @@
 // Fault injection (issue 23): a 10 s simulated room flight, fed to the estimator with one fault
 // at a time: an IMU gap, sweeps without points, every measurement sent twice, a stream that ends
-// early. The run goes on (or stops) with a message, and stays near the clean run: within three
-// times the LiDAR's range noise (lidar0/sensor.yaml), the tolerance of test_estimator_sim.
+// early, a black and a saturated camera frame (fused). The run goes on (or stops) with a message,
+// and stays near the clean run: within three times the LiDAR's range noise (lidar0/sensor.yaml),
+// the tolerance of test_estimator_sim.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
@@ -10,6 +11,7 @@
 #include <strata/frontends/datasets/scan_io.hpp>
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
+#include <strata/frontends/fusion/image_feed.hpp>
 #include <temp_files.hpp>
 
 using namespace strata;
@@ -64,11 +66,12 @@ const Run& clean() {
   return r;
 }
 
-// The largest position difference to the clean run over the states both have (same stamp), and
+// The largest position difference to a reference run over the states both have (same stamp), and
 // how many there were.
-std::pair<double, std::size_t> deviationFromClean(const datasets::Trajectory& t) {
+std::pair<double, std::size_t> deviation(const datasets::Trajectory& reference,
+                                         const datasets::Trajectory& t) {
   std::map<std::int64_t, Vector3> c;
-  for (const auto& p : clean().trajectory) c[p.t_ns] = p.T_W_B.translation();
+  for (const auto& p : reference) c[p.t_ns] = p.T_W_B.translation();
   double worst = 0.0;
   std::size_t matched = 0;
   for (const auto& p : t) {
@@ -78,6 +81,9 @@ std::pair<double, std::size_t> deviationFromClean(const datasets::Trajectory& t)
     ++matched;
   }
   return {worst, matched};
+}
+std::pair<double, std::size_t> deviationFromClean(const datasets::Trajectory& t) {
+  return deviation(clean().trajectory, t);
 }
 
 void eraseImu(datasets::EurocDataset& d, std::int64_t from, std::int64_t to) {
@@ -184,4 +190,125 @@ TEST_CASE("a LiDAR stream that ends early is reported once, and IMU-only states 
   // States every max_state_interval_s (0.5 s) until the IMU ends at 10 s.
   CHECK(r.trajectory.back().t_ns > d.imu.back().t_ns - kSecond / 2 - 1);
   for (const auto& p : r.trajectory) CHECK(p.T_W_B.translation().allFinite());
+}
+
+namespace {
+// The room flown in 20 s (2 m/s: at 10 s the camera's tracks break up in the turns), with the
+// camera; runs fused (IMU + LiDAR + images) over its first 8 s.
+const std::int64_t kFusedSeconds = 8;
+const Fixture& roomWithCamera() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.root = (std::filesystem::temp_directory_path() / "faults_room_camera").string();
+    datasets::sim::runSimulation(datasets::sim::makeScenario("room"), datasets::sim::SimConfig{}, 0, 20.0,
+                                 x.root);
+    x.data = datasets::loadEuroc(x.root);
+    x.range_sigma_m = x.data.lidar0_calibration->range_noise_sigma_m;
+    return x;
+  }();
+  return f;
+}
+struct FusedRun {
+  Run run;
+  std::vector<VisualRecord> visual;
+  std::vector<GateRecord> gate;
+  int failures = 0;
+};
+FusedRun runFused(const datasets::EurocDataset& data) {
+  const Fixture& f = roomWithCamera();
+  FusedRun r;
+  EstimatorParams p = datasetParams(data, f.root);
+  p.visual = datasetVisualParams(data, f.root);
+  p.on_message = [&r](const std::string& m) { r.run.messages.push_back(m); };
+  Estimator est(p);
+  est.initialize(groundTruthStart(data));
+  ImageFrontend frontend(*p.visual.camera, p.visual.T_B_C);
+  ImageFeedOptions options;
+  options.feed.t_stop_ns = data.imu.front().t_ns + kFusedSeconds * kSecond;
+  r.run.fed = feedDatasetWithImages(data, f.root, est, &frontend, options);
+  r.run.trajectory = est.trajectory();
+  r.visual = est.visualLog();
+  r.gate = est.gate().log();
+  r.failures = est.visualFailures();
+  return r;
+}
+
+// The room run with frame 45 (3 s) black and frame 75 (5 s) saturated, and the intact run.
+const std::size_t kBlack = 45, kWhite = 75;
+struct BlankFrames {
+  FusedRun clean, damaged;
+};
+const BlankFrames& blankFrames() {
+  static const BlankFrames b = [] {
+    const Fixture& f = roomWithCamera();
+    datasets::EurocDataset d = f.data;
+    const int w = f.data.cam0_calibration->width, h = f.data.cam0_calibration->height;
+    const std::string black = testing::tempPath("black.png"), white = testing::tempPath("white.png");
+    datasets::sim::writePngGray(black, w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w * h), 0));
+    datasets::sim::writePngGray(white, w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w * h), 255));
+    d.cam0[kBlack].image_path = black;
+    d.cam0[kWhite].image_path = white;
+    return BlankFrames{runFused(f.data), runFused(d)};
+  }();
+  return b;
+}
+// The first frame after k the gate accepted again.
+std::size_t acceptedAgain(const FusedRun& r, std::size_t k) {
+  std::size_t again = k + 1;
+  while (again < r.visual.size() && r.visual[again].outcome != GateOutcome::kAccept) ++again;
+  return again;
+}
+}  // namespace
+
+TEST_CASE(
+    "a black and a saturated frame: the frontend reports each failed, the gate rejects it, the run goes "
+    "on") {
+  const Fixture& f = roomWithCamera();
+  const FusedRun& clean = blankFrames().clean;
+  const FusedRun& r = blankFrames().damaged;
+  REQUIRE(r.visual.size() == clean.visual.size());
+  // The intact run's frames are healthy and accepted there (what the faults are measured against).
+  for (const std::size_t k : {kBlack, kWhite}) REQUIRE(clean.visual[k].outcome == GateOutcome::kAccept);
+  const int dwell = EstimatorParams{}.gate.min_dwell;
+  for (const std::size_t k : {kBlack, kWhite}) {
+    const std::int64_t t = f.data.cam0[k].t_ns;
+    INFO("frame " << k);
+    const VisualRecord& v = r.visual[k];
+    REQUIRE(v.t_ns == t);
+    CHECK(v.health == Health::kFailed);
+    CHECK(v.outcome == GateOutcome::kReject);
+    CHECK(v.state == -1);                                     // no state, no factor from it
+    CHECK_THAT(v.note, Catch::Contains("tracked features"));  // the frontend's reason
+    // The gate's own log says the same: one visual record at the frame's stamp, failed, rejected.
+    int gated = 0;
+    for (const GateRecord& g : r.gate)
+      if (g.source == "visual" && g.stamp_ns == t) {
+        ++gated;
+        CHECK(g.outcome == GateOutcome::kReject);
+        CHECK((g.health && *g.health == Health::kFailed));
+      }
+    CHECK(gated == 1);
+    // Refused until min_dwell healthy verdicts, accepted again within 1 s (15 frames).
+    const std::size_t again = acceptedAgain(r, k);
+    CHECK(again >= k + static_cast<std::size_t>(dwell));
+    CHECK(again <= k + 15);
+  }
+  // The run goes on to the end, near the intact run.
+  REQUIRE(!r.run.trajectory.empty());
+  CHECK(r.run.trajectory.back().t_ns >= clean.run.trajectory.back().t_ns - kSecond / 10);
+  const auto [worst, matched] = deviation(clean.run.trajectory, r.run.trajectory);
+  CHECK(matched > 0.5 * static_cast<double>(clean.run.trajectory.size()));  // the sweeps' states at least
+  CHECK(worst < 3.0 * f.range_sigma_m);
+}
+
+TEST_CASE("one black frame is not a failure of the visual side: back after min_dwell frames",
+          "[.known_failure]") {
+  // Today the tracker, having detected nothing on the black frame, waits
+  // max_frames_between_detections (5) frames before it detects again: 6 failed frames, then 4
+  // recovering verdicts make the 10 refused frames that declare the visual side failed.
+  const FusedRun& r = blankFrames().damaged;
+  const int dwell = EstimatorParams{}.gate.min_dwell;
+  CHECK(r.failures == 0);
+  for (const std::size_t k : {kBlack, kWhite})
+    CHECK(acceptedAgain(r, k) <= k + static_cast<std::size_t>(dwell) + 2);
 }

@@ -171,7 +171,8 @@ void Estimator::addImu(const ImuSample& sample) {
       sample.t_ns - last_lidar > static_cast<std::int64_t>(params_.sensor_timeout_s * 1e9)) {
     lidar_silent_ = true;
     message("lidar: no sweep since " + stampText(last_lidar) + " (" +
-            std::to_string(params_.sensor_timeout_s) + " s): the states continue on the IMU alone");
+            std::to_string(params_.sensor_timeout_s) + " s): the states continue on the IMU" +
+            (visual_ ? " and the camera" : " alone"));
   }
   processReady();
 }
@@ -303,9 +304,12 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
             stampText(last_.t_ns) + "): skipped");
     return;
   }
+  std::string back_note;  // the first sweep after an outage says so in the log (updates.csv)
   if (lidar_silent_) {
-    message("lidar: sweeps again at " + stampText(t_end) + " after " +
-            std::to_string(seconds(t_end - std::max(last_scan_end_ns_, trajectory_.front().t_ns))) + " s");
+    back_note = "first sweep after " +
+                std::to_string(seconds(t_end - std::max(last_scan_end_ns_, trajectory_.front().t_ns))) +
+                " s without (states on the IMU and the other sources meanwhile)";
+    message("lidar: sweeps again at " + stampText(t_end) + ": " + back_note);
     lidar_silent_ = false;
   }
   last_scan_end_ns_ = t_end;
@@ -348,6 +352,7 @@ void Estimator::processScan(const datasets::LidarScan& scan) {
   }
   if (!source.empty() && (trusted || map_.empty())) lidar::extendMap(map_, source, last_.nav.pose * lp.T_B_L);
   rec.update_ms = msSince(t0);
+  if (!back_note.empty()) rec.note = rec.note.empty() ? back_note : back_note + "; " + rec.note;
   lidar_log_.push_back(rec);
 }
 

@@ -82,7 +82,7 @@ void Estimator::processFrame(const VisualFrame& f) {
     // Only the verdict: logged, and it advances the gate's hysteresis.
     const GateDecision d = gate_.submit(in);
     rec.outcome = d.outcome;
-    if (rec.note.empty()) rec.note = f.health != Health::kHealthy ? f.reason : "";
+    if (f.health != Health::kHealthy) rec.note = f.reason;  // why the gate refused it comes first
     afterVisualVerdict(d.outcome == GateOutcome::kAccept, rec);
   } else {
     const Prediction p = predict(f.t_ns);

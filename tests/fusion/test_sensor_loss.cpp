@@ -1,0 +1,188 @@
+// Sensor loss (issue 22): the camera blanked for 5 s in the corridor, the LiDAR gone for 5 s in the
+// room, written into the data by the simulator (camera.blank_s, lidar.drop_s: everything outside
+// the window is the intact dataset). Specifications, for the fused estimator:
+//   - the run carries on to the end, and the logs say why the lost sensor gave nothing: every
+//     blank frame's record is health failed → reject (visual.csv, gate.csv), the visual side is
+//     declared failed once and re-initialised from the fused state after; the LiDAR's silence is
+//     reported, its gate records stop for the window, and the first sweep after it says so;
+//   - the error stays bounded: its largest value after the loss began is at most the intact run's
+//     largest plus what the IMU alone drifts over the window from the estimator's own state at its
+//     start (measured on the same data: the estimator's state at T0, IMU only to T1). The remaining
+//     sensors can only do better than the IMU alone; the bound is computed per run, not fitted.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include <strata/frontends/datasets/simulator.hpp>
+#include <strata/frontends/fusion/dataset_feed.hpp>
+#include <strata/frontends/fusion/image_feed.hpp>
+
+using namespace strata;
+using namespace strata::fusion;
+namespace sim = strata::datasets::sim;
+
+namespace {
+const std::int64_t kSecond = 1'000'000'000;
+// 30 s flights (corridor 1.9 m/s, room 1.3 m/s); the loss from 6 to 11 s; runs to 14 s.
+const double kFlightS = 30.0, kLossBeginS = 6.0, kLossEndS = 11.0, kRunS = 14.0;
+
+struct Dataset {
+  std::string root;
+  datasets::EurocDataset data;
+};
+Dataset simulate(const std::string& scene, const std::string& name, const sim::SimConfig& c) {
+  Dataset d;
+  d.root = (std::filesystem::temp_directory_path() / ("sensor_loss_" + name)).string();
+  sim::runSimulation(sim::makeScenario(scene), c, 0, kFlightS, d.root);
+  d.data = datasets::loadEuroc(d.root);
+  return d;
+}
+
+struct Run {
+  datasets::Trajectory trajectory;
+  std::vector<VisualRecord> visual;
+  std::vector<GateRecord> gate;
+  std::vector<LidarRecord> lidar;
+  std::vector<std::string> messages;
+  int visual_failures = 0;
+  bool said(const std::string& s) const {
+    for (const auto& m : messages)
+      if (m.find(s) != std::string::npos) return true;
+    return false;
+  }
+};
+
+std::int64_t at(const Dataset& d, double s) {
+  return d.data.imu.front().t_ns + static_cast<std::int64_t>(s * 1e9);
+}
+
+// vlio_run --mode fused, up to `stop_s`; with `state` the estimate at the stop.
+Run runFused(const Dataset& d, double stop_s, EstimatorState* state = nullptr) {
+  Run r;
+  EstimatorParams p = datasetParams(d.data, d.root);
+  p.visual = datasetVisualParams(d.data, d.root);
+  p.on_message = [&r](const std::string& m) { r.messages.push_back(m); };
+  Estimator est(p);
+  est.initialize(groundTruthStart(d.data));
+  ImageFrontend frontend(*p.visual.camera, p.visual.T_B_C);
+  ImageFeedOptions o;
+  o.feed.t_stop_ns = at(d, stop_s);
+  feedDatasetWithImages(d.data, d.root, est, &frontend, o);
+  r.trajectory = est.trajectory();
+  r.visual = est.visualLog();
+  r.gate = est.gate().log();
+  r.lidar = est.lidarLog();
+  r.visual_failures = est.visualFailures();
+  if (state) *state = est.estimate();
+  return r;
+}
+
+double positionError(const Dataset& d, const datasets::StampedPose& p) {
+  return (p.T_W_B.translation() - nearestTruth(d.data.ground_truth, p.t_ns)->T_W_B().translation()).norm();
+}
+double largestErrorFrom(const Dataset& d, const datasets::Trajectory& t, std::int64_t from_ns) {
+  double worst = 0.0;
+  for (const auto& p : t)
+    if (p.t_ns >= from_ns) worst = std::max(worst, positionError(d, p));
+  return worst;
+}
+
+// What the IMU alone adds to the error over [T0, T1] from the estimator's own state at T0 (pose,
+// velocity, biases of the intact run stopped there): its largest error minus the one at the start.
+double imuOnlyDrift(const Dataset& d) {
+  EstimatorState s;
+  runFused(d, kLossBeginS, &s);
+  EstimatorParams p = datasetParams(d.data, d.root);
+  p.on_message = [](const std::string&) {};
+  Estimator imu_only(p);
+  imu_only.initialize(s);
+  for (const ImuSample& x : d.data.imu)
+    if (x.t_ns > s.t_ns && x.t_ns <= at(d, kLossEndS)) imu_only.addImu(x);
+  const double start = positionError(d, imu_only.trajectory().front());
+  return largestErrorFrom(d, imu_only.trajectory(), s.t_ns) - start;
+}
+
+void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
+  const std::int64_t t0 = at(intact, kLossBeginS);
+  const double drift = imuOnlyDrift(intact);
+  const double e_clean = largestErrorFrom(intact, clean.trajectory, t0);
+  const double e_lossy = largestErrorFrom(intact, lossy.trajectory, t0);
+  INFO("largest error from the loss on: intact " << e_clean << " m, with the loss " << e_lossy
+                                                 << " m; IMU alone over the window drifts " << drift << " m");
+  CHECK(drift > 0.0);
+  CHECK(e_lossy <= e_clean + drift);
+  // The run carries on to the end, and states keep coming through the window (none > 0.5 s apart).
+  REQUIRE(!lossy.trajectory.empty());
+  CHECK(lossy.trajectory.back().t_ns >= at(intact, kRunS) - kSecond / 2);
+  for (std::size_t i = 1; i < lossy.trajectory.size(); ++i)
+    CHECK(lossy.trajectory[i].t_ns - lossy.trajectory[i - 1].t_ns <= kSecond / 2 + kSecond / 100);
+}
+}  // namespace
+
+TEST_CASE("camera blank 5 s in the corridor: frames failed and rejected, the fused run carries on, bounded",
+          "[fusion][sensor_loss]") {
+  sim::SimConfig c;
+  const Dataset intact = simulate("corridor", "corridor", c);
+  c.camera.blank = {{kLossBeginS, kLossEndS}};
+  const Dataset blank = simulate("corridor", "corridor_blank", c);
+  const Run clean = runFused(intact, kRunS), lossy = runFused(blank, kRunS);
+
+  // Every blank frame: health failed, refused by the gate, the frontend's reason in the note.
+  const std::int64_t t0 = at(blank, kLossBeginS), t1 = at(blank, kLossEndS);
+  int blank_frames = 0;
+  for (const VisualRecord& v : lossy.visual) {
+    if (v.t_ns < t0 || v.t_ns >= t1) continue;
+    ++blank_frames;
+    CHECK(v.health == Health::kFailed);
+    CHECK(v.outcome == GateOutcome::kReject);
+    CHECK(v.state == -1);
+    CHECK_FALSE(v.note.empty());
+  }
+  CHECK(blank_frames == 75);  // 5 s at 15 Hz
+  for (const GateRecord& g : lossy.gate)
+    if (g.source == "visual" && g.stamp_ns >= t0 && g.stamp_ns < t1) {
+      CHECK(g.outcome == GateOutcome::kReject);
+      CHECK((g.health && *g.health == Health::kFailed));
+    }
+  // Declared failed once, and back from the fused state within 1 s of the light coming back.
+  CHECK(clean.visual_failures == 0);
+  CHECK(lossy.visual_failures == 1);
+  CHECK(lossy.said("visual: declared failed"));
+  CHECK(lossy.said("re-initialised from the fused state"));
+  bool back = false;
+  for (const VisualRecord& v : lossy.visual)
+    back = back || (v.t_ns >= t1 && v.t_ns < t1 + kSecond && v.outcome == GateOutcome::kAccept);
+  CHECK(back);
+  checkBounded(intact, clean, lossy);
+}
+
+TEST_CASE(
+    "LiDAR gone 5 s in the room: reported, no LiDAR record in the gap, the fused run carries on, bounded",
+    "[fusion][sensor_loss]") {
+  sim::SimConfig c;
+  const Dataset intact = simulate("room", "room", c);
+  c.lidar.drop = {{kLossBeginS, kLossEndS}};
+  const Dataset dropped = simulate("room", "room_drop", c);
+  const Run clean = runFused(intact, kRunS), lossy = runFused(dropped, kRunS);
+
+  const std::int64_t t0 = at(dropped, kLossBeginS), t1 = at(dropped, kLossEndS);
+  // The last sweep before the gap ends at t0 (it started 0.1 s before); the next starts at t1.
+  for (const GateRecord& g : lossy.gate)
+    if (g.source == "lidar") CHECK((g.stamp_ns <= t0 || g.stamp_ns > t1));
+  for (const LidarRecord& l : lossy.lidar) CHECK((l.t_ns <= t0 || l.t_ns > t1));
+  CHECK(lossy.said("lidar: no sweep since"));
+  CHECK(lossy.said("lidar: sweeps again"));
+  CHECK_FALSE(clean.said("lidar: no sweep since"));
+  const auto first_after =
+      std::find_if(lossy.lidar.begin(), lossy.lidar.end(), [&](const LidarRecord& l) { return l.t_ns > t1; });
+  REQUIRE(first_after != lossy.lidar.end());
+  // From the end of the last sweep before (t0) to the end of the first after (t1 + 0.1 s).
+  CHECK_THAT(first_after->note, Catch::StartsWith("first sweep after 5.1"));
+  // The camera carries the states through the gap, and the LiDAR is let in again after it.
+  int keyframes_in_gap = 0, lidar_in_after = 0;
+  for (const VisualRecord& v : lossy.visual) keyframes_in_gap += v.t_ns > t0 && v.t_ns < t1 && v.state >= 0;
+  for (const LidarRecord& l : lossy.lidar) lidar_in_after += l.t_ns > t1 && l.outcome != GateOutcome::kReject;
+  CHECK(keyframes_in_gap >= 10);  // at least one per keyframe_max_interval_s (0.5 s)
+  CHECK(lidar_in_after >= 20);    // of the 30 sweeps between 11 and 14 s
+  checkBounded(intact, clean, lossy);
+}
