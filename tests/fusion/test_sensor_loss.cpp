@@ -6,12 +6,15 @@
 //     declared failed once and re-initialised from the fused state after; the LiDAR's silence is
 //     reported, its gate records stop for the window, and the first sweep after it says so;
 //   - the error stays bounded: its largest value after the loss began is at most the intact run's
-//     largest plus what the IMU alone drifts over the window from the estimator's own state at its
-//     start (measured on the same data: the estimator's state at T0, IMU only to T1). The remaining
-//     sensors can only do better than the IMU alone; the bound is computed per run, not fitted.
+//     largest plus what the IMU alone drifts over the outage from the estimator's own state at its
+//     start (measured on the same data: the estimator's state at T0, IMU only to T1 + the 1 s the
+//     lost source is given to be accepted again). The remaining sensors can only do better than
+//     the IMU alone, and without a loop closure the offset the outage leaves stays; the bound is
+//     computed per run, not fitted.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <functional>
 
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
@@ -25,6 +28,8 @@ namespace {
 const std::int64_t kSecond = 1'000'000'000;
 // 30 s flights (corridor 1.9 m/s, room 1.3 m/s); the loss from 6 to 11 s; runs to 14 s.
 const double kFlightS = 30.0, kLossBeginS = 6.0, kLossEndS = 11.0, kRunS = 14.0;
+// The lost source is accepted again within this long after the loss ends.
+const double kRecoveryS = 1.0;
 
 struct Dataset {
   std::string root;
@@ -87,7 +92,7 @@ double largestErrorFrom(const Dataset& d, const datasets::Trajectory& t, std::in
   return worst;
 }
 
-// What the IMU alone adds to the error over [T0, T1] from the estimator's own state at T0 (pose,
+// What the IMU alone adds to the error over [T0, T1 + kRecoveryS] from the estimator's own state at T0 (pose,
 // velocity, biases of the intact run stopped there): its largest error minus the one at the start.
 double imuOnlyDrift(const Dataset& d) {
   EstimatorState s;
@@ -97,7 +102,7 @@ double imuOnlyDrift(const Dataset& d) {
   Estimator imu_only(p);
   imu_only.initialize(s);
   for (const ImuSample& x : d.data.imu)
-    if (x.t_ns > s.t_ns && x.t_ns <= at(d, kLossEndS)) imu_only.addImu(x);
+    if (x.t_ns > s.t_ns && x.t_ns <= at(d, kLossEndS + kRecoveryS)) imu_only.addImu(x);
   const double start = positionError(d, imu_only.trajectory().front());
   return largestErrorFrom(d, imu_only.trajectory(), s.t_ns) - start;
 }
@@ -108,7 +113,7 @@ void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
   const double e_clean = largestErrorFrom(intact, clean.trajectory, t0);
   const double e_lossy = largestErrorFrom(intact, lossy.trajectory, t0);
   INFO("largest error from the loss on: intact " << e_clean << " m, with the loss " << e_lossy
-                                                 << " m; IMU alone over the window drifts " << drift << " m");
+                                                 << " m; IMU alone over the outage drifts " << drift << " m");
   CHECK(drift > 0.0);
   CHECK(e_lossy <= e_clean + drift);
   // The run carries on to the end, and states keep coming through the window (none > 0.5 s apart).
@@ -117,18 +122,34 @@ void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
   for (std::size_t i = 1; i < lossy.trajectory.size(); ++i)
     CHECK(lossy.trajectory[i].t_ns - lossy.trajectory[i - 1].t_ns <= kSecond / 2 + kSecond / 100);
 }
+// The scene simulated intact and with the loss `damage` writes into its config, each run fused.
+struct WithAndWithout {
+  Dataset intact, lossy;
+  Run clean, damaged;
+  std::int64_t t0 = 0, t1 = 0;  ///< the loss window
+};
+WithAndWithout withAndWithout(const std::string& scene, const std::function<void(sim::SimConfig&)>& damage) {
+  WithAndWithout w;
+  sim::SimConfig c;
+  w.intact = simulate(scene, scene, c);
+  damage(c);
+  w.lossy = simulate(scene, scene + "_loss", c);
+  w.clean = runFused(w.intact, kRunS);
+  w.damaged = runFused(w.lossy, kRunS);
+  w.t0 = at(w.intact, kLossBeginS);
+  w.t1 = at(w.intact, kLossEndS);
+  return w;
+}
 }  // namespace
 
 TEST_CASE("camera blank 5 s in the corridor: frames failed and rejected, the fused run carries on, bounded",
           "[fusion][sensor_loss]") {
-  sim::SimConfig c;
-  const Dataset intact = simulate("corridor", "corridor", c);
-  c.camera.blank = {{kLossBeginS, kLossEndS}};
-  const Dataset blank = simulate("corridor", "corridor_blank", c);
-  const Run clean = runFused(intact, kRunS), lossy = runFused(blank, kRunS);
-
+  const WithAndWithout w = withAndWithout("corridor", [](sim::SimConfig& c) {
+    c.camera.blank = {{kLossBeginS, kLossEndS}};
+  });
+  const Run &clean = w.clean, &lossy = w.damaged;
+  const std::int64_t t0 = w.t0, t1 = w.t1;
   // Every blank frame: health failed, refused by the gate, the frontend's reason in the note.
-  const std::int64_t t0 = at(blank, kLossBeginS), t1 = at(blank, kLossEndS);
   int blank_frames = 0;
   for (const VisualRecord& v : lossy.visual) {
     if (v.t_ns < t0 || v.t_ns >= t1) continue;
@@ -151,21 +172,20 @@ TEST_CASE("camera blank 5 s in the corridor: frames failed and rejected, the fus
   CHECK(lossy.said("re-initialised from the fused state"));
   bool back = false;
   for (const VisualRecord& v : lossy.visual)
-    back = back || (v.t_ns >= t1 && v.t_ns < t1 + kSecond && v.outcome == GateOutcome::kAccept);
+    back = back || (v.t_ns >= t1 && v.t_ns < at(w.intact, kLossEndS + kRecoveryS) &&
+                    v.outcome == GateOutcome::kAccept);
   CHECK(back);
-  checkBounded(intact, clean, lossy);
+  checkBounded(w.intact, clean, lossy);
 }
 
 TEST_CASE(
     "LiDAR gone 5 s in the room: reported, no LiDAR record in the gap, the fused run carries on, bounded",
     "[fusion][sensor_loss]") {
-  sim::SimConfig c;
-  const Dataset intact = simulate("room", "room", c);
-  c.lidar.drop = {{kLossBeginS, kLossEndS}};
-  const Dataset dropped = simulate("room", "room_drop", c);
-  const Run clean = runFused(intact, kRunS), lossy = runFused(dropped, kRunS);
-
-  const std::int64_t t0 = at(dropped, kLossBeginS), t1 = at(dropped, kLossEndS);
+  const WithAndWithout w = withAndWithout("room", [](sim::SimConfig& c) {
+    c.lidar.drop = {{kLossBeginS, kLossEndS}};
+  });
+  const Run &clean = w.clean, &lossy = w.damaged;
+  const std::int64_t t0 = w.t0, t1 = w.t1;
   // The last sweep before the gap ends at t0 (it started 0.1 s before); the next starts at t1.
   for (const GateRecord& g : lossy.gate)
     if (g.source == "lidar") CHECK((g.stamp_ns <= t0 || g.stamp_ns > t1));
@@ -181,8 +201,14 @@ TEST_CASE(
   // The camera carries the states through the gap, and the LiDAR is let in again after it.
   int keyframes_in_gap = 0, lidar_in_after = 0;
   for (const VisualRecord& v : lossy.visual) keyframes_in_gap += v.t_ns > t0 && v.t_ns < t1 && v.state >= 0;
-  for (const LidarRecord& l : lossy.lidar) lidar_in_after += l.t_ns > t1 && l.outcome != GateOutcome::kReject;
+  bool back = false;
+  for (const LidarRecord& l : lossy.lidar) {
+    lidar_in_after += l.t_ns > t1 && l.outcome != GateOutcome::kReject;
+    back = back || (l.t_ns > t1 && l.t_ns <= at(w.intact, kLossEndS + kRecoveryS) && l.gated &&
+                    l.outcome != GateOutcome::kReject);
+  }
+  CHECK(back);
   CHECK(keyframes_in_gap >= 10);  // at least one per keyframe_max_interval_s (0.5 s)
   CHECK(lidar_in_after >= 20);    // of the 30 sweeps between 11 and 14 s
-  checkBounded(intact, clean, lossy);
+  checkBounded(w.intact, clean, lossy);
 }
