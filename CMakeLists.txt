@@ -25,9 +25,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # The shared real data sit beside the repository; tests and examples get the absolute path.
 get_filename_component(STRATA_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
+# libFuzzer's coverage feedback (STRATA_FUZZ) on the libraries only, not on tests and examples.
+get_directory_property(_strata_compile_options COMPILE_OPTIONS)
+if(STRATA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 add_subdirectory(core)
 add_subdirectory(factors)
 add_subdirectory(frontends)
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${_strata_compile_options}")
 if(STRATA_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

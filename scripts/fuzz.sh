@@ -1,19 +1,30 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (fuzz/, clang-14, ASan + UBSan + fuzzer) and runs each for SECONDS
-# (default 60) on a corpus seeded from ../shared/data (small files, heads of large ones) and tiny
-# synthetic files written here; nothing is copied into the repository. Prints per target the
-# executions and the findings (crash-, leak-, timeout-, oom- files); exits 1 when there are any.
+# Builds the libFuzzer targets (fuzz/, clang-14, ASan + UBSan + fuzzer) and runs each on a corpus
+# seeded from ../shared/data (small files, heads of large ones) and tiny synthetic files written
+# here; nothing is copied into the repository. Two stages per target:
+#   1. replay: every seed run once (deterministic). A seed that crashes, trips a sanitizer or is
+#      accepted wrongly is a failure: exit 3. The reduced inputs of past findings are cases of
+#      tests/fuzz (the test suite), so they are replayed there.
+#   2. explore: SECONDS (default 60) of libFuzzer's random mutation. Prints per target the
+#      executions and the findings (crash-, leak-, timeout-, oom- files, listed with the command
+#      that reproduces each in $BUILD_DIR/fuzz-runs/findings.txt). A finding here is a random
+#      path: with FUZZ_FINDINGS=fail (the default) it exits 1; with FUZZ_FINDINGS=report (CI) it is
+#      reported and the exit stays 0, so that a crash found by chance in code the change did not
+#      touch does not block every landing. A target that cannot run at all still exits 1.
 #
 #   scripts/fuzz.sh [SECONDS]
 # Environment: BUILD_DIR (build-fuzz; .ci/run shares build-asan with the sanitizer test suite),
 # JOBS (targets run at once, and build jobs; default nproc), FUZZ_NICE (nice level, 0),
-# FUZZ_TARGETS (regex on target names, all), FUZZ_SKIP_BUILD=1 (run an existing build).
+# FUZZ_TARGETS (regex on target names, all), FUZZ_SKIP_BUILD=1 (run an existing build),
+# FUZZ_FINDINGS (fail | report).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 build_dir="$(realpath -m "${BUILD_DIR:-$root/build-fuzz}")"  # absolute: the runs cd into their folders
 jobs="${JOBS:-$(nproc)}"
 nice_level="${FUZZ_NICE:-0}"
+findings_mode="${FUZZ_FINDINGS:-fail}"
+case "$findings_mode" in fail | report) ;; *) echo "error: FUZZ_FINDINGS is fail or report, not '$findings_mode'" >&2; exit 2 ;; esac
 data="$root/../shared/data"
 
 # --- build ----------------------------------------------------------------------------------------
@@ -162,25 +173,47 @@ mapfile -t targets < <(find "$fuzz_bin" -maxdepth 1 -name 'fuzz_*' -type f -perm
 [ ${#targets[@]} -gt 0 ] || { echo "error: no fuzz targets in $fuzz_bin" >&2; exit 2; }
 out="$build_dir/fuzz-runs"
 mkdir -p "$out"
+# Each input at most 10 s (a hang is a finding) and 2 GiB per process.
+limits=(-timeout=10 -rss_limit_mb=2048)
+
+# 1. replay: libFuzzer given files (not folders) runs each once and stops at the first failure.
+replay_failed=()
+for t in "${targets[@]}"; do
+  mkdir -p "$seeds/$t"
+  mapfile -t files < <(find "$seeds/$t" -type f | sort)
+  [ ${#files[@]} -gt 0 ] || continue
+  if ! nice -n "$nice_level" "$fuzz_bin/$t" "${limits[@]}" "${files[@]}" >"$out/$t.replay.log" 2>&1; then
+    replay_failed+=("$t")
+  fi
+done
+if [ ${#replay_failed[@]} -gt 0 ]; then
+  for t in "${replay_failed[@]}"; do
+    echo "fuzz: $t fails on its seeds (log: $out/$t.replay.log):" >&2
+    grep -m5 -E 'Running: |ERROR: |FINDING: |runtime error: |SUMMARY' "$out/$t.replay.log" | sed 's/^/  /' >&2 || true
+  done
+  exit 3
+fi
+echo "fuzz: ${#targets[@]} targets replayed their seeds cleanly" >&2
+
+# 2. explore.
 run_one() {
   local t="$1"
-  mkdir -p "$out/$t/corpus" "$out/$t/findings" "$seeds/$t"
+  mkdir -p "$out/$t/corpus" "$out/$t/findings"
   rm -f "$out/$t/findings/"*
-  # -max_len 8192: the seeds are small, and what a reader does with bytes is found in short
-  # inputs; -timeout 10 s per input: a hang is a finding; 2 GiB per process.
-  (cd "$out/$t" && nice -n "$nice_level" "$fuzz_bin/$t" -max_total_time="$seconds" -max_len=8192 -timeout=10 \
-    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/$t/findings/" \
-    "$out/$t/corpus" "$seeds/$t" >"$out/$t/log" 2>&1) || true
+  # -max_len 8192: the seeds are small, and what a reader does with bytes is found in short inputs.
+  (cd "$out/$t" && nice -n "$nice_level" "$fuzz_bin/$t" -max_total_time="$seconds" -max_len=8192 "${limits[@]}" \
+    -print_final_stats=1 -artifact_prefix="$out/$t/findings/" "$out/$t/corpus" "$seeds/$t" >"$out/$t/log" 2>&1) || true
 }
-pids=()
 for t in "${targets[@]}"; do
   while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
   run_one "$t" &
-  pids+=($!)
 done
 wait
 
-status=0
+broken=0
+n_findings=0
+report="$out/findings.txt"
+: >"$report"
 printf '%-24s %12s %8s %9s  %s\n' target executions exec/s findings "corpus (log: $out/<target>/log)"
 for t in "${targets[@]}"; do
   log="$out/$t/log"
@@ -189,10 +222,25 @@ for t in "${targets[@]}"; do
   n_find=$(find "$out/$t/findings" -type f | wc -l)
   n_corpus=$(find "$out/$t/corpus" -type f | wc -l)
   printf '%-24s %12s %8s %9s  %s\n' "$t" "${execs:-?}" "${rate:-?}" "$n_find" "$n_corpus"
-  if [ "$n_find" -gt 0 ] || [ -z "$execs" ]; then
-    status=1
-    find "$out/$t/findings" -type f -printf '  %p\n'
-    grep -m3 -E 'ERROR: |FINDING: |runtime error: |SUMMARY' "$log" | sed 's/^/  /' || true
+  # No statistics and no finding: the target did not run (a finding's run stops before them).
+  if [ -z "$execs" ] && [ "$n_find" -eq 0 ]; then
+    broken=1
+    echo "  $t did not run: $log" >&2
+  fi
+  if [ "$n_find" -gt 0 ]; then
+    n_findings=$((n_findings + n_find))
+    {
+      echo "$t (log: $log)"
+      grep -m3 -E 'ERROR: |FINDING: |runtime error: |SUMMARY' "$log" | sed 's/^/  /' || true
+      find "$out/$t/findings" -type f -printf "  reproduce: $fuzz_bin/$t %p\n"
+    } >>"$report"
   fi
 done
-exit $status
+if [ "$n_findings" -gt 0 ]; then
+  sed 's/^/  /' "$report" >&2
+  echo "fuzz: $n_findings new finding(s) in the ${seconds} s exploration, listed in $report;" \
+    "fix each and keep its input as a case of tests/fuzz/test_fuzz_regressions.cpp" >&2
+fi
+[ "$broken" -eq 0 ] || exit 1
+[ "$n_findings" -eq 0 ] || [ "$findings_mode" = report ] || exit 1
+exit 0

@@ -14,7 +14,7 @@ jobs="${JOBS:-$(nproc)}"
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsuitesparse-dev libopenblas0-serial
   libceres-dev libopencv-dev libpcl-dev catch2 libbenchmark-dev libyaml-cpp-dev
-  libcli11-dev nlohmann-json3-dev zlib1g-dev jq clang-14 libclang-rt-14-dev)
+  libcli11-dev nlohmann-json3-dev zlib1g-dev jq clang-14 libclang-rt-14-dev llvm-14)
 
 missing=()
 for p in "${packages[@]}"; do

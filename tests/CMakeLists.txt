@@ -12,19 +12,34 @@ target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DAT
 # strata_add_test(name sources... [LIBS libs...] [LABELS labels...]): a test executable whose
 # TEST_CASEs become ctest tests named "<name>:<case>". A case that needs missing shared data prints
 # the skip message of support/test_data.hpp, which ctest reports as skipped. Label
-# sanitizer_slow: left out of the ASan + UBSan run in .ci/run (ctest -LE sanitizer_slow).
+# sanitizer_slow: left out of the ASan + UBSan run in .ci/run (ctest -LE sanitizer_slow), still run
+# by the Release suite; LABELS gives it to every case of the executable, the Catch2 tag
+# [sanitizer_slow] on a TEST_CASE to that case only (the replays that take minutes under ASan).
 function(strata_add_test name)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE strata_test_main ${T_LIBS})
   strata_set_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  set(_labels "")
+  set(_properties SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found")
   if(T_LABELS)
-    set(_labels LABELS "${T_LABELS}")
+    list(APPEND _properties LABELS "${T_LABELS}")
   endif()
-  catch_discover_tests(${name} TEST_PREFIX "${name}:"
-    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found" ${_labels})
+  set(_tagged "")
+  foreach(src ${T_UNPARSED_ARGUMENTS})
+    get_filename_component(src ${src} ABSOLUTE)
+    file(STRINGS ${src} _hits REGEX "\\[sanitizer_slow\\]")
+    list(APPEND _tagged ${_hits})
+  endforeach()
+  if(NOT _tagged)
+    catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES ${_properties})
+    return()
+  endif()
+  # Two discoveries: the untagged cases as usual, the tagged ones with the label added.
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "~[sanitizer_slow]" PROPERTIES ${_properties})
+  set(_slow_labels ${T_LABELS} sanitizer_slow)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "[sanitizer_slow]"
+    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found" LABELS "${_slow_labels}")
 endfunction()
 
 file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

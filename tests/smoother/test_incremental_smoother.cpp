@@ -639,7 +639,9 @@ std::pair<double, double> replayAndBatch(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch optimum") {
+// The two replays carry [sanitizer_slow]: minutes under ASan (w20000 about 15), left out of CI's
+// sanitizer run, whose other cases here cover the same code; the Release suite runs them.
+TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch optimum", "[sanitizer_slow]") {
   // The issue asks for 1 %. At relinearize_skip 10 without relinearize_now_multiple it ended
   // 0.8 % above (a pose oscillated between relinearisations); the defaults end at the batch
   // optimum or below it (1134.3 against 1136.2 from the chordal guess).
@@ -649,7 +651,7 @@ TEST_CASE("sphere2500 fed one pose at a time ends within 0.5 % of the batch opti
   CHECK(incremental <= 1.005 * batch);
 }
 
-TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optimum") {
+TEST_CASE("w20000 fed one pose at a time completes within 1 % of the batch optimum", "[sanitizer_slow]") {
   const std::string path = testing::requireData("pose_graphs/w20000.g2o");
   const auto [incremental, batch] = replayAndBatch(path);
   INFO("incremental " << incremental << ", batch " << batch);
