@@ -5,6 +5,7 @@
 // again within 1 s of leaving them, with or without the brightness LUT.
 #include <catch2/catch.hpp>
 #include <iostream>
+#include <map>
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/visual/brightness_lut.hpp>
 #include <strata/frontends/visual/track_history.hpp>
@@ -154,4 +155,63 @@ TEST_CASE("VisualHealth fails within 1 s of entering dark or texture-less stretc
     CHECK(healthy_in_dark == 0);
     CHECK(lit_a_healthy >= 0.95 * lit_a);
   }
+}
+
+// Forward flight down a textured corridor at subt_course's speed (1.8 m/s): every feature moves
+// outwards from the direction of flight and its patch grows, which the translational LK model
+// follows only approximately. The error that matters to the estimator is the one that builds up
+// along a track (the landmark's bearing is fixed at its first keyframe): here the pixel of each
+// track against the true projection of the surface point its first pixel sees, minus that
+// difference at the track's first frame. Measured median after 8–15 frames: 1.31 px with the
+// automatic window (11 px on this 320 × 256 image), 1.74 px with the 21 px that fits a 752 × 480
+// camera (subt_course's corridor: 2.0 against 3.4 px; there this drift, 1–2 % of the flow short
+// along it, shortened the fused estimate of the corridor, fused-report.md).
+TEST_CASE("Down a textured corridor the tracks stay on their surface points", "[visual][sim]") {
+  const auto run = [](int window_px) {
+    Scenario s;
+    s.name = "corridor 3 m";
+    s.scene.spaces = {Box{{-2, -1.5, 0}, {60, 1.5, 3}, Material{}, "corridor"}};
+    s.waypoints = {{0, 0, 1.5}, {40, 0, 1.5}};
+    const CameraConfig cfg;
+    const SplineTrajectory traj(s.waypoints, 40.0 / 1.8);
+    const Camera camera = cameraFromCalibration(cameraCalibration(cfg), CameraOptions{cfg.fov_deg});
+    TrackerOptions opt;
+    opt.window_px = window_px;
+    FeatureTracker tracker(camera, opt);
+    std::mt19937_64 rng(11);
+    struct Start {
+      Vector3 p_W;
+      Vector2 offset;
+      int frame;
+    };
+    std::map<std::uint64_t, Start> start;
+    std::vector<double> err;
+    for (int k = 0; k < 60; ++k) {
+      const SE3 T_W_C = traj.pose(2.0 + k / cfg.rate_hz) * cfg.T_B_C;
+      auto pixels = renderFisheye(s.scene, cfg, T_W_C, rng);
+      const FrameTracks& ft =
+          tracker.track(cv::Mat(cfg.height, cfg.width, CV_8U, pixels.data()), std::int64_t(k) * 66'666'667);
+      for (const Feature& f : ft.features) {
+        auto it = start.find(f.id);
+        if (it == start.end()) {
+          const RayHit h = s.scene.cast(T_W_C.translation(), T_W_C.rotation() * f.bearing, 100.0);
+          Vector2 uv;
+          if (h.hit && camera.project(T_W_C.inverse() * h.point, uv)) start[f.id] = {h.point, f.px - uv, k};
+          continue;
+        }
+        Vector2 uv;
+        const int age = k - it->second.frame;
+        if (age >= 8 && age < 16 && camera.project(T_W_C.inverse() * it->second.p_W, uv))
+          err.push_back((f.px - uv - it->second.offset).norm());
+      }
+    }
+    REQUIRE(err.size() > 200);
+    std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+    return err[err.size() / 2];
+  };
+  const double automatic = run(0), wide = run(21);
+  std::cout << "corridor track drift after 8-15 frames (median): automatic window " << automatic
+            << " px, 21 px window " << wide << " px\n";
+  CHECK(automatic < 2.0);
+  CHECK(automatic < wide);
 }

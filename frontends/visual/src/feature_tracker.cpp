@@ -24,8 +24,14 @@ bool inMask(const cv::Mat& mask, const Eigen::Vector2d& px) {
 FeatureTracker::FeatureTracker(const Camera& camera, const TrackerOptions& options, cv::Mat valid_mask)
     : camera_(camera), options_(options), detect_below_(options.max_features) {
   if (options.max_features < 1) throw std::invalid_argument("FeatureTracker: max_features must be >= 1");
-  if (options.window_px < 3 || options.pyramid_levels < 0)
-    throw std::invalid_argument("FeatureTracker: window_px must be >= 3 and pyramid_levels >= 0");
+  if (options_.window_px <= 0) {
+    // The share of the image VINS-Mono's 21 px window is of its 752 × 480 camera, made odd.
+    const long w = std::lround(0.035 * std::sqrt(static_cast<double>(camera.width()) * camera.height()));
+    options_.window_px = static_cast<int>(w % 2 == 0 ? w + 1 : w);
+  }
+  if (options_.window_px < 3 || options.pyramid_levels < 0)
+    throw std::invalid_argument(
+        "FeatureTracker: window_px must be >= 3 (or <= 0: automatic) and pyramid_levels >= 0");
   if (!(options.fb_threshold_px > 0.0 && options.ransac_threshold_px > 0.0))
     throw std::invalid_argument("FeatureTracker: thresholds must be positive");
   if (!(options_.min_distance_px > 0.0))

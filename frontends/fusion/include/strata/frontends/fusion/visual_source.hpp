@@ -72,8 +72,11 @@ struct VisualSourceParams {
   double max_prediction_error_px = 10.0;
   /// Landmark initialisation (step 2).
   double min_parallax_deg = 1.0;
-  /// ρ₀ = 1/default_depth_m for a landmark without parallax (0: such tracks wait for parallax).
-  double default_depth_m = 5.0;
+  /// ρ₀ = 1/default_depth_m for a landmark without parallax (0, the default: such tracks wait for
+  /// parallax or a LiDAR range). Any fixed depth is wrong somewhere: down a corridor the features
+  /// near the direction of flight are tens of metres away, and at 5 m they shortened the estimated
+  /// forward motion (subt_course fused ATE 0.47 → 0.40 m without it, fused-report.md).
+  double default_depth_m = 0.0;
   double min_depth_m = 0.1, max_depth_m = 200.0;
   /// σ of the prior on ρ (1/m) around ρ₀: weak against a few pixels of parallax.
   double inverse_depth_prior_sigma = 0.5;
