@@ -217,7 +217,8 @@ TEST_CASE("the visual section: the documented defaults are the code's, and bad v
   v.keyframe_min_shared_ratio = 0.9;
   h.failed_outlier_share = h.degraded_outlier_share = 0.99;
   for (int* x : {&v.stationary_min_shared, &v.max_landmarks, &v.failed_frames_to_declare,
-                 &f.tracker.max_features, &h.failed_min_tracked, &h.degraded_min_tracked})
+                 &f.tracker.max_features, &f.tracker.window_px, &h.failed_min_tracked,
+                 &h.degraded_min_tracked})
     *x = 2 * *x + 1;
   f.max_depth_age_s = -1.0;  // LiDAR depth off
   applyConfig(defaultConfigPath(), p, f);
@@ -240,6 +241,7 @@ TEST_CASE("the visual section: the documented defaults are the code's, and bad v
   CHECK(v.max_landmarks == dv.max_landmarks);
   CHECK(v.failed_frames_to_declare == dv.failed_frames_to_declare);
   CHECK(f.tracker.max_features == df.tracker.max_features);
+  CHECK(f.tracker.window_px == df.tracker.window_px);
   CHECK(f.max_depth_age_s == df.max_depth_age_s);
   CHECK(h.failed_min_tracked == df.health.failed_min_tracked);
   CHECK(h.degraded_min_tracked == df.health.degraded_min_tracked);

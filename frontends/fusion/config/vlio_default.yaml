@@ -54,7 +54,7 @@ visual:
   keyframe_min_interval_s: 0.04     # never two keyframes closer than this (an IMU factor over ms has no usable covariance)
   max_prediction_error_px: 10.0     # an observation this far from its IMU-predicted reprojection is an outlier, left out: lower refuses track jumps sooner, and good tracks after a poor prediction
   min_parallax_deg: 1.0             # a landmark is triangulated from two rays parting at least this much ...
-  default_depth_m: 5.0              # ... else starts at this depth (0: such tracks wait for parallax; a far default suits corridors, a near one rooms)
+  default_depth_m: 0.0              # ... else starts at this depth (0: such tracks wait for parallax or a LiDAR range; a fixed depth is wrong somewhere: too near down a corridor, too far in a room)
   min_depth_m: 0.1                  # landmark depths outside [min, max] are refused
   max_depth_m: 200.0
   inverse_depth_prior_sigma: 0.5    # 1/m, the weak prior on every landmark's inverse depth: keeps a low-parallax landmark from making the window singular; smaller trusts the initial depth more
@@ -64,6 +64,7 @@ visual:
   max_landmarks: 120                # live landmarks at most: bounds one update's cost; fewer constrain the pose less
   failed_frames_to_declare: 10      # refused frames in a row before the visual side is declared failed (tracks dropped, restart from the fused state)
   max_features: 150                 # features the KLT tracker keeps (VINS-Mono's MAX_CNT): more costs tracking time
+  tracker_window_px: 0              # KLT window side, px (0: sized to the image, 0.035 sqrt(width x height), odd: 21 on EuRoC's 752x480, 11 on the simulator's 320x256); larger follows faster motion, smaller drifts less along the flow
   lidar_depth: true                 # fused mode: a feature's LiDAR range becomes a depth factor (false: vision alone triangulates; vlio_run --lidar-depth overrides)
   lidar_depth_max_age_s: 0.05       # ... looked up in the newest sweep when it ended within this long of the image (at 1 m/s, 5 cm of motion)
   health_failed_min_tracked: 15     # fewer tracked features: the frame's health is failed (the gate rejects it) ...

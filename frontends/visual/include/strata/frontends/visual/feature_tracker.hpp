@@ -51,7 +51,7 @@ struct TrackerOptions {
   /// motion along the view (the patch scales; the translational LK model then drifts along the
   /// flow). ≤ 0: 0.035·√(image area), odd — the share of the image VINS-Mono's 21 px is on its
   /// 752 × 480 camera (21 there; 11 on a 320 × 256 one, where 21 px spans 13° of a 90 px/rad
-  /// fisheye and the tracks of a corridor flight drift ~1.7× more, fused-report.md).
+  /// fisheye and the tracks of a corridor flight drift ~1.3× more: test_visual_sim).
   int window_px = 0;
   int pyramid_levels = 3;  ///< LK pyramid levels above the image: motion up to ~2^levels × window/2
   int lk_iterations = 30;
