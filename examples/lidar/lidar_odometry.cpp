@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--map-voxel", params.map.voxel_m, "voxel size of the local map in m (default 1.0)");
   app.add_option("--min-plane-spread", params.map.min_spread,
                  "minimum λ1/λ2 of a map plane's neighbours: higher rejects scanner rings (default 0.05)");
+  app.add_option("--sparse-plane-radius", params.map.sparse_plane_radius_m,
+                 "a map plane too sparse within the map voxel (one ring arc) is fitted again from the points "
+                 "this near in m, 0 = off (default 0)");
   app.add_option("--max-condition", params.registration.degeneracy.max_condition,
                  "eigenvalue ratio beyond which a direction is degenerate (default 1000)");
   app.add_flag("--json", json, "print one JSON object as the last line");

@@ -180,6 +180,7 @@ TEST_CASE("the configuration file overrides parameters and names an unknown key'
   CHECK(p.lidar.map.voxel_m == d.lidar.map.voxel_m);
   CHECK(p.lidar.map.min_spread == d.lidar.map.min_spread);
   CHECK(p.lidar.map.plane_neighbors == d.lidar.map.plane_neighbors);
+  CHECK(p.lidar.map.sparse_plane_radius_m == d.lidar.map.sparse_plane_radius_m);
   CHECK(p.lidar.map.max_distance_m == d.lidar.map.max_distance_m);
   CHECK(p.lidar.registration.sigma_m == d.lidar.registration.sigma_m);
   CHECK(p.lidar.min_aligned_fraction == d.lidar.min_aligned_fraction);

@@ -55,7 +55,8 @@ std::vector<std::int64_t> tumStamps(const std::string& path) {
   return out;
 }
 
-TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan degenerate", "[lidar][examples]") {
+TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan degenerate",
+          "[lidar][examples]") {
   // KITTI odometry layout: sequences/00/velodyne/000000.bin … and sequences/00/times.txt.
   const fs::path seq = testing::testTempDir() / "00";
   const fs::path dir = seq / "velodyne";
@@ -64,7 +65,8 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
   const scenes::Scene scene = scenes::corridor();
   // The map is built from the sparse 16-beam sweeps themselves: planes fitted to single ring
   // arcs leak information into the corridor axis (voxel_map.hpp, min_spread), so this sequence
-  // runs with the ring-rejecting --min-plane-spread 0.2 and 2 mm range noise. The synthetic scene
+  // runs with the ring-rejecting --min-plane-spread 0.2, without the sparse refit that joins
+  // arcs of far rings (--sparse-plane-radius 0, voxel_map.hpp) and with 2 mm range noise. The synthetic scene
   // tests cover detection with a dense map; this one the program's plumbing.
   datasets::sim::LidarConfig m = scenes::scanner();
   m.range_noise_sigma_m = 0.002;
@@ -90,9 +92,10 @@ TEST_CASE("lidar_odometry on a corridor sequence reports every registered scan d
     for (const auto ns : times) t << std::to_string(1e-9 * static_cast<double>(ns)) << "\n";
   }
   const std::string traj = testing::tempPath("traj.tum"), csv = testing::tempPath("scans.csv");
-  const ProgramRun r =
-      runProgram("lidar_odometry", dir.string() + " --trajectory " + traj + " --csv " + csv +
-                                       " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --json");
+  const ProgramRun r = runProgram(
+      "lidar_odometry",
+      dir.string() + " --trajectory " + traj + " --csv " + csv +
+          " --scan-voxel 0.25 --map-voxel 0.5 --min-plane-spread 0.2 --sparse-plane-radius 0 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const nlohmann::json json = r.json();

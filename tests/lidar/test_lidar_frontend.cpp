@@ -28,16 +28,21 @@ double distanceToWalls(const scenes::Scene& scene, const Eigen::Vector3d& x) {
 }
 }  // namespace
 
-TEST_CASE("Voxel downsampling averages the points of each voxel", "[lidar]") {
-  const PointCloud in = {
-      {0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
+TEST_CASE("Voxel downsampling keeps the measured point nearest each voxel's centroid", "[lidar]") {
+  const PointCloud in = {{0.1, 0.1, 0.1}, {0.3, 0.3, 0.3},  {0.25, 0.2, 0.2},
+                         {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
   const PointCloud out = voxelDownsample(in, 0.5);
   REQUIRE(out.size() == 3);
-  CHECK((out[0] - Eigen::Vector3d(0.2, 0.2, 0.2)).norm() < 1e-12);  // first voxel seen first
+  CHECK((out[0] - Eigen::Vector3d(0.25, 0.2, 0.2)).norm() < 1e-12);  // centroid (0.217, 0.2, 0.2)
   CHECK((out[1] - Eigen::Vector3d(1.2, 0.1, 0.1)).norm() < 1e-12);
   CHECK((out[2] - Eigen::Vector3d(-0.1, 0.1, 0.1)).norm() < 1e-12);  // floor(−0.2) = −1: own voxel
+  // A voxel holding a floor and a wall: its centroid lies on neither, the kept point on one.
+  const PointCloud corner = {
+      {0.1, 0.1, 0.0}, {0.3, 0.2, 0.0}, {0.4, 0.1, 0.0}, {0.0, 0.2, 0.3}, {0.0, 0.1, 0.4}};
+  const Eigen::Vector3d kept = voxelDownsample(corner, 0.5).at(0);
+  CHECK(std::min(std::abs(kept.z()), std::abs(kept.x())) < 1e-12);
   CHECK_THROWS_AS(voxelDownsample(in, 0.0), std::invalid_argument);
-  CHECK(rangeFilter(in, 0.2, 1.0).size() == 1);  // only ‖(0.3, 0.3, 0.3)‖ = 0.52 is inside
+  CHECK(rangeFilter(in, 0.2, 1.0).size() == 2);  // ‖(0.3, 0.3, 0.3)‖ = 0.52, ‖(0.25, 0.2, 0.2)‖ = 0.38
 }
 
 TEST_CASE("VoxelMap caps voxels, finds exact nearest neighbours and trims far voxels", "[lidar]") {
@@ -104,6 +109,48 @@ TEST_CASE("VoxelMap plane fits: planes accepted with the right normal, lines and
   CHECK(std::abs(mp.plane.signedDistance(Eigen::Vector3d::Zero())) == Approx(0.7));
   CHECK_FALSE(line_map.plane(line_map.nearest(Eigen::Vector3d::Zero(), 0.5)).valid);
   CHECK_FALSE(blob_map.plane(blob_map.nearest(Eigen::Vector3d::Zero(), 0.5)).valid);
+}
+
+// A 16-beam scanner 1.5 m above a floor: the −15° and −13° rings meet it 5.6 and 6.5 m away, so
+// within a 0.5 m neighbourhood each ring is a line (its normal arbitrary about the arc).
+TEST_CASE("VoxelMap plane fits: sparse floor rings span a plane, a wall at their edge stays out", "[lidar]") {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  PointCloud floor_and_wall;
+  for (const double r : {5.6, 6.5})
+    for (double a = -0.5; a <= 0.5; a += 0.3 / r)  // one point per 0.3 m of arc
+      if (r * std::cos(a) < 6.8) floor_and_wall.emplace_back(r * std::cos(a), r * std::sin(a), noise(rng));
+  for (double y = -3.0; y <= 3.0; y += 0.2)  // a wall 0.3 m beyond the outer ring
+    for (double z = 0.0; z <= 2.0; z += 0.2) floor_and_wall.emplace_back(6.8 + noise(rng), y, z);
+  VoxelMapParams p;
+  p.sparse_plane_radius_m = 1.5;
+  VoxelMap map(p);
+  map.insert(floor_and_wall);
+  p.sparse_plane_radius_m = 0.0;
+  VoxelMap fine_only(p);
+  fine_only.insert(floor_and_wall);
+
+  // On the inner ring, away from the wall: one arc within voxel_m (a line), two within 1.5 m.
+  const Eigen::Vector3d on_ring(5.6 * std::cos(0.3), 5.6 * std::sin(0.3), 0.0);
+  CHECK_FALSE(fine_only.plane(fine_only.nearest(on_ring, 0.2)).valid);
+  const MapPlane& grown = map.plane(map.nearest(on_ring, 0.2));
+  REQUIRE(grown.valid);
+  CHECK(std::abs(grown.plane.normal.z()) > std::cos(2.0 * M_PI / 180.0));
+  CHECK(std::abs(grown.plane.signedDistance(on_ring)) < 0.01);
+  // Every floor point gets the floor's plane or none (the wall is never mixed in); the wall keeps
+  // its own plane.
+  int floor_planes = 0;
+  for (const Eigen::Vector3d& q : floor_and_wall) {
+    if (q.x() > 6.7) continue;
+    const MapPlane& mp = map.plane(map.nearest(q, 1e-6));
+    if (!mp.valid) continue;
+    ++floor_planes;
+    CHECK(std::abs(mp.plane.normal.z()) > std::cos(2.0 * M_PI / 180.0));
+  }
+  CHECK(floor_planes > 0);
+  const MapPlane& wall = map.plane(map.nearest(Eigen::Vector3d(6.8, 0.1, 1.0), 0.2));
+  REQUIRE(wall.valid);
+  CHECK(std::abs(wall.plane.normal.x()) > std::cos(2.0 * M_PI / 180.0));
 }
 
 TEST_CASE("Deskew moves every point of a moving sweep onto the scene at the scan end", "[lidar]") {

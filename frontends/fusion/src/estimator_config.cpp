@@ -63,6 +63,7 @@ std::map<std::string, std::map<std::string, Setter>> schema(EstimatorParams& p) 
         {"map_voxel_m", set(l.map.voxel_m, 1e-3)},
         {"map_min_plane_spread", set(l.map.min_spread, 0.0)},
         {"map_plane_neighbors", set(l.map.plane_neighbors, 3)},
+        {"map_sparse_plane_radius_m", set(l.map.sparse_plane_radius_m, 0.0)},
         {"map_max_distance_m", set(l.map.max_distance_m, 1.0)},
         {"point_sigma_m", set(l.registration.sigma_m, 1e-6)},
         {"max_iterations", set(l.registration.max_iterations, 1)},

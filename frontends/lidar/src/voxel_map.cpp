@@ -14,7 +14,9 @@ constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
 // 21 bits per axis (±1M voxels), offset to be non-negative.
 std::uint64_t packKey(const Eigen::Vector3i& c) {
   constexpr std::int64_t kOffset = 1 << 20;
-  const auto u = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kOffset) & 0x1FFFFF; };
+  const auto u = [](int v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kOffset) & 0x1FFFFF;
+  };
   return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
 }
 std::size_t hashKey(std::uint64_t k) {
@@ -27,15 +29,18 @@ std::size_t hashKey(std::uint64_t k) {
 
 VoxelMap::VoxelMap(const VoxelMapParams& params) : params_(params) {
   if (!(params.voxel_m > 0.0)) throw std::invalid_argument("VoxelMap: voxel_m must be positive");
-  if (params.max_points_per_voxel < 1) throw std::invalid_argument("VoxelMap: max_points_per_voxel must be ≥ 1");
-  if (params.plane_neighbors < 3 || params.min_plane_points < 3 || params.min_plane_points > params.plane_neighbors)
+  if (params.max_points_per_voxel < 1)
+    throw std::invalid_argument("VoxelMap: max_points_per_voxel must be ≥ 1");
+  if (params.plane_neighbors < 3 || params.min_plane_points < 3 ||
+      params.min_plane_points > params.plane_neighbors)
     throw std::invalid_argument("VoxelMap: need 3 ≤ min_plane_points ≤ plane_neighbors");
   inv_voxel_ = 1.0 / params.voxel_m;
   table_.assign(64, Entry{kEmpty, -1});
 }
 
 Eigen::Vector3i VoxelMap::coordOf(const Eigen::Vector3d& p) const {
-  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_voxel_)), static_cast<int>(std::floor(p.y() * inv_voxel_)),
+  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_voxel_)),
+                         static_cast<int>(std::floor(p.y() * inv_voxel_)),
                          static_cast<int>(std::floor(p.z() * inv_voxel_)));
 }
 
@@ -151,7 +156,8 @@ VoxelMap::PointRef VoxelMap::nearest(const Eigen::Vector3d& query, double max_di
   const Eigen::Vector3i c = coordOf(query);
   // Squared gaps from the query to the lower / upper face of its voxel, per axis (m²).
   const Eigen::Vector3d local = (query * inv_voxel_ - c.cast<double>()) * params_.voxel_m;
-  const Eigen::Vector3d gap_lo = local.cwiseAbs2(), gap_hi = (Eigen::Vector3d::Constant(params_.voxel_m) - local).cwiseAbs2();
+  const Eigen::Vector3d gap_lo = local.cwiseAbs2(),
+                        gap_hi = (Eigen::Vector3d::Constant(params_.voxel_m) - local).cwiseAbs2();
   const auto scan = [&](int s) {
     const auto& pts = voxels_[s].points;
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -194,12 +200,107 @@ const MapPlane& VoxelMap::plane(const PointRef& ref) const {
   return v.planes[ref.index];
 }
 
+namespace {
+using Neighbours = std::vector<const Eigen::Vector3d*>;
+
+// kPlane: passes. kSparse: too few points or a line; kNarrow: thin (every point within
+// plane_max_distance_m) but too narrow for its normal to be sure (λ₀ > max_flatness·λ₁); more
+// points around may make either a plane. kThick: a point off the plane (edge, corner, clutter).
+enum class Fit { kPlane, kSparse, kNarrow, kThick };
+
+struct Principal {
+  Eigen::Vector3d mean, lambda;  // scatter eigenvalues, ascending
+  Eigen::Matrix3d axes;          // their eigenvectors, as columns
+};
+Principal principal(const Neighbours& nn) {
+  Principal pc;
+  pc.mean.setZero();
+  for (const Eigen::Vector3d* q : nn) pc.mean += *q;
+  pc.mean /= static_cast<double>(nn.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d* q : nn) {
+    const Eigen::Vector3d d = *q - pc.mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.compute(cov);  // iterative: the closed form loses ~1e-3 in the normal when λ₁ ≈ λ₂
+  pc.lambda = es.eigenvalues();
+  pc.axes = es.eigenvectors();
+  return pc;
+}
+
+// The plane through the points' principal components (set whenever there are 3 points). A plane
+// is thin across (λ₀ ≤ max_flatness·λ₁, every point within plane_max_distance_m) and wide in
+// both in-plane directions (λ₁ ≥ min_spread·λ₂).
+Fit fitNeighbours(const Neighbours& nn, const VoxelMapParams& p, Plane& plane) {
+  if (nn.size() < 3) return Fit::kSparse;
+  const Principal pc = principal(nn);
+  plane.normal = pc.axes.col(0).normalized();
+  plane.offset = -plane.normal.dot(pc.mean);
+  if (static_cast<int>(nn.size()) < p.min_plane_points || !(pc.lambda(1) >= p.min_spread * pc.lambda(2)))
+    return Fit::kSparse;
+  for (const Eigen::Vector3d* q : nn)
+    if (!(std::abs(plane.signedDistance(*q)) <= p.plane_max_distance_m)) return Fit::kThick;
+  return pc.lambda(0) <= p.max_flatness * pc.lambda(1) ? Fit::kPlane : Fit::kNarrow;
+}
+
+int support(const Plane& plane, const Neighbours& around, double tol) {
+  int n = 0;
+  for (const Eigen::Vector3d* q : around) n += std::abs(plane.signedDistance(*q)) <= tol;
+  return n;
+}
+
+// Of the planes that contain the line through `line` (≥ 2 points), the one holding most of
+// `around` within tol: the plane through the line and one of (at most 64 of) the points off it.
+bool planeThroughLine(const Neighbours& line, const Neighbours& around, double tol, Plane& best) {
+  if (line.size() < 2) return false;
+  const Principal pc = principal(line);
+  const Eigen::Vector3d d = pc.axes.col(2);
+  const std::size_t stride = std::max<std::size_t>(1, around.size() / 64);
+  int best_support = -1;
+  for (std::size_t i = 0; i < around.size(); i += stride) {
+    const Eigen::Vector3d n = d.cross(*around[i] - pc.mean);
+    if (n.norm() < 2.0 * tol) continue;  // on the line: no plane
+    Plane h;
+    h.normal = n.normalized();
+    h.offset = -h.normal.dot(pc.mean);
+    const int s = support(h, around, tol);
+    if (s > best_support) {
+      best_support = s;
+      best = h;
+    }
+  }
+  return best_support >= 0;
+}
+}  // namespace
+
+void VoxelMap::gatherWithin(const Eigen::Vector3d& center, double radius,
+                            std::vector<const Eigen::Vector3d*>& out) const {
+  const double r2 = radius * radius;
+  const int reach = static_cast<int>(std::ceil(radius * inv_voxel_));
+  const Eigen::Vector3i c = coordOf(center);
+  for (int dx = -reach; dx <= reach; ++dx)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dz = -reach; dz <= reach; ++dz) {
+        // A voxel |d| away (per axis) is at least |d| − 1 voxel sides from any point of ours.
+        const Eigen::Vector3d gap =
+            (Eigen::Vector3d(std::abs(dx), std::abs(dy), std::abs(dz)).array() - 1.0).max(0.0).matrix() *
+            params_.voxel_m;
+        if (gap.squaredNorm() > r2) continue;
+        const int s = find(c + Eigen::Vector3i(dx, dy, dz));
+        if (s < 0) continue;
+        for (const Eigen::Vector3d& p : voxels_[s].points)
+          if ((p - center).squaredNorm() <= r2) out.push_back(&p);
+      }
+}
+
 MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
+  MapPlane out;
+  // 1. The k nearest within voxel_m (the 27 voxels around), kept sorted in a small buffer.
   const int k = params_.plane_neighbors;
   const double r2 = params_.voxel_m * params_.voxel_m;
-  // The k nearest within voxel_m, kept sorted in a small fixed buffer.
-  std::vector<std::pair<double, const Eigen::Vector3d*>> nn;
-  nn.reserve(static_cast<std::size_t>(k) + 1);
+  std::vector<std::pair<double, const Eigen::Vector3d*>> nearest;
+  nearest.reserve(static_cast<std::size_t>(k) + 1);
   const Eigen::Vector3i c = coordOf(center);
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
@@ -209,32 +310,53 @@ MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
         for (const Eigen::Vector3d& p : voxels_[s].points) {
           const double d2 = (p - center).squaredNorm();
           if (d2 > r2) continue;
-          if (static_cast<int>(nn.size()) == k && d2 >= nn.back().first) continue;
-          auto pos = std::upper_bound(nn.begin(), nn.end(), d2,
-                                      [](double a, const std::pair<double, const Eigen::Vector3d*>& b) { return a < b.first; });
-          nn.insert(pos, {d2, &p});
-          if (static_cast<int>(nn.size()) > k) nn.pop_back();
+          if (static_cast<int>(nearest.size()) == k && d2 >= nearest.back().first) continue;
+          auto pos = std::upper_bound(
+              nearest.begin(), nearest.end(), d2,
+              [](double a, const std::pair<double, const Eigen::Vector3d*>& b) { return a < b.first; });
+          nearest.insert(pos, {d2, &p});
+          if (static_cast<int>(nearest.size()) > k) nearest.pop_back();
         }
       }
-  MapPlane out;
-  if (static_cast<int>(nn.size()) < params_.min_plane_points) return out;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& e : nn) mean += *e.second;
-  mean /= static_cast<double>(nn.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& e : nn) {
-    const Eigen::Vector3d d = *e.second - mean;
-    cov += d * d.transpose();
+  Neighbours nn;
+  nn.reserve(nearest.size());
+  for (const auto& e : nearest) nn.push_back(e.second);
+  const Fit fine = fitNeighbours(nn, params_, out.plane);
+  if (fine == Fit::kPlane || fine == Fit::kThick || !(params_.sparse_plane_radius_m > params_.voxel_m)) {
+    out.valid = fine == Fit::kPlane;
+    return out;
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.compute(cov);  // iterative: the closed form loses ~1e-3 in the normal when λ₁ ≈ λ₂
-  const Eigen::Vector3d lambda = es.eigenvalues();
-  if (!(lambda(0) <= params_.max_flatness * lambda(1)) || !(lambda(1) >= params_.min_spread * lambda(2))) return out;
-  out.plane.normal = es.eigenvectors().col(0).normalized();
-  out.plane.offset = -out.plane.normal.dot(mean);
-  for (const auto& e : nn)
-    if (std::abs(out.plane.signedDistance(*e.second)) > params_.plane_max_distance_m) return out;
-  out.valid = true;
+  // 2. Sparse or narrow: grow the patch over sparse_plane_radius_m. Start from the narrow fit's
+  // plane, or for a line (a ring arc, whose normal is arbitrary about it) from the plane through
+  // it that holds most points around; keep the points within plane_max_distance_m of the current
+  // plane and refit, a few rounds. A strip or an arc so extends over the neighbouring arcs of the
+  // same surface and leaves another surface (a wall at a floor's edge) out. The result passes the
+  // same tests and must still hold the fine neighbours and the map point itself.
+  const double tol = params_.plane_max_distance_m;
+  Neighbours around;
+  gatherWithin(center, params_.sparse_plane_radius_m, around);
+  if (fine == Fit::kSparse && !planeThroughLine(nn, around, tol, out.plane)) return out;
+  const Neighbours seed = nn;
+  Fit grown = Fit::kSparse;
+  for (int round = 0; round < 3; ++round) {
+    nn.clear();
+    for (const Eigen::Vector3d* q : around)
+      if (std::abs(out.plane.signedDistance(*q)) <= tol) nn.push_back(q);
+    grown = fitNeighbours(nn, params_, out.plane);
+  }
+  if (support(out.plane, seed, tol) != static_cast<int>(seed.size())) return out;
+  // A surface is seen from its free side: the points around that are off the patch lie on one
+  // side of it (a wall standing on the floor: above), up to 5 % (noise, clutter). A plane through
+  // a corner's cross-section (ring arcs of a wall and of the ceiling at the same distance down a
+  // corridor) cuts through the points on both sides.
+  int above = 0, below = 0;
+  for (const Eigen::Vector3d* q : around) {
+    const double d = out.plane.signedDistance(*q);
+    above += d > tol;
+    below += d < -tol;
+  }
+  if (std::min(above, below) > 0.05 * (above + below)) return out;
+  out.valid = grown == Fit::kPlane && std::abs(out.plane.signedDistance(center)) <= tol;
   return out;
 }
 

@@ -5,8 +5,9 @@
 // (voxels in a ball of max_distance_m) × max_points_per_voxel.
 //
 // Correspondences: the nearest map point within a radius (searching the 27 voxels around the
-// query, so exact up to voxel_m), and the plane through the k nearest map points of that point,
-// cached per map point and invalidated when points arrive in its neighbourhood.
+// query, so exact up to voxel_m), and the plane through the k nearest map points of that point
+// (through all within sparse_plane_radius_m where those are too sparse), cached per map point and
+// invalidated when points arrive in its neighbourhood.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +39,22 @@ struct VoxelMapParams {
   double plane_max_distance_m = 0.1;
   double max_flatness = 0.1;
   double min_spread = 0.05;
+  /// Off by default (0): 1.5 m takes the room's false vertical flags from 18 % to 6 % but, in a
+  /// 6 s shaft flight (seed 7), makes 16 of 59 registrations slide > 1 m from the prediction
+  /// from t = 4 s on (cause not found yet; lidarmap-report.md).
+  /// A neighbourhood too sparse for a plane within voxel_m (too few points, a line, or thin but
+  /// too narrow for λ₀ ≤ max_flatness·λ₁) is grown over the map points within this radius (0 or
+  /// ≤ voxel_m: off): from the plane through the line that most points around lie on, points
+  /// within plane_max_distance_m are added and the plane refitted; the result passes the same
+  /// tests, holds the first neighbours, and has the points off it on one side (a surface seen from
+  /// its free side). Why: a 16-beam scanner's floor and ceiling rings lie 1–2 m apart (2° beams
+  /// meeting a floor 1.5–2 m below at 5–10 m), each a line within voxel_m, so a room's floor and
+  /// ceiling carried almost no plane and its height was held by wall normals that tilt with noise
+  /// (room: 18 % of sweeps flagged vertical, 6 % with 1.5 m). Trade: far down a corridor, where
+  /// rings are metres apart, arcs of two surfaces can be joined into a plane that is not there
+  /// (a sparse 6-sweep 16-beam map in test_lidar_examples runs with 0); planes of a dense map
+  /// are unchanged. Grown fits are refreshed by arrivals within one voxel, as the fine ones.
+  double sparse_plane_radius_m = 0.0;
 };
 
 /// A map point's plane, as cached.
@@ -88,6 +105,9 @@ class VoxelMap {
   void rebuildIndex();
   void invalidatePlanesAround(const Eigen::Vector3i& c);
   MapPlane fitPlane(const Eigen::Vector3d& center) const;
+  // Appends every map point within `radius` of `center`.
+  void gatherWithin(const Eigen::Vector3d& center, double radius,
+                    std::vector<const Eigen::Vector3d*>& out) const;
 
   VoxelMapParams params_;
   double inv_voxel_;
