@@ -5,7 +5,8 @@
 #     runs the tests and the fuzz targets; no benchmarks (the examples stay: the tests run them).
 #     -Werror is the Release build's check (GCC): clang's extra warnings are not errors here.
 #  2. tests: the suite without the cases labelled sanitizer_slow (the large replays, minutes under
-#     ASan; the Release suite runs them), each case stopped, and failed, after 600 s.
+#     ASan; the Release suite runs them), each case stopped, and failed, after 1200 s (on a quiet
+#     machine the longest takes ~80 s; at load 10 here vio_tracks took 680 s).
 #  3. fuzz: every fuzz target replays its seeds (blocking: deterministic inputs, like the tests/fuzz
 #     regression cases the suite ran in 2.), then explores for 30 s. A crash found in those 30 s is
 #     reported (fuzz-runs/findings.txt, the command that reproduces it) but does not fail CI: it is
@@ -26,5 +27,5 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 timed "sanitizer build" 0 env BUILD_TYPE=Sanitize STRATA_SANITIZE=ON STRATA_FUZZ=ON CC=clang-14 CXX=clang++-14 \
   STRATA_BUILD_BENCHMARKS=OFF STRATA_WERROR=OFF scripts/setup.sh
 timed "sanitizer tests" 0 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "${JOBS:-$(nproc)}" \
-  -LE sanitizer_slow --timeout 600
+  -LE sanitizer_slow --timeout 1200
 timed "fuzz targets (seeds replayed, 30 s each)" 900 env FUZZ_SKIP_BUILD=1 FUZZ_FINDINGS=report scripts/fuzz.sh 30
