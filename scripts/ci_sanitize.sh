@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI's sanitizer part (.ci/run runs it after the Release suite unless STRATA_CI_SANITIZE=0):
+# CI's sanitizer part (STRATA_CI_SANITIZE=1 .ci/run runs it after the Release suite):
 #  1. build: build-asan/, clang-14, ASan + UBSan, build type Sanitize (-O1, line tables only:
 #     cmake/StrataOptions.cmake), the libraries instrumented for libFuzzer so that the same build
 #     runs the tests and the fuzz targets; no benchmarks (the examples stay: the tests run them).
