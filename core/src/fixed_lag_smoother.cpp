@@ -56,13 +56,17 @@ FixedLagUpdateResult FixedLagSmoother::update(const FactorGraph& new_factors, co
 
   FixedLagUpdateResult result;
   const auto t_opt = std::chrono::steady_clock::now();
-  OptimizerResult opt = optimize(graph, values, params_.optimizer);
+  OptimizerParams op = params_.optimizer;
+  if (params_.warm_start_damping && last_lambda_ > 0.0)
+    op.lambda_initial = std::clamp(last_lambda_, 1e-16, op.lambda_initial);
+  OptimizerResult opt = optimize(graph, values, op);
   result.optimize_s = secondsSince(t_opt);
   result.error = opt.final_error;
   result.iterations = opt.iterations;
 
   graph_ = std::move(graph);
   values_ = std::move(opt.values);
+  last_lambda_ = opt.final_lambda;
   stamps_ = std::move(stamps);
   for (const auto& kv : stamps_) {
     if (!has_stamp_ || kv.second > last_stamp_) last_stamp_ = kv.second;

@@ -106,7 +106,9 @@ struct Run {
   }
 
   void levenbergMarquardt() {
-    double lambda = p.lambda_initial, nu = 2.0;
+    double& lambda = res.final_lambda;
+    double nu = 2.0;
+    lambda = p.lambda_initial;
     Eigen::VectorXd D(sys.dim());
     for (int it = 0; it < p.max_iterations; ++it) {
       if (gradientSmall()) return;

@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
 
     std::ofstream updates(fs::path(out_dir) / "updates.csv");
     updates << std::setprecision(10)
-            << "t_s,state,outcome,withheld,correspondences,registration_ms,update_ms,"
+            << "t_s,state,outcome,withheld,correspondences,iterations,registration_ms,update_ms,"
                "map_points,window_factors,rss_mb,note\n";
     const auto wall0 = std::chrono::steady_clock::now();
     std::size_t log_seen = 0;
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
         updates << std::fixed << std::setprecision(6) << 1e-9 * static_cast<double>(r.t_ns)
                 << std::defaultfloat << std::setprecision(10) << ',' << r.state << ','
                 << (r.gated ? toString(r.outcome) : "none") << ',' << r.withheld << ',' << r.correspondences
-                << ',' << r.registration_ms << ',' << r.update_ms << ',' << estimator.map().numPoints() << ','
+                << ',' << r.iterations << ',' << r.registration_ms << ',' << r.update_ms << ',' << estimator.map().numPoints() << ','
                 << estimator.smoother().factors().size() << ',' << residentMb() << ",\"" << r.note << "\"\n";
       }
       if (sweeps % 50 == 0)

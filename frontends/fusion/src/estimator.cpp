@@ -33,6 +33,9 @@ FixedLagSmootherParams smootherParams(const EstimatorParams& p) {
   // position and yaw (only the frozen prior holds them), which the check would report as an
   // error where LM's damping solves it.
   s.optimizer.check_underconstrained = false;
+  // Not warm-started: converged fully, the shaft's window lets the height run away (10 m in the
+  // 15 s test_estimator_sim shaft, against 0.08 m): LM's damping from lambda_initial holds it.
+  s.warm_start_damping = false;
   return s;
 }
 }  // namespace

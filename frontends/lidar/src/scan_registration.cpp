@@ -4,6 +4,7 @@
 #include <iostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <strata/frontends/lidar/scan_registration.hpp>
 
@@ -61,6 +62,12 @@ RegistrationResult registerToMap(const PointCloud& source, const VoxelMap& map, 
   res.T_map_source = initial;
   double gate = params.max_correspondence_m;
   Accumulated acc;
+  // At the finest gate the associations can cycle through two or three sets (a few points
+  // switching plane or gate side each step), each step's result the next one's start: the pose
+  // returns to where it was a few steps back and would repeat until max_iterations. The poses
+  // reached at the finest gate, newest last (a few: longer cycles were not seen).
+  constexpr std::size_t kCycleMemory = 4;
+  std::vector<SE3> at_finest;
   for (int it = 0; it < params.max_iterations; ++it) {
     acc = linearize(source, map, res.T_map_source, gate, params, nullptr);
     if (acc.count < params.min_correspondences)
@@ -90,10 +97,18 @@ RegistrationResult registerToMap(const PointCloud& source, const VoxelMap& map, 
                 << res.degeneracy.condition_number << "\n";
     const bool at_finest_gate = gate <= params.min_correspondence_m;
     gate = std::max(params.min_correspondence_m, gate * params.gate_decay);
-    if (at_finest_gate && step.head<3>().norm() < params.rotation_tol_rad &&
-        step.tail<3>().norm() < params.translation_tol_m) {
-      res.converged = true;
-      break;
+    const auto small = [&](const Vector6& d) {
+      return d.head<3>().norm() < params.rotation_tol_rad && d.tail<3>().norm() < params.translation_tol_m;
+    };
+    if (at_finest_gate) {
+      bool cycled = small(step);
+      for (const SE3& T : at_finest) cycled = cycled || small((T.inverse() * res.T_map_source).log());
+      if (cycled) {
+        res.converged = true;  // a cycle counts: each of its poses is its association's fixed point
+        break;
+      }
+      if (at_finest.size() == kCycleMemory) at_finest.erase(at_finest.begin());
+      at_finest.push_back(res.T_map_source);
     }
   }
   // The Hessian of the last linearisation, taken at the pose before the last (converged, so

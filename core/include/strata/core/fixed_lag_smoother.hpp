@@ -23,6 +23,14 @@ struct FixedLagSmootherParams {
   /// With both set, a variable leaves when either rule says so.
   std::int64_t lag_ns = 0;
   OptimizerParams optimizer;
+  /// Levenberg-Marquardt: start each update's damping where the previous update's ended (at most
+  /// optimizer.lambda_initial, at least 1e-16, Ceres' largest trust region) instead of at
+  /// lambda_initial. The window is the previous optimum plus one predicted state, so the
+  /// Gauss-Newton step is good from the first iteration; restarting at lambda_initial spends most
+  /// iterations only shrinking λ (λ falls at most 3× per accepted step), while the damped steps
+  /// along weakly observed directions (velocity, biases) stay short. A step that fails still raises
+  /// λ as usual, so an update that needs damping gets it back within a few trials.
+  bool warm_start_damping = true;
 };
 
 struct FixedLagUpdateResult {
@@ -67,6 +75,7 @@ class FixedLagSmoother {
   std::map<Key, std::int64_t> stamps_;
   std::int64_t last_stamp_ = -1;
   bool has_stamp_ = false;
+  double last_lambda_ = 0.0;  // LM's damping at the end of the last update (0: none yet)
 };
 
 }  // namespace strata

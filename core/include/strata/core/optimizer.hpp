@@ -59,6 +59,9 @@ struct OptimizerResult {
   std::string termination;  ///< which criterion stopped the run
   double time_s = 0.0;
   std::string linear_solver;
+  /// Levenberg-Marquardt's damping λ when it stopped (0 for the other methods): a warm start for
+  /// a next run on a nearby problem (FixedLagSmootherParams::warm_start_damping).
+  double final_lambda = 0.0;
 };
 
 /// Minimises Σ ½ρ(‖r_f‖²) from `initial`. Throws UnderconstrainedError naming the variables when
