@@ -125,8 +125,9 @@ int main(int argc, char** argv) {
         updates << std::fixed << std::setprecision(6) << 1e-9 * static_cast<double>(r.t_ns)
                 << std::defaultfloat << std::setprecision(10) << ',' << r.state << ','
                 << (r.gated ? toString(r.outcome) : "none") << ',' << r.withheld << ',' << r.correspondences
-                << ',' << r.iterations << ',' << r.registration_ms << ',' << r.update_ms << ',' << estimator.map().numPoints() << ','
-                << estimator.smoother().factors().size() << ',' << residentMb() << ",\"" << r.note << "\"\n";
+                << ',' << r.iterations << ',' << r.registration_ms << ',' << r.update_ms << ','
+                << estimator.map().numPoints() << ',' << estimator.smoother().factors().size() << ','
+                << residentMb() << ",\"" << r.note << "\"\n";
       }
       if (sweeps % 50 == 0)
         std::cerr << "sweep " << sweeps << "/" << measurements << ", states " << estimator.numStates() << ", "
