@@ -45,7 +45,7 @@ std::vector<std::optional<SE3>> cameraPoses(const std::string& gt_path,
   for (const auto& f : frames) {
     SE3 T_W_B;
     out.push_back(camera::interpolatePose(gt, f.t_ns, T_W_B) ? std::optional<SE3>(T_W_B * T_B_C)
-                                                                : std::nullopt);
+                                                             : std::nullopt);
   }
   return out;
 }
@@ -161,6 +161,9 @@ int main(int argc, char** argv) {
   app.add_option("--min-corner-snr", opt.min_corner_snr,
                  "corners weaker than this over the noise are refused")
       ->capture_default_str();
+  bool frame_to_frame = false;
+  app.add_flag("--frame-to-frame", frame_to_frame,
+               "track frame to frame only (no affine fit of each track's first patch)");
   app.add_option("--threads", threads, "OpenCV threads (1: the one-core budget of the drones)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line");
@@ -183,6 +186,7 @@ int main(int argc, char** argv) {
       hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,snr,reason\n";
     }
 
+    opt.refine_against_first = !frame_to_frame;
     FeatureTracker tracker(camera, opt);
     const BrightnessLut fixed_lut =
         lut_mode == LutMode::kFixed

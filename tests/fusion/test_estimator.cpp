@@ -222,6 +222,7 @@ TEST_CASE("the visual section: the documented defaults are the code's, and bad v
                  &h.degraded_min_tracked})
     *x = 2 * *x + 1;
   f.max_depth_age_s = -1.0;  // LiDAR depth off
+  f.tracker.refine_against_first = !f.tracker.refine_against_first;
   applyConfig(defaultConfigPath(), p, f);
   const VisualSourceParams dv;
   const ImageFrontendParams df;
@@ -243,6 +244,7 @@ TEST_CASE("the visual section: the documented defaults are the code's, and bad v
   CHECK(v.failed_frames_to_declare == dv.failed_frames_to_declare);
   CHECK(f.tracker.max_features == df.tracker.max_features);
   CHECK(f.tracker.window_px == df.tracker.window_px);
+  CHECK(f.tracker.refine_against_first == df.tracker.refine_against_first);
   CHECK(f.max_depth_age_s == df.max_depth_age_s);
   CHECK(h.failed_min_tracked == df.health.failed_min_tracked);
   CHECK(h.degraded_min_tracked == df.health.degraded_min_tracked);

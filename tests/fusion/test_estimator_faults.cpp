@@ -301,11 +301,12 @@ TEST_CASE(
   CHECK(worst < 3.0 * f.range_sigma_m);
 }
 
-TEST_CASE("one black frame is not a failure of the visual side: back after min_dwell frames",
-          "[.known_failure]") {
-  // Today the tracker, having detected nothing on the black frame, waits
-  // max_frames_between_detections (5) frames before it detects again: 6 failed frames, then 4
-  // recovering verdicts make the 10 refused frames that declare the visual side failed.
+TEST_CASE("one black frame is not a failure of the visual side: back after min_dwell frames") {
+  // The black frame fails (nothing to track), the next one too (its features are all new: none
+  // carried over), then min_dwell healthy verdicts: far from the failed_frames_to_declare refused
+  // frames that declare the visual side failed. (The tracker used to wait
+  // max_frames_between_detections frames before detecting again after the black frame: 6 failed
+  // frames + 4 recovering = 10, declared failed.)
   const FusedRun& r = blankFrames().damaged;
   const int dwell = EstimatorParams{}.gate.min_dwell;
   CHECK(r.failures == 0);

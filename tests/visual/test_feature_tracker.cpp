@@ -3,6 +3,7 @@
 // features on independently moving patches (injected outliers).
 #include <catch2/catch.hpp>
 #include <map>
+#include <strata/frontends/visual/affine_patch.hpp>
 #include <strata/frontends/visual/feature_tracker.hpp>
 #include <strata/frontends/visual/track_history.hpp>
 
@@ -92,4 +93,34 @@ TEST_CASE("The tracker refuses wrong images and stamps", "[visual][tracker]") {
   tracker.track(img, 10);
   CHECK_THROWS_WITH(tracker.track(img, 10), Catch::Contains("does not increase"));
   CHECK_THROWS_AS(FeatureTracker(pinhole(), TrackerOptions{0}), std::invalid_argument);
+}
+
+// The affine fit of a feature's first patch (affine_patch.hpp) on a known answer: the texture
+// warped by x' = c + A·(x − a) (a 15 % growth with shear and rotation, what a few frames of
+// forward flight do to a patch), started 1.5 px and the identity shape away.
+TEST_CASE("The first patch's affine fit recovers a known warp; on a flat patch it does not converge",
+          "[visual][tracker]") {
+  const cv::Mat texture = testing::blockTexture(320, 256, 3);
+  const Eigen::Vector2d a(150, 120), c(158.3, 124.6);
+  Eigen::Matrix2d A;
+  A << 1.14, 0.05, -0.03, 1.17;
+  // warpAffine maps destination → source: x = a + A⁻¹ (x' − c).
+  const Eigen::Matrix2d Ai = A.inverse();
+  const Eigen::Vector2d t = a - Ai * c;
+  const cv::Matx23d M(Ai(0, 0), Ai(0, 1), t.x(), Ai(1, 0), Ai(1, 1), t.y());
+  cv::Mat warped;
+  cv::warpAffine(texture, warped, M, texture.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP);
+  const detail::Patch T = detail::samplePatch(texture, a, 5);
+  REQUIRE(T.values.size() == 121);
+  const detail::AffineFit fit =
+      detail::alignAffine(T, warped, c + Eigen::Vector2d(1.5, -1.0), Eigen::Matrix2d::Identity(), 30, 0.01);
+  INFO("c " << fit.px.transpose() << ", A " << fit.A << ", rms " << fit.rms);
+  CHECK(fit.converged);
+  CHECK((fit.px - c).norm() < 0.05);
+  CHECK((fit.A - A).norm() < 0.05);  // the patch's edge (5 px out) within 0.25 px
+  // A patch without texture leaves the normal equations singular: not usable, no fit.
+  const cv::Mat flat(256, 320, CV_8U, cv::Scalar(90));
+  const detail::Patch none = detail::samplePatch(flat, a, 5);
+  CHECK(!none.usable());
+  CHECK(!detail::alignAffine(none, flat, a, Eigen::Matrix2d::Identity(), 30, 0.01).converged);
 }

@@ -162,12 +162,14 @@ TEST_CASE("VisualHealth fails within 1 s of entering dark or texture-less stretc
 // follows only approximately. The error that matters to the estimator is the one that builds up
 // along a track (the landmark's bearing is fixed at its first keyframe): here the pixel of each
 // track against the true projection of the surface point its first pixel sees, minus that
-// difference at the track's first frame. Measured median after 8–15 frames: 1.31 px with the
-// automatic window (11 px on this 320 × 256 image), 1.74 px with the 21 px that fits a 752 × 480
-// camera (subt_course's corridor: 2.0 against 3.4 px; there this drift, 1–2 % of the flow short
-// along it, shortened the fused estimate of the corridor, fused-report.md).
+// difference at the track's first frame. Measured median after 8–15 frames: 0.34 px when each
+// track's first patch is fitted into every frame (affine, refine_against_first), 1.31 px frame to
+// frame alone with the automatic window (11 px on this 320 × 256 image), 1.74 px with the 21 px that
+// fits a 752 × 480 camera (subt_course's corridor: 2.0 against 3.4 px frame to frame; there this
+// drift, 1–2 % of the flow short along it, shortened the fused estimate of the corridor,
+// fused-report.md).
 TEST_CASE("Down a textured corridor the tracks stay on their surface points", "[visual][sim]") {
-  const auto run = [](int window_px) {
+  const auto run = [](int window_px, bool refine) {
     Scenario s;
     s.name = "corridor 3 m";
     s.scene.spaces = {Box{{-2, -1.5, 0}, {60, 1.5, 3}, Material{}, "corridor"}};
@@ -177,6 +179,7 @@ TEST_CASE("Down a textured corridor the tracks stay on their surface points", "[
     const Camera camera = cameraFromCalibration(cameraCalibration(cfg), CameraOptions{cfg.fov_deg});
     TrackerOptions opt;
     opt.window_px = window_px;
+    opt.refine_against_first = refine;
     FeatureTracker tracker(camera, opt);
     std::mt19937_64 rng(11);
     struct Start {
@@ -209,9 +212,11 @@ TEST_CASE("Down a textured corridor the tracks stay on their surface points", "[
     std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
     return err[err.size() / 2];
   };
-  const double automatic = run(0), wide = run(21);
-  std::cout << "corridor track drift after 8-15 frames (median): automatic window " << automatic
-            << " px, 21 px window " << wide << " px\n";
-  CHECK(automatic < 2.0);
-  CHECK(automatic < wide);
+  const double automatic = run(0, true), frame_to_frame = run(0, false), wide = run(21, false);
+  std::cout << "corridor track drift after 8-15 frames (median): automatic window, first patch fitted "
+            << automatic << " px; frame to frame only " << frame_to_frame
+            << " px; 21 px window, frame to frame " << wide << " px\n";
+  CHECK(automatic < 0.6);
+  CHECK(automatic < 0.5 * frame_to_frame);
+  CHECK(frame_to_frame < wide);
 }

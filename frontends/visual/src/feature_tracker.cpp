@@ -7,7 +7,14 @@
 #include <strata/frontends/visual/feature_tracker.hpp>
 #include <strata/frontends/visual/image_quality.hpp>
 
+#include <strata/frontends/visual/affine_patch.hpp>
+
 namespace strata::visual {
+
+struct FeatureTracker::FirstPatch {
+  detail::Patch patch;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+};
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -73,6 +80,7 @@ const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns
     t0 = Clock::now();
     std::vector<Feature> previous = std::move(prev_features_);
     trackFromPrevious(previous, features);
+    if (options_.refine_against_first) refineAgainstFirst(image, previous, features);
     out_.timing.tracking_ms = msSince(t0);
     t0 = Clock::now();
     rejectByRansac(previous, features);
@@ -85,6 +93,15 @@ const FrameTracks& FeatureTracker::track(const cv::Mat& image, std::int64_t t_ns
   detectNew(image, raw.empty() ? image : raw, free_mask, features);
   out_.timing.detection_ms = msSince(t0);
 
+  if (options_.refine_against_first) {
+    // The first patches of the tracks still alive (the others ended this frame).
+    std::unordered_map<std::uint64_t, std::shared_ptr<FirstPatch>> alive;
+    for (const Feature& f : features) {
+      auto it = first_patch_.find(f.id);
+      if (it != first_patch_.end()) alive.emplace(f.id, it->second);
+    }
+    first_patch_ = std::move(alive);
+  }
   out_.features = features;
   prev_features_ = std::move(features);
   has_previous_ = true;
@@ -147,6 +164,41 @@ void FeatureTracker::trackFromPrevious(std::vector<Feature>& previous, std::vect
     kept_previous.push_back(previous[i]);
     current.push_back(f);
   }
+  previous = std::move(kept_previous);
+}
+
+// Step 2b: each track's first patch fitted into this image (affine + brightness offset), started
+// at the frame-to-frame pixel and the track's last affine shape. The fit replaces the pixel; a fit
+// that fails or lands farther than half a window from it (another texture) drops the track (keeping
+// it with a new first patch instead doubles the track lengths but lets drift in: 0.51 against
+// 0.34 px in test_visual_sim's corridor).
+void FeatureTracker::refineAgainstFirst(const cv::Mat& image, std::vector<Feature>& previous,
+                                        std::vector<Feature>& current) {
+  const double reach = 0.5 * options_.window_px;
+  std::vector<Feature> kept, kept_previous;
+  for (std::size_t i = 0; i < current.size(); ++i) {
+    Feature f = current[i];
+    auto it = first_patch_.find(f.id);
+    if (it != first_patch_.end()) {
+      FirstPatch& fp = *it->second;
+      const detail::AffineFit fit =
+          detail::alignAffine(fp.patch, image, f.px, fp.A, options_.lk_iterations, options_.lk_epsilon);
+      const auto b = fit.converged && (fit.px - f.px).norm() <= reach && inMask(mask_, fit.px)
+                         ? camera_.unproject(fit.px)
+                         : std::nullopt;
+      if (!b) {
+        ++out_.lost_refine;
+        continue;
+      }
+      f.px = fit.px;
+      f.flow_px = f.px - previous[i].px;
+      f.bearing = *b;
+      fp.A = fit.A;
+    }
+    kept.push_back(f);
+    kept_previous.push_back(previous[i]);
+  }
+  current = std::move(kept);
   previous = std::move(kept_previous);
 }
 
@@ -241,15 +293,25 @@ void FeatureTracker::detectNew(const cv::Mat& image, const cv::Mat& raw, const c
       if (!b) continue;
       f.bearing = *b;
       f.id = next_id_++;
+      if (options_.refine_against_first) {
+        // A patch with too little texture for an affine fit keeps the frame-to-frame track alone.
+        detail::Patch patch = detail::samplePatch(image, f.px, options_.window_px / 2);
+        if (patch.usable())
+          first_patch_[f.id] =
+              std::make_shared<FirstPatch>(FirstPatch{std::move(patch), Eigen::Matrix2d::Identity()});
+      }
       features.push_back(f);
       ++out_.detected;
     }
     if (out_.detected == before) break;
   }
+  // A detection that leaves nothing to track (a black or blank frame) waits for nothing: the next
+  // frame detects again, so that one bad frame costs the tracks of one frame, not
+  // max_frames_between_detections of them.
   const int after = static_cast<int>(features.size());
   detect_below_ = after >= options_.max_features - options_.min_missing_to_detect
                       ? options_.max_features
-                      : after - std::max(1, options_.min_missing_to_detect / 2) + 1;
+                      : std::max(1, after - std::max(1, options_.min_missing_to_detect / 2) + 1);
 }
 
 }  // namespace strata::visual

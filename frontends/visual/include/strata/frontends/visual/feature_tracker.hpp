@@ -22,6 +22,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <unordered_map>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -42,7 +44,8 @@ struct TrackerOptions {
   /// so topping up one or two lost tracks costs as much as a full detection (0: always top up).
   int min_missing_to_detect = 10;
   /// After a detection that stays short of the target, the next waits until half as many are lost
-  /// or this many frames have passed (the view changes: new texture comes in).
+  /// or this many frames have passed (the view changes: new texture comes in); when nothing at all
+  /// is tracked (after a black frame) the next frame detects again.
   int max_frames_between_detections = 5;
   /// cornerSnr below which a corner is noise or an edge (0: keep all corners). Higher: fewer,
   /// better-conditioned features; the dark and blank images then yield none.
@@ -60,6 +63,12 @@ struct TrackerOptions {
   bool predict_flow = true;
   double lk_epsilon = 0.01;
   double fb_threshold_px = 0.5;  ///< forward-backward disagreement beyond which a track is dropped
+  /// After the frame-to-frame LK, fit each track's first patch (as it was when detected) into the
+  /// image with an affine model (affine_patch.hpp), so that the pixel does not drift along the track
+  /// as frame-to-frame errors add up; a track whose fit does not converge within window_px / 2 of
+  /// the frame-to-frame pixel is dropped (tracks get shorter). Costs one small Gauss-Newton per
+  /// track and frame (about as much as the LK itself).
+  bool refine_against_first = true;
   /// RANSAC inlier threshold, pixels; converted to an angle with the focal length.
   double ransac_threshold_px = 1.0;
   double ransac_confidence = 0.99;
@@ -89,6 +98,7 @@ struct FrameTracks {
   int tracked = 0;                ///< features carried over from the previous frame
   int detected = 0;               ///< new features this frame
   int lost_lk = 0, lost_fb = 0, lost_mask = 0, lost_spacing = 0;
+  int lost_refine = 0;  ///< the first patch's affine fit failed (refine_against_first)
   /// RANSAC between the previous and this frame: pairs tested and pixels (this frame) of the
   /// rejected ones. ransac_tested == 0 when there were too few pairs to fit a model.
   double noise_dn = 0.0;      ///< the image's noise estimate when detection ran
@@ -117,6 +127,8 @@ class FeatureTracker {
 
  private:
   void trackFromPrevious(std::vector<Feature>& previous, std::vector<Feature>& current);
+  void refineAgainstFirst(const cv::Mat& image, std::vector<Feature>& previous,
+                          std::vector<Feature>& current);
   void rejectByRansac(const std::vector<Feature>& previous, std::vector<Feature>& current);
   void enforceSpacing(std::vector<Feature>& features, cv::Mat& free_mask);
   void detectNew(const cv::Mat& image, const cv::Mat& raw, const cv::Mat& free_mask,
@@ -127,6 +139,8 @@ class FeatureTracker {
   cv::Mat mask_;
   std::vector<cv::Mat> prev_pyramid_, pyramid_;
   std::vector<Feature> prev_features_;
+  struct FirstPatch;  // the patch of a track when detected, and its last affine fit
+  std::unordered_map<std::uint64_t, std::shared_ptr<FirstPatch>> first_patch_;
   std::uint64_t next_id_ = 0;
   int detect_below_ = 0,
       frames_since_detection_ = 0;  // detection runs while fewer features than this are tracked
