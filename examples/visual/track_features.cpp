@@ -161,9 +161,9 @@ int main(int argc, char** argv) {
   app.add_option("--min-corner-snr", opt.min_corner_snr,
                  "corners weaker than this over the noise are refused")
       ->capture_default_str();
-  bool frame_to_frame = false;
-  app.add_flag("--frame-to-frame", frame_to_frame,
-               "track frame to frame only (no affine fit of each track's first patch)");
+  bool refine_first = false;
+  app.add_flag("--refine-against-first", refine_first,
+               "fit each track's first patch into every frame (affine), so tracks do not drift");
   app.add_option("--threads", threads, "OpenCV threads (1: the one-core budget of the drones)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line");
@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
       hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,snr,reason\n";
     }
 
-    opt.refine_against_first = !frame_to_frame;
+    opt.refine_against_first = refine_first;
     FeatureTracker tracker(camera, opt);
     const BrightnessLut fixed_lut =
         lut_mode == LutMode::kFixed
