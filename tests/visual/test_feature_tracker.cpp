@@ -98,7 +98,7 @@ TEST_CASE("The tracker refuses wrong images and stamps", "[visual][tracker]") {
 // The affine fit of a feature's first patch (affine_patch.hpp) on a known answer: the texture
 // warped by x' = c + A·(x − a) (a 15 % growth with shear and rotation, what a few frames of
 // forward flight do to a patch), started 1.5 px and the identity shape away.
-TEST_CASE("The first patch's affine fit recovers a known warp; on a flat patch it does not converge",
+TEST_CASE("The first patch's affine fit recovers a known warp and a flat patch is not usable",
           "[visual][tracker]") {
   const cv::Mat texture = testing::blockTexture(320, 256, 3);
   const Eigen::Vector2d a(150, 120), c(158.3, 124.6);
