@@ -116,10 +116,11 @@ TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors wi
   CHECK(gated.errors.max_vertical_m < 3.0 * sigma_z);
 }
 
-// Issue 21's acceptance, not met on this fast 15 s climb (2.5 m/s; fusion-report.md): the
-// withheld direction is the sweep's weakest translation eigenvector, a few degrees off the world
-// vertical, and the ring-locked height information that leaks through drags the estimate (vertical
-// 12 m, horizontal 0.23 m). Hidden from ctest: run test_estimator_sim "[known_failure]".
+// Issue 21's acceptance, not met on this fast 15 s climb (2.5 m/s; fusion-report.md). Measured
+// (leak-report.md, the gate snapping the withheld translation onto the vertical): horizontal
+// 0.108 m against 0.09, vertical 0.077 m; the horizontal error rides on a yaw drift that the
+// registration's (kept) rotation information pulls along (shaft: -16.6 deg in 60 s, seed 1).
+// Hidden from ctest: run test_estimator_sim "[known_failure]".
 TEST_CASE("in a simulated elevator shaft the horizontal error stays within the LiDAR's range noise",
           "[.][known_failure]") {
   std::string root;
