@@ -161,9 +161,10 @@ int main(int argc, char** argv) {
   app.add_option("--min-corner-snr", opt.min_corner_snr,
                  "corners weaker than this over the noise are refused")
       ->capture_default_str();
-  bool refine_first = false;
-  app.add_flag("--refine-against-first", refine_first,
-               "fit each track's first patch into every frame (affine), so tracks do not drift");
+  bool frame_to_frame = false;
+  app.add_flag("--frame-to-frame", frame_to_frame,
+               "frame-to-frame LK only: no fit of each track's first patch into every frame (the default "
+               "fit keeps tracks from drifting along the flow)");
   app.add_option("--threads", threads, "OpenCV threads (1: the one-core budget of the drones)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line");
@@ -186,7 +187,7 @@ int main(int argc, char** argv) {
       hcsv << "t_s,status,tracked,detected,outlier_share,outlier_spread,snr,reason\n";
     }
 
-    opt.refine_against_first = refine_first;
+    opt.refine_against_first = !frame_to_frame;
     FeatureTracker tracker(camera, opt);
     const BrightnessLut fixed_lut =
         lut_mode == LutMode::kFixed

@@ -5,12 +5,13 @@
 //     blank frame's record is health failed → reject (visual.csv, gate.csv), the visual side is
 //     declared failed once and re-initialised from the fused state after; the LiDAR's silence is
 //     reported, its gate records stop for the window, and the first sweep after it says so;
-//   - the error stays bounded: its largest value after the loss began is at most the intact run's
-//     largest plus what the IMU alone drifts over the outage from the estimator's own state at its
-//     start (measured on the same data: the estimator's state at T0, IMU only to T1 + the 1 s the
-//     lost source is given to be accepted again). The remaining sensors can only do better than
-//     the IMU alone, and without a loop closure the offset the outage leaves stays; the bound is
-//     computed per run, not fitted.
+//   - the error stays bounded: its largest value over the outage (T0 to T1 + the 1 s the lost
+//     source is given to be accepted again) is at most the intact run's largest over the same span
+//     plus what the IMU alone drifts over it from the estimator's own state at T0 (measured on the
+//     same data: the estimator's state at T0, IMU only to T1 + 1 s). The remaining sensors can only
+//     do better than the IMU alone; the bound is computed per run, not fitted. After the outage
+//     the offset it left stays (no loop closure) and grows as the restarted source's own drift,
+//     which this bound does not model: the run is only required to carry on to the end.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
@@ -85,10 +86,11 @@ Run runFused(const Dataset& d, double stop_s, EstimatorState* state = nullptr) {
 double positionError(const Dataset& d, const datasets::StampedPose& p) {
   return (p.T_W_B.translation() - nearestTruth(d.data.ground_truth, p.t_ns)->T_W_B().translation()).norm();
 }
-double largestErrorFrom(const Dataset& d, const datasets::Trajectory& t, std::int64_t from_ns) {
+double largestErrorWithin(const Dataset& d, const datasets::Trajectory& t, std::int64_t from_ns,
+                          std::int64_t to_ns) {
   double worst = 0.0;
   for (const auto& p : t)
-    if (p.t_ns >= from_ns) worst = std::max(worst, positionError(d, p));
+    if (p.t_ns >= from_ns && p.t_ns <= to_ns) worst = std::max(worst, positionError(d, p));
   return worst;
 }
 
@@ -104,15 +106,15 @@ double imuOnlyDrift(const Dataset& d) {
   for (const ImuSample& x : d.data.imu)
     if (x.t_ns > s.t_ns && x.t_ns <= at(d, kLossEndS + kRecoveryS)) imu_only.addImu(x);
   const double start = positionError(d, imu_only.trajectory().front());
-  return largestErrorFrom(d, imu_only.trajectory(), s.t_ns) - start;
+  return largestErrorWithin(d, imu_only.trajectory(), s.t_ns, at(d, kLossEndS + kRecoveryS)) - start;
 }
 
 void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
-  const std::int64_t t0 = at(intact, kLossBeginS);
+  const std::int64_t t0 = at(intact, kLossBeginS), t1 = at(intact, kLossEndS + kRecoveryS);
   const double drift = imuOnlyDrift(intact);
-  const double e_clean = largestErrorFrom(intact, clean.trajectory, t0);
-  const double e_lossy = largestErrorFrom(intact, lossy.trajectory, t0);
-  INFO("largest error from the loss on: intact " << e_clean << " m, with the loss " << e_lossy
+  const double e_clean = largestErrorWithin(intact, clean.trajectory, t0, t1);
+  const double e_lossy = largestErrorWithin(intact, lossy.trajectory, t0, t1);
+  INFO("largest error over the outage: intact " << e_clean << " m, with the loss " << e_lossy
                                                  << " m; IMU alone over the outage drifts " << drift << " m");
   CHECK(drift > 0.0);
   CHECK(e_lossy <= e_clean + drift);

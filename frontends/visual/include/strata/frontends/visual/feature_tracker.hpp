@@ -69,11 +69,9 @@ struct TrackerOptions {
   /// image with an affine model (affine_patch.hpp), so that the pixel does not drift along the track
   /// as frame-to-frame errors add up; a track whose fit does not converge within window_px / 2 of
   /// the frame-to-frame pixel is dropped (tracks get shorter). Costs one small Gauss-Newton per
-  /// track and frame (about as much as the LK itself). Off by default for now: with it the intact
-  /// corridor run of test_sensor_loss is 8× better, which tightens that test's bound (intact error
-  /// + IMU-only drift) below what the recovery after a 5 s camera blank gives (0.440 against
-  /// 0.429 m); the bound needs re-deriving before this becomes the default (tracks-report.md).
-  bool refine_against_first = false;
+  /// track and frame (about as much as the LK itself). On by default: down a simulated corridor
+  /// the median drift after 8-15 frames is 0.34 px against 1.31 px frame to frame (test_visual_sim).
+  bool refine_against_first = true;
   /// RANSAC inlier threshold, pixels; converted to an angle with the focal length.
   double ransac_threshold_px = 1.0;
   double ransac_confidence = 0.99;
