@@ -14,7 +14,10 @@ target_compile_definitions(strata_test_main PUBLIC STRATA_DATA_DIR="${STRATA_DAT
 # the skip message of support/test_data.hpp, which ctest reports as skipped. Label
 # sanitizer_slow: left out of the ASan + UBSan run in .ci/run (ctest -LE sanitizer_slow), still run
 # by the Release suite; LABELS gives it to every case of the executable, the Catch2 tag
-# [sanitizer_slow] on a TEST_CASE to that case only (the replays that take minutes under ASan).
+# [sanitizer_slow] on a TEST_CASE to that case only. Tagged: the cases over about 1.2 s in the
+# quiet Release suite (simulated flights of seconds, the large replays), which take 0.5-15 min each
+# under ASan + UBSan (20-40x); shorter cases go through the same code (the estimator's sources, the
+# gate, the readers, every program's bad input), so the sanitizer run keeps them all.
 function(strata_add_test name)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
@@ -35,8 +38,9 @@ function(strata_add_test name)
     catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES ${_properties})
     return()
   endif()
-  # Two discoveries: the untagged cases as usual, the tagged ones with the label added.
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "~[sanitizer_slow]" PROPERTIES ${_properties})
+  # Two discoveries: the untagged cases as usual (a spec of exclusions alone would list the hidden
+  # [.] cases too, hence ~[.]), the tagged ones with the label added.
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "~[sanitizer_slow]~[.]" PROPERTIES ${_properties})
   set(_slow_labels ${T_LABELS} sanitizer_slow)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "[sanitizer_slow]"
     PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: shared data file not found" LABELS "${_slow_labels}")

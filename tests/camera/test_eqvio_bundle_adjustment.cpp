@@ -10,17 +10,20 @@
 
 using namespace strata;
 
-TEST_CASE("EqVIO tracks: T_ci is the camera in the IMU frame and the meta intrinsics are EuRoC cam0", "[camera][real]") {
+TEST_CASE("EqVIO tracks: T_ci is the camera in the IMU frame and the meta intrinsics are EuRoC cam0",
+          "[camera][real]") {
   const auto tracks =
       camera::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
   CHECK(tracks.frames.size() == 601);
   CHECK(tracks.intrinsics.fx == Approx(458.654));
   // EuRoC cam0 T_BS translation (sensor.yaml): the extrinsic is body-from-camera.
-  CHECK((tracks.T_B_C.translation() - Vector3(-0.0216401454975, -0.064676986768, 0.00981073058949)).norm() < 1e-9);
+  CHECK((tracks.T_B_C.translation() - Vector3(-0.0216401454975, -0.064676986768, 0.00981073058949)).norm() <
+        1e-9);
   CHECK(tracks.T_B_C.rotation().matrix()(1, 0) == Approx(0.999557249008).epsilon(1e-6));
 }
 
-TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tracks", "[camera][real]") {
+TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tracks",
+          "[camera][real][sanitizer_slow]") {
   const auto tracks =
       camera::readEqvioTracks(testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv"));
   const auto gt = datasets::toTrajectory(
@@ -31,10 +34,11 @@ TEST_CASE("Bundle adjustment recovers perturbed EuRoC poses from real feature tr
   opt.last_frame = 300;  // 15 s keeps the test short
   const auto r = camera::bundleAdjustTracks(tracks, gt, opt);
   std::cout << "eqvio BA: " << r.frames << " frames, " << r.landmarks << " landmarks, " << r.observations
-            << " observations; RMS px gt " << r.rms_px_ground_truth << " initial " << r.rms_px_initial << " final "
-            << r.rms_px_final << "; pose RMSE initial " << r.rot_rmse_deg_initial << " deg " << r.trans_rmse_m_initial
-            << " m, final " << r.rot_rmse_deg_final << " deg " << r.trans_rmse_m_final << " m; recovery "
-            << r.recovery_rot_rmse_deg << " deg " << r.recovery_trans_rmse_m << " m; aligned " << r.trans_rmse_m_aligned << " m\n";
+            << " observations; RMS px gt " << r.rms_px_ground_truth << " initial " << r.rms_px_initial
+            << " final " << r.rms_px_final << "; pose RMSE initial " << r.rot_rmse_deg_initial << " deg "
+            << r.trans_rmse_m_initial << " m, final " << r.rot_rmse_deg_final << " deg "
+            << r.trans_rmse_m_final << " m; recovery " << r.recovery_rot_rmse_deg << " deg "
+            << r.recovery_trans_rmse_m << " m; aligned " << r.trans_rmse_m_aligned << " m\n";
   REQUIRE(r.landmarks > 30);
   // The ground-truth poses explain the tracks to ~1.5 px (σ of the file: 1.93 px): the extrinsic
   // convention and the time association are right.

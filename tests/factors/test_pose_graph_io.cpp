@@ -153,7 +153,8 @@ TEST_CASE("Chordal initialisation recovers noise-free poses exactly", "[io]") {
   for (int i = 0; i < 30; ++i) CHECK(init.at<SE3>(X(i)).isApprox(truth[i], 1e-6));
 }
 
-TEST_CASE("sphere2500: chordal start and LM reach the known optimum region", "[optimizer][data]") {
+TEST_CASE("sphere2500: chordal start and LM reach the known optimum region",
+          "[optimizer][data][sanitizer_slow]") {
   const PoseGraphFile f = readPoseGraph(testing::requireData("pose_graphs/sphere2500.g2o"));
   const Values init = chordalInitialization(f, X(0), f.vertices);
   OptimizerParams p;

@@ -94,7 +94,8 @@ void eraseImu(datasets::EurocDataset& d, std::int64_t from, std::int64_t to) {
 }
 }  // namespace
 
-TEST_CASE("an IMU gap of 0.2 s in a fast turn is reported, bridged, and the run stays near the clean one") {
+TEST_CASE("an IMU gap of 0.2 s in a fast turn is reported, bridged, and the run stays near the clean one",
+          "[sanitizer_slow]") {
   // The room flight swings the gyro by ±3 rad/s at 1.6 Hz: holding the last sample across this
   // gap left the run 13 m off (ATE); the samples interpolated across it keep it at the noise level.
   datasets::EurocDataset d = room().data;
@@ -132,8 +133,8 @@ TEST_CASE(
   CHECK(deviationFromClean(r.trajectory).first < 3.0 * room().range_sigma_m);
 }
 
-TEST_CASE(
-    "every measurement sent twice: each repeat is refused with its stamp, the run equals the clean one") {
+TEST_CASE("every measurement sent twice: each repeat is refused with its stamp, the run equals the clean one",
+          "[sanitizer_slow]") {
   const Fixture& f = room();
   EstimatorParams p = datasetParams(f.data, f.root);
   p.on_message = [](const std::string&) {};
@@ -161,7 +162,8 @@ TEST_CASE(
   CHECK(deviationFromClean(est.trajectory()).first == 0.0);
 }
 
-TEST_CASE("an IMU stream that ends early: the sweeps after it are counted and left, the rest is estimated") {
+TEST_CASE("an IMU stream that ends early: the sweeps after it are counted and left, the rest is estimated",
+          "[sanitizer_slow]") {
   datasets::EurocDataset d = room().data;
   const std::int64_t t_end = d.imu.front().t_ns + 6 * kSecond;
   eraseImu(d, t_end, std::numeric_limits<std::int64_t>::max());
@@ -179,7 +181,8 @@ TEST_CASE("an IMU stream that ends early: the sweeps after it are counted and le
   CHECK(worst < 3.0 * room().range_sigma_m);
 }
 
-TEST_CASE("a LiDAR stream that ends early is reported once, and IMU-only states carry on to the end") {
+TEST_CASE("a LiDAR stream that ends early is reported once, and IMU-only states carry on to the end",
+          "[sanitizer_slow]") {
   datasets::EurocDataset d = room().data;
   const std::int64_t t_end = d.imu.front().t_ns + 6 * kSecond;
   d.lidar0.erase(std::remove_if(d.lidar0.begin(), d.lidar0.end(),
@@ -262,7 +265,8 @@ std::size_t acceptedAgain(const FusedRun& r, std::size_t k) {
 
 TEST_CASE(
     "a black and a saturated frame: the frontend reports each failed, the gate rejects it, the run goes "
-    "on") {
+    "on",
+    "[sanitizer_slow]") {
   const Fixture& f = roomWithCamera();
   const FusedRun& clean = blankFrames().clean;
   const FusedRun& r = blankFrames().damaged;
@@ -301,7 +305,8 @@ TEST_CASE(
   CHECK(worst < 3.0 * f.range_sigma_m);
 }
 
-TEST_CASE("one black frame is not a failure of the visual side: back after min_dwell frames") {
+TEST_CASE("one black frame is not a failure of the visual side: back after min_dwell frames",
+          "[sanitizer_slow]") {
   // The black frame fails (nothing to track), the next one too (its features are all new: none
   // carried over), then min_dwell healthy verdicts: far from the failed_frames_to_declare refused
   // frames that declare the visual side failed. (The tracker used to wait

@@ -67,7 +67,8 @@ void print(const std::string& what, const Run& r) {
 }
 }  // namespace
 
-TEST_CASE("LIO tracks a simulated room within the LiDAR's range noise, where the IMU alone drifts away") {
+TEST_CASE("LIO tracks a simulated room within the LiDAR's range noise, where the IMU alone drifts away",
+          "[sanitizer_slow]") {
   std::string root;
   const datasets::EurocDataset data = simulate("room", 15.0, root);
   REQUIRE(data.lidar0_calibration);
@@ -86,7 +87,8 @@ TEST_CASE("LIO tracks a simulated room within the LiDAR's range noise, where the
   CHECK(dead.errors.max_horizontal_m > tolerance);  // without the LiDAR the same run cannot pass
 }
 
-TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the gate on and off") {
+TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the gate on and off",
+          "[sanitizer_slow]") {
   std::string root;
   const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
   const Run gated = run(data, root, datasetParams(data, root));
@@ -101,7 +103,8 @@ TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the g
 
 // The gate's localizability signal (X-ICP, relative to the sweep) sees what the eigen-analysis
 // does not: along the shaft's vertical the eigen test's condition number is ~100, as in the room.
-TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors with the vertical withheld") {
+TEST_CASE("in a simulated elevator shaft most sweeps enter as partial factors with the vertical withheld",
+          "[sanitizer_slow]") {
   std::string root;
   const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
   const EstimatorParams params = datasetParams(data, root);

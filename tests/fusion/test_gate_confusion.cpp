@@ -69,7 +69,8 @@ Flight fly(const std::string& scenario, double duration_s,
 
 }  // namespace
 
-TEST_CASE("shaft: the gate withholds the vertical on at least 80 % of the decisions", "[gate][confusion]") {
+TEST_CASE("shaft: the gate withholds the vertical on at least 80 % of the decisions",
+          "[gate][confusion][sanitizer_slow]") {
   const Flight f = fly("elevator_shaft", 10.0);
   const Confusion& v = f.score.of(DirectionClass::kVertical);
   REQUIRE(v.positives() == static_cast<int>(f.score.scored.size()));  // the scene leaves it free all along
@@ -87,7 +88,8 @@ TEST_CASE("room: at most 10 % of the decisions withhold anything", "[.][known_fa
   CHECK(d.falsePositiveRate() <= 0.1);
 }
 
-TEST_CASE("corridor: the gate withholds the axis on at least 80 % of the decisions", "[gate][confusion]") {
+TEST_CASE("corridor: the gate withholds the axis on at least 80 % of the decisions",
+          "[gate][confusion][sanitizer_slow]") {
   const Flight f = fly("corridor", 10.0);
   const Confusion& h = f.score.of(DirectionClass::kHorizontal);
   REQUIRE(h.positives() == static_cast<int>(f.score.scored.size()));
@@ -97,7 +99,7 @@ TEST_CASE("corridor: the gate withholds the axis on at least 80 % of the decisio
 // With the LiDAR pitched 10° its z axis is 10° off the shaft's: the withheld translation must be
 // the world vertical (the scene's free direction), not the sensor's axis.
 TEST_CASE("tilted LiDAR in the shaft: the withheld direction is the world vertical, not the sensor's axis",
-          "[gate][confusion]") {
+          "[gate][confusion][sanitizer_slow]") {
   const Flight f = fly("elevator_shaft", 10.0, [](sim::SimConfig& c) { sim::tiltLidar(c.lidar, 10.0); });
   const Confusion& v = f.score.of(DirectionClass::kVertical);
   CHECK(v.recall() >= 0.8);
@@ -118,7 +120,7 @@ TEST_CASE("tilted LiDAR in the shaft: the withheld direction is the world vertic
 // The door frames (every 10 m) hold the axis near them; passing one may flip the axis flag
 // twice (on, off) but not more: more transitions than that is flapping.
 TEST_CASE("corridor with door frames: the axis decision changes at most twice per frame passed",
-          "[gate][confusion]") {
+          "[gate][confusion][sanitizer_slow]") {
   const Flight f = fly("corridor_doors", 15.0);
   double x_min = 1e9, x_max = -1e9;
   for (const auto& g : f.data.ground_truth.states) {
@@ -142,7 +144,7 @@ TEST_CASE("corridor with door frames: the axis decision changes at most twice pe
 // condition-number test is scale-free, so its flag rate must not move with the point count or
 // the noise (the smallest eigenvalue and the gate's decisions are printed, for the report).
 TEST_CASE("room, 14 400 points at 1 cm and 57 600 at 3 cm: the condition-number flags stay put",
-          "[gate][confusion][sweep]") {
+          "[gate][confusion][sweep][sanitizer_slow]") {
   const Flight sparse = fly("room", 8.0, [](sim::SimConfig& c) {
     c.lidar.horizontal_resolution_deg = 0.4;
     c.lidar.range_noise_sigma_m = 0.01;

@@ -38,7 +38,8 @@ Estimator makeEstimator(EstimatorParams p, const datasets::EurocDataset& data) {
 }  // namespace
 
 TEST_CASE(
-    "in a simulated shaft the vertical's marginal variance is the IMU's alone, and whole sweeps shrink it") {
+    "in a simulated shaft the vertical's marginal variance is the IMU's alone, and whole sweeps shrink it",
+    "[sanitizer_slow]") {
   datasets::sim::SimConfig c;
   c.camera.enabled = false;
   const std::string root = (testing::testTempDir() / "elevator_shaft_covariance").string();
@@ -197,7 +198,8 @@ PoseNees lidarNees(const std::string& scenario, int seed, double duration_s, dou
 // factors too (hidden case below).
 TEST_CASE(
     "with relative map factors the corridor estimate is not over-confident (NEES below its chi-square "
-    "bound)") {
+    "bound)",
+    "[sanitizer_slow]") {
   NeesSum relative, absolute;
   for (int seed = 0; seed < 3; ++seed) {
     relative.add(lidarNees("corridor", seed, 15.0, 8.0, MapFrom::kEstimatesRelative));

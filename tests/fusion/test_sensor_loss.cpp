@@ -115,7 +115,7 @@ void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
   const double e_clean = largestErrorWithin(intact, clean.trajectory, t0, t1);
   const double e_lossy = largestErrorWithin(intact, lossy.trajectory, t0, t1);
   INFO("largest error over the outage: intact " << e_clean << " m, with the loss " << e_lossy
-                                                 << " m; IMU alone over the outage drifts " << drift << " m");
+                                                << " m; IMU alone over the outage drifts " << drift << " m");
   CHECK(drift > 0.0);
   CHECK(e_lossy <= e_clean + drift);
   // The run carries on to the end, and states keep coming through the window (none > 0.5 s apart).
@@ -145,7 +145,7 @@ WithAndWithout withAndWithout(const std::string& scene, const std::function<void
 }  // namespace
 
 TEST_CASE("camera blank 5 s in the corridor: frames failed and rejected, the fused run carries on, bounded",
-          "[fusion][sensor_loss]") {
+          "[fusion][sensor_loss][sanitizer_slow]") {
   const WithAndWithout w = withAndWithout("corridor", [](sim::SimConfig& c) {
     c.camera.blank = {{kLossBeginS, kLossEndS}};
   });
@@ -182,7 +182,7 @@ TEST_CASE("camera blank 5 s in the corridor: frames failed and rejected, the fus
 
 TEST_CASE(
     "LiDAR gone 5 s in the room: reported, no LiDAR record in the gap, the fused run carries on, bounded",
-    "[fusion][sensor_loss]") {
+    "[fusion][sensor_loss][sanitizer_slow]") {
   const WithAndWithout w = withAndWithout("room", [](sim::SimConfig& c) {
     c.lidar.drop = {{kLossBeginS, kLossEndS}};
   });

@@ -8,7 +8,8 @@
 
 using namespace strata;
 
-TEST_CASE("vio_tracks on the real EqVIO tracks: ATE at most 8 cm, no failure", "[visual][data]") {
+TEST_CASE("vio_tracks on the real EqVIO tracks: ATE at most 8 cm, no failure",
+          "[visual][data][sanitizer_slow]") {
   const std::string tracks = testing::requireData("eqvio_v1_01_30s/eqvio_processed_30s.csv");
   const std::string yaml = testing::requireData("euroc_v1_01_micro/mav0/imu0/sensor.yaml");
   const std::string gt = testing::requireData("euroc_gt/V1_01_easy.csv");

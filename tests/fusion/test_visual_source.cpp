@@ -105,7 +105,8 @@ double ate(const Scene& s, const Estimator& est) {
 
 }  // namespace
 
-TEST_CASE("a visual-inertial estimator recovers a simulated room flight the IMU alone loses", "[visual]") {
+TEST_CASE("a visual-inertial estimator recovers a simulated room flight the IMU alone loses",
+          "[visual][sanitizer_slow]") {
   const Scene s = makeRoom(12.0);
   Estimator vio(params(s)), imu_only(params(s));
   run(s, vio, true);
@@ -169,7 +170,8 @@ TEST_CASE("a long failure is declared once and the visual side restarts from the
   CHECK(ate(s, est) < 0.5 * ate(s, imu_only));
 }
 
-TEST_CASE("the window stays bounded: keyframes and their landmarks are marginalised", "[visual]") {
+TEST_CASE("the window stays bounded: keyframes and their landmarks are marginalised",
+          "[visual][sanitizer_slow]") {
   const Scene s = makeRoom(20.0);
   EstimatorParams p = params(s);
   Estimator est(p);

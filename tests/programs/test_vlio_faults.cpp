@@ -48,7 +48,8 @@ testing::ProgramRun vlio(const fs::path& data, const fs::path& out) {
 }
 }  // namespace
 
-TEST_CASE("vlio_run stopping on a sweep it cannot read writes the states so far, then exits 2") {
+TEST_CASE("vlio_run stopping on a sweep it cannot read writes the states so far, then exits 2",
+          "[sanitizer_slow]") {
   const fs::path d = copyOfRoom("cut_sweep");
   const auto sweeps = datasets::readEurocLidar((d / "mav0" / "lidar0").string());
   const std::string cut = sweeps[50].scan_path;
@@ -69,7 +70,8 @@ TEST_CASE("vlio_run stopping on a sweep it cannot read writes the states so far,
 
 TEST_CASE(
     "vlio_run takes files that repeat rows, warning with each line, and estimates what the clean files "
-    "give") {
+    "give",
+    "[sanitizer_slow]") {
   const fs::path clean_out = fs::temp_directory_path() / "clean_out";
   REQUIRE(vlio(room(), clean_out).exit_code == 0);
   const fs::path d = copyOfRoom("repeated_rows");
@@ -92,7 +94,8 @@ TEST_CASE(
   CHECK(slurp(d / "out" / "trajectory.tum") == slurp(clean_out / "trajectory.tum"));
 }
 
-TEST_CASE("vlio_run on an IMU stream that ends early warns about the sweeps it leaves and writes the rest") {
+TEST_CASE("vlio_run on an IMU stream that ends early warns about the sweeps it leaves and writes the rest",
+          "[sanitizer_slow]") {
   const fs::path d = copyOfRoom("imu_ends");
   const fs::path imu = d / "mav0" / "imu0" / "data.csv";
   std::istringstream in(slurp(imu));

@@ -224,7 +224,8 @@ constexpr bool kAddressSanitizer = false;
 constexpr bool kAddressSanitizer = false;
 #endif
 
-TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the memory bounded") {
+TEST_CASE("a 100000-step fixed-lag run keeps the window, its factors and the memory bounded",
+          "[sanitizer_slow]") {
   FixedLagSmootherParams params;
   params.max_states = 10;
   FixedLagSmoother smoother(params);

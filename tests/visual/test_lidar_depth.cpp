@@ -65,7 +65,7 @@ TEST_CASE("A feature on a LiDAR plane gets the ray-plane intersection, bad neigh
 }
 
 TEST_CASE("Simulated 16-beam LiDAR depth of tracked features against the ground truth at 2, 5, 10 m",
-          "[visual][depth][sim]") {
+          "[visual][depth][sim][sanitizer_slow]") {
   const SimConfig cfg;
   const Camera camera =
       cameraFromCalibration(cameraCalibration(cfg.camera), CameraOptions{cfg.camera.fov_deg});
@@ -91,7 +91,8 @@ TEST_CASE("Simulated 16-beam LiDAR depth of tracked features against the ground 
       std::vector<Vector3> cloud;
       const datasets::LidarScan scan = simulateLidarScan(s.scene, traj, cfg.lidar, t_sweep, 0, rng);
       for (std::size_t i = 0; i < scan.points.size(); ++i)
-        cloud.push_back(T_L_W * traj.pose(t_sweep + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L * scan.points[i]);
+        cloud.push_back(T_L_W * traj.pose(t_sweep + 1e-9 * scan.t_offset_ns[i]) * cfg.lidar.T_B_L *
+                        scan.points[i]);
       depth.setCloud(cloud, T_C_L);
       // The features a tracker would hand over: Shi-Tomasi corners of the rendered frame.
       const SE3 T_W_C = traj.pose(t_img) * cfg.camera.T_B_C;

@@ -23,7 +23,8 @@ TEST_CASE("track_features follows the program conventions", "[visual][program]")
   CHECK_THAT(lut.err, Catch::Contains("unknown LUT mode 'auto'"));
 }
 
-TEST_CASE("track_features on real EuRoC prints the JSON summary", "[visual][program][euroc]") {
+TEST_CASE("track_features on real EuRoC prints the JSON summary",
+          "[visual][program][euroc][sanitizer_slow]") {
   const std::string dir = testing::requireData("euroc_v1_01_micro");
   const auto r = testing::runProgram("track_features", dir + " --lut fixed --json");
   REQUIRE(r.exit_code == 0);
@@ -38,7 +39,7 @@ TEST_CASE("track_features on real EuRoC prints the JSON summary", "[visual][prog
 }
 
 TEST_CASE("track_features on a simulator folder: reprojection from ground truth and overlays",
-          "[visual][program][sim]") {
+          "[visual][program][sim][sanitizer_slow]") {
   const fs::path dir = testing::testTempDir() / "sim";
   fs::remove_all(dir);
   datasets::sim::SimConfig cfg;

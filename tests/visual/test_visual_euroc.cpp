@@ -71,7 +71,7 @@ TEST_CASE("EuRoC V1_01 at rest: 120+ features, healthy every frame, no wandering
 }
 
 TEST_CASE("EuRoC texture under a turning virtual camera: sub-0.3 px tracks, 10+ frames, outliers removed",
-          "[visual][euroc]") {
+          "[visual][euroc][sanitizer_slow]") {
   const auto calib = datasets::readCameraSensorYaml(testing::requireData(kDir + "sensor.yaml"));
   const auto frames = datasets::readEurocCamera(testing::requireData(kDir));
   cv::Matx33d K;

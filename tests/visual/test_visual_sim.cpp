@@ -97,7 +97,7 @@ int stretch(const Scenario& s, const Vector3& p) {
 }  // namespace
 
 TEST_CASE("Tracks triangulated from ground-truth poses reproject to under a pixel in room and corridor",
-          "[visual][sim]") {
+          "[visual][sim][sanitizer_slow]") {
   const double room = reprojectionRms("room", 30.0, 5.0);
   const double corridor = reprojectionRms("corridor", 30.0, 5.0);
   std::cout << "reprojection RMS from ground-truth poses: room " << room << " px, corridor " << corridor
@@ -107,7 +107,7 @@ TEST_CASE("Tracks triangulated from ground-truth poses reproject to under a pixe
 }
 
 TEST_CASE("VisualHealth fails within 1 s of entering dark or texture-less stretches and recovers within 1 s",
-          "[visual][sim][health]") {
+          "[visual][sim][health][sanitizer_slow]") {
   const Scenario s = course();
   const double duration = 14.0;
   for (LutMode lut : {LutMode::kOff, LutMode::kPerFrame}) {
@@ -168,7 +168,8 @@ TEST_CASE("VisualHealth fails within 1 s of entering dark or texture-less stretc
 // fits a 752 × 480 camera (subt_course's corridor: 2.0 against 3.4 px frame to frame; there this
 // drift, 1–2 % of the flow short along it, shortened the fused estimate of the corridor,
 // fused-report.md).
-TEST_CASE("Down a textured corridor the tracks stay on their surface points", "[visual][sim]") {
+TEST_CASE("Down a textured corridor the tracks stay on their surface points",
+          "[visual][sim][sanitizer_slow]") {
   const auto run = [](int window_px, bool refine) {
     Scenario s;
     s.name = "corridor 3 m";
