@@ -58,7 +58,7 @@ FixedLagUpdateResult FixedLagSmoother::update(const FactorGraph& new_factors, co
   const auto t_opt = std::chrono::steady_clock::now();
   OptimizerParams op = params_.optimizer;
   if (params_.warm_start_damping && last_lambda_ > 0.0)
-    op.lambda_initial = std::clamp(last_lambda_, 1e-16, op.lambda_initial);
+    op.lambda_initial = std::min(std::max(last_lambda_, 1e-16), op.lambda_initial);
   OptimizerResult opt = optimize(graph, values, op);
   result.optimize_s = secondsSince(t_opt);
   result.error = opt.final_error;

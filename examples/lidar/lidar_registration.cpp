@@ -28,7 +28,9 @@ SE3 parseInit(const std::string& text) {
       throw examples::BadInput("'" + item + "' is not a number", "--init");
     }
   }
-  if (v.size() != 7) throw examples::BadInput("need 7 comma-separated numbers x,y,z,qx,qy,qz,qw, got " + std::to_string(v.size()), "--init");
+  if (v.size() != 7)
+    throw examples::BadInput(
+        "need 7 comma-separated numbers x,y,z,qx,qy,qz,qw, got " + std::to_string(v.size()), "--init");
   for (double x : v)
     if (!std::isfinite(x)) throw examples::BadInput("non-finite number", "--init");
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
@@ -57,7 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--map-voxel-factor", map_factor, "target map voxel / downsampling voxel (default 2)");
   app.add_flag("--verbose", verbose, "one line per iteration on stderr");
   return examples::runProgram(app, argc, argv, [&]() {
-    if (!(voxel > 0.0 && std::isfinite(voxel))) throw examples::BadInput("voxel size must be positive", "--voxel");
+    if (!(voxel > 0.0 && std::isfinite(voxel)))
+      throw examples::BadInput("voxel size must be positive", "--voxel");
     const SE3 init = init_text.empty() ? SE3() : parseInit(init_text);
     const LidarScan source = datasets::readScan(source_path);
     const LidarScan target = datasets::readScan(target_path);
@@ -77,16 +80,22 @@ int main(int argc, char** argv) {
     std::vector<std::vector<double>> dirs;
     for (const Vector6& d : r.degeneracy.degenerate_directions) dirs.emplace_back(d.data(), d.data() + 6);
 
-    std::cout << "T_target_source:\n" << std::setprecision(9) << T << "\n"
-              << "points: source " << res.source_points << ", target " << res.target_points << " (voxel " << voxel
-              << " m)\n"
-              << "iterations " << r.iterations << (r.converged ? " (converged)" : " (iteration limit)") << ", "
-              << r.correspondences << " correspondences, rms " << r.rms_residual_m << " m, time " << res.time_s << " s\n"
+    std::cout << "T_target_source:\n"
+              << std::setprecision(9) << T << "\n"
+              << "points: source " << res.source_points << ", target " << res.target_points << " (voxel "
+              << voxel << " m)\n"
+              << "iterations " << r.iterations
+              << (r.converged ? " (converged)"
+                  : r.cycled  ? " (association cycle)"
+                              : " (iteration limit)")
+              << ", " << r.correspondences << " correspondences, rms " << r.rms_residual_m << " m, time "
+              << res.time_s << " s\n"
               << "condition number " << r.degeneracy.condition_number << " (rotation "
-              << r.degeneracy.condition_number_rotation << ", translation " << r.degeneracy.condition_number_translation
-              << ", rotation scale " << r.degeneracy.params.rotation_scale_m << " m)\n"
-              << "degenerate directions: " << dirs.size() << (r.remapped ? " (updates restricted to the rest)" : "")
-              << "\n";
+              << r.degeneracy.condition_number_rotation << ", translation "
+              << r.degeneracy.condition_number_translation << ", rotation scale "
+              << r.degeneracy.params.rotation_scale_m << " m)\n"
+              << "degenerate directions: " << dirs.size()
+              << (r.remapped ? " (updates restricted to the rest)" : "") << "\n";
     for (const Vector6& d : r.degeneracy.degenerate_directions) std::cout << "  [" << d.transpose() << "]\n";
     if (json) {
       examples::JsonObject o;

@@ -10,12 +10,13 @@
 //     plus what the IMU alone drifts over it from the estimator's own state at T0 (measured on the
 //     same data: the estimator's state at T0, IMU only to T1 + 1 s). The remaining sensors can only
 //     do better than the IMU alone; the bound is computed per run, not fitted. After the outage
-//     the offset it left stays (no loop closure) and grows as the restarted source's own drift,
-//     which this bound does not model: the run is only required to carry on to the end.
+//     the offset it left stays (no loop closure) and the run's own drift adds to it: the largest
+//     error after it is at most the largest over the outage plus the intact run's largest after.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <functional>
+#include <limits>
 
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/fusion/dataset_feed.hpp>
@@ -118,6 +119,13 @@ void checkBounded(const Dataset& intact, const Run& clean, const Run& lossy) {
                                                 << " m; IMU alone over the outage drifts " << drift << " m");
   CHECK(drift > 0.0);
   CHECK(e_lossy <= e_clean + drift);
+  // After it, the offset the outage left stays and the run's drift adds to it: at most the
+  // largest error over the outage plus the intact run's largest error after it.
+  const std::int64_t end = std::numeric_limits<std::int64_t>::max();
+  const double after_clean = largestErrorWithin(intact, clean.trajectory, t1, end);
+  const double after_lossy = largestErrorWithin(intact, lossy.trajectory, t1, end);
+  INFO("after the outage: intact " << after_clean << " m, with the loss " << after_lossy << " m");
+  CHECK(after_lossy <= e_lossy + after_clean);
   // The run carries on to the end, and states keep coming through the window (none > 0.5 s apart).
   REQUIRE(!lossy.trajectory.empty());
   CHECK(lossy.trajectory.back().t_ns >= at(intact, kRunS) - kSecond / 2);

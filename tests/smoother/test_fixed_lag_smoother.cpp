@@ -126,6 +126,33 @@ TEST_CASE("fixed-lag SE3 estimates equal a batch solve of the window with its ma
   }
 }
 
+// warm_start_damping only changes where each update's LM starts: both reach the same optimum, the
+// warm start in fewer iterations.
+TEST_CASE("a warm-started damping reaches the cold start's estimates in fewer iterations") {
+  FixedLagSmootherParams cold_params;
+  cold_params.max_states = 6;
+  cold_params.optimizer.relative_error_tol = 1e-12;
+  FixedLagSmootherParams warm_params = cold_params;
+  warm_params.warm_start_damping = true;
+  FixedLagSmoother cold(cold_params), warm(warm_params);
+  testing::Se3Stream cold_stream, warm_stream;
+  int cold_iterations = 0, warm_iterations = 0;
+  for (int i = 0; i < 30; ++i) {
+    FactorGraph fc, fw;
+    Values vc, vw;
+    cold_stream.step(i, fc, vc, cold.estimate());
+    warm_stream.step(i, fw, vw, warm.estimate());
+    cold_iterations += cold.update(fc, vc).iterations;
+    warm_iterations += warm.update(fw, vw).iterations;
+    for (Key k : cold.estimate().keys()) {
+      INFO("step " << i << ", " << keyName(k));
+      CHECK(cold.estimate<SE3>(k).localCoordinates(warm.estimate<SE3>(k)).norm() < 1e-5);
+    }
+  }
+  INFO("LM iterations over 30 updates: cold " << cold_iterations << ", warm " << warm_iterations);
+  CHECK(warm_iterations < cold_iterations);
+}
+
 TEST_CASE("fixed-lag window by time keeps the variables within the lag of the newest stamp") {
   FixedLagSmootherParams params;
   params.lag_ns = 450'000'000;  // 0.45 s at 10 Hz: five states

@@ -74,7 +74,7 @@ visual:
   health_degraded_outlier_share: 0.2  # ... larger than this: degraded
   health_failed_min_snr: 3.0        # raw image signal/noise below this: failed (a dark, blank or saturated image) ...
   health_degraded_min_snr: 6.0      # ... below this: degraded; higher limits refuse dim images sooner, and lose the frames they could still use
-  tracker_refine_against_first: true  # true: fit each track's first patch into every frame (affine + brightness offset) so frame-to-frame LK errors do not add up along the track (4x less drift down a corridor, test_visual_sim; subt_course fused ATE 0.15 m against 0.28), ~2 ms more per frame and tracks half as long; false: frame-to-frame LK only
+  tracker_refine_against_first: true  # true: fit each track's first patch into every frame (affine + brightness offset) so frame-to-frame LK errors do not add up along the track (4x less drift down a corridor, test_visual_sim), one small Gauss-Newton per track and frame (about the LK's cost) and tracks about half as long; false: frame-to-frame LK only
 
 estimator:
   window_states: 20           # fixed-lag window (2 s at 10 Hz); older states are marginalised

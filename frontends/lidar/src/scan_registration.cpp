@@ -72,8 +72,8 @@ RegistrationResult registerToMap(const PointCloud& source, const VoxelMap& map, 
     acc = linearize(source, map, res.T_map_source, gate, params, nullptr);
     if (acc.count < params.min_correspondences)
       throw std::runtime_error("registerToMap: only " + std::to_string(acc.count) +
-                               " point-to-plane correspondences at iteration " + std::to_string(it) + " (need " +
-                               std::to_string(params.min_correspondences) + ")");
+                               " point-to-plane correspondences at iteration " + std::to_string(it) +
+                               " (need " + std::to_string(params.min_correspondences) + ")");
     res.degeneracy = analyzeDegeneracy(acc.H, dp);
     Vector6 step;
     if (params.solution_remapping) {
@@ -92,27 +92,27 @@ RegistrationResult registerToMap(const PointCloud& source, const VoxelMap& map, 
     res.iterations = it + 1;
     if (params.verbose)
       std::cerr << "iteration " << it << ": gate " << gate << " m, " << acc.count << " correspondences, rms "
-                << std::sqrt(acc.sum_r2 / acc.count) << " m, step |w| " << step.head<3>().norm() << " rad |v| "
-                << step.tail<3>().norm() << " m, degenerate " << res.degeneracy.numDegenerate() << ", condition "
-                << res.degeneracy.condition_number << "\n";
+                << std::sqrt(acc.sum_r2 / acc.count) << " m, step |w| " << step.head<3>().norm()
+                << " rad |v| " << step.tail<3>().norm() << " m, degenerate " << res.degeneracy.numDegenerate()
+                << ", condition " << res.degeneracy.condition_number << "\n";
     const bool at_finest_gate = gate <= params.min_correspondence_m;
     gate = std::max(params.min_correspondence_m, gate * params.gate_decay);
     const auto small = [&](const Vector6& d) {
       return d.head<3>().norm() < params.rotation_tol_rad && d.tail<3>().norm() < params.translation_tol_m;
     };
     if (at_finest_gate) {
-      bool cycled = small(step);
-      for (const SE3& T : at_finest) cycled = cycled || small((T.inverse() * res.T_map_source).log());
-      if (cycled) {
-        res.converged = true;  // a cycle counts: each of its poses is its association's fixed point
+      if (small(step)) {
+        res.converged = true;
         break;
       }
+      for (const SE3& T : at_finest) res.cycled = res.cycled || small((T.inverse() * res.T_map_source).log());
+      if (res.cycled) break;
       if (at_finest.size() == kCycleMemory) at_finest.erase(at_finest.begin());
       at_finest.push_back(res.T_map_source);
     }
   }
-  // The Hessian of the last linearisation, taken at the pose before the last (converged, so
-  // negligible) step: no extra correspondence pass.
+  // The Hessian of the last linearisation, taken at the pose before the last step (converged: a
+  // negligible step; cycled: another pose of the cycle): no extra correspondence pass.
   if (params.keep_correspondences) acc = linearize(source, map, res.T_map_source, gate, params, &res.inliers);
   res.hessian = acc.H;
   res.degeneracy = analyzeDegeneracy(acc.H, dp);

@@ -24,13 +24,15 @@ struct FixedLagSmootherParams {
   std::int64_t lag_ns = 0;
   OptimizerParams optimizer;
   /// Levenberg-Marquardt: start each update's damping where the previous update's ended (at most
-  /// optimizer.lambda_initial, at least 1e-16, Ceres' largest trust region) instead of at
-  /// lambda_initial. The window is the previous optimum plus one predicted state, so the
-  /// Gauss-Newton step is good from the first iteration; restarting at lambda_initial spends most
-  /// iterations only shrinking λ (λ falls at most 3× per accepted step), while the damped steps
-  /// along weakly observed directions (velocity, biases) stay short. A step that fails still raises
-  /// λ as usual, so an update that needs damping gets it back within a few trials.
-  bool warm_start_damping = true;
+  /// optimizer.lambda_initial, at least 1e-16) instead of at lambda_initial. The window is the
+  /// previous optimum plus one predicted state, so the Gauss-Newton step is good from the first
+  /// iteration; restarting at lambda_initial spends most iterations only shrinking λ (λ falls at
+  /// most 3× per accepted step). The trade: restarting damps every update, which also holds
+  /// directions that only weak or inconsistent factors observe; warm-started, the window converges
+  /// fully along them (in the estimator's elevator shaft, with the vertical withheld from the
+  /// LiDAR, the height then runs away), so it is off by default. A step that fails still raises λ
+  /// as usual.
+  bool warm_start_damping = false;
 };
 
 struct FixedLagUpdateResult {

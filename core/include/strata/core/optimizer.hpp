@@ -59,7 +59,8 @@ struct OptimizerResult {
   std::string termination;  ///< which criterion stopped the run
   double time_s = 0.0;
   std::string linear_solver;
-  /// Levenberg-Marquardt's damping λ when it stopped (0 for the other methods): a warm start for
+  /// Levenberg-Marquardt's damping λ when it stopped (0 for the other methods and for the Schur
+  /// solver's LM, which does not report it): a warm start for
   /// a next run on a nearby problem (FixedLagSmootherParams::warm_start_damping).
   double final_lambda = 0.0;
 };

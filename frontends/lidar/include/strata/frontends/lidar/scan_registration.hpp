@@ -56,7 +56,13 @@ struct RegistrationResult {
   DegeneracyReport degeneracy;
   int correspondences = 0;
   int iterations = 0;
+  /// The step fell below rotation_tol_rad / translation_tol_m.
   bool converged = false;
+  /// Stopped at the finest gate because the data association cycles: the pose came back to one
+  /// reached 1-3 iterations before, so further iterations would only repeat the cycle. Not
+  /// `converged`: the returned pose is the cycle's last one, as max_iterations would have
+  /// returned, and the cycle's poses can differ by more than the tolerances.
+  bool cycled = false;
   /// Some step was restricted to the well-constrained subspace.
   bool remapped = false;
   double rms_residual_m = 0.0;
