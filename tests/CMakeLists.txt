@@ -3,6 +3,15 @@
 find_package(Catch2 REQUIRED)
 include(Catch)
 
+# In the Sanitize build (CI's lean ASan + UBSan build, scripts/ci_sanitize.sh) the test files are
+# built with ASan alone: UBSan's checks on Catch2's expanded assertions cost ~30 % of each test
+# file's compile time, and the code under test is the libraries', which keep both sanitizers. Inline
+# library code instantiated only in a test goes without UBSan there; RelWithDebInfo with
+# STRATA_SANITIZE=ON keeps both everywhere.
+if(STRATA_SANITIZE)
+  add_compile_options($<$<CONFIG:Sanitize>:-fno-sanitize=undefined>)
+endif()
+
 add_library(strata_test_main STATIC support/catch_main.cpp)
 target_link_libraries(strata_test_main PUBLIC Catch2::Catch2 strata::core strata::factors nlohmann_json::nlohmann_json)
 target_include_directories(strata_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
