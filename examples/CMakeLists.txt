@@ -7,6 +7,14 @@ target_link_libraries(strata_example_support PUBLIC strata::core strata::factors
 target_compile_definitions(strata_example_support PUBLIC STRATA_DATA_DIR="${STRATA_DATA_DIR}")
 strata_set_warnings(strata_example_support)
 
+# In the Sanitize build (CI's ASan + UBSan build) the programs' own files are built at -O0: they
+# parse options and write output, and the templates of CLI11 and nlohmann-json make each of them
+# 2.5x slower to compile at -O1 under the sanitizers, while the program tests run about as fast;
+# the library code they run keeps the build type's -O1.
+if(STRATA_SANITIZE)
+  add_compile_options($<$<CONFIG:Sanitize>:-O0>)
+endif()
+
 # strata_add_example(name sources... [LIBS libs...])
 function(strata_add_example name)
   cmake_parse_arguments(E "" "" "LIBS" ${ARGN})
