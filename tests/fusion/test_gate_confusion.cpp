@@ -77,11 +77,10 @@ TEST_CASE("shaft: the gate withholds the vertical on at least 80 % of the decisi
   CHECK(v.recall() >= 0.8);
 }
 
-// Known failure (hidden; run with "[known_failure]"): 14–18 % today, the vertical: the ±15° beams
-// meet floor and ceiling only as rings 1–2 m apart, each a line to the map's plane fit. Passes
-// with lidar.map.sparse_plane_radius_m = 1.5 (6 % on 60 s), which is off by default because it
-// breaks a short shaft flight (voxel_map.hpp, lidarmap-report.md).
-TEST_CASE("room: at most 10 % of the decisions withhold anything", "[.][known_failure]") {
+// The ±15° beams meet floor and ceiling only as rings 1–2 m apart, each a line to a 0.5 m plane
+// fit: the estimator's map grows such fits over 1 m (lidar.map_sparse_plane_radius_m), or the
+// vertical looks free (14 % of these decisions without growth).
+TEST_CASE("room: at most 10 % of the decisions withhold anything", "[gate][confusion]") {
   const Flight f = fly("room", 10.0);
   const Confusion& d = f.score.decisions;
   REQUIRE(d.positives() == 0);  // nothing is free in the room

@@ -28,16 +28,21 @@ double distanceToWalls(const scenes::Scene& scene, const Eigen::Vector3d& x) {
 }
 }  // namespace
 
-TEST_CASE("Voxel downsampling averages the points of each voxel", "[lidar]") {
-  const PointCloud in = {
-      {0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
+TEST_CASE("Voxel downsampling keeps the measured point nearest each voxel's centroid", "[lidar]") {
+  const PointCloud in = {{0.1, 0.1, 0.1}, {0.3, 0.3, 0.3},  {0.25, 0.2, 0.2},
+                         {1.2, 0.1, 0.1}, {-0.1, 0.1, 0.1}, {std::nan(""), 0, 0}};
   const PointCloud out = voxelDownsample(in, 0.5);
   REQUIRE(out.size() == 3);
-  CHECK((out[0] - Eigen::Vector3d(0.2, 0.2, 0.2)).norm() < 1e-12);  // first voxel seen first
+  CHECK((out[0] - Eigen::Vector3d(0.25, 0.2, 0.2)).norm() < 1e-12);  // centroid (0.217, 0.2, 0.2)
   CHECK((out[1] - Eigen::Vector3d(1.2, 0.1, 0.1)).norm() < 1e-12);
   CHECK((out[2] - Eigen::Vector3d(-0.1, 0.1, 0.1)).norm() < 1e-12);  // floor(−0.2) = −1: own voxel
+  // A voxel holding a floor and a wall: its centroid lies on neither, the kept point on one.
+  const PointCloud corner = {
+      {0.1, 0.1, 0.0}, {0.3, 0.2, 0.0}, {0.4, 0.1, 0.0}, {0.0, 0.2, 0.3}, {0.0, 0.1, 0.4}};
+  const Eigen::Vector3d kept = voxelDownsample(corner, 0.5).at(0);
+  CHECK(std::min(std::abs(kept.z()), std::abs(kept.x())) < 1e-12);
   CHECK_THROWS_AS(voxelDownsample(in, 0.0), std::invalid_argument);
-  CHECK(rangeFilter(in, 0.2, 1.0).size() == 1);  // only ‖(0.3, 0.3, 0.3)‖ = 0.52 is inside
+  CHECK(rangeFilter(in, 0.2, 1.0).size() == 2);  // ‖(0.3, 0.3, 0.3)‖ = 0.52, ‖(0.25, 0.2, 0.2)‖ = 0.38
 }
 
 TEST_CASE("VoxelMap caps voxels, finds exact nearest neighbours and trims far voxels", "[lidar]") {

@@ -21,7 +21,7 @@ lidar:
   map_voxel_m: 0.5            # world-frame map voxels (plane neighbourhoods up to this size)
   map_min_plane_spread: 0.05  # planes need lambda1 >= this * lambda2 of their neighbours (rejects ring lines)
   map_plane_neighbors: 8      # neighbours of a plane fit
-  map_sparse_plane_radius_m: 0.0  # a sparse fit (ring line) is grown over the map points this near (0: off; room: 1.5)
+  map_sparse_plane_radius_m: 1.0  # a sparse fit (ring line) is grown over the map points this near (0: off)
   map_max_distance_m: 100.0   # map trimmed around the sensor (bounds memory)
   point_sigma_m: 0.05         # point-to-plane standard deviation
   max_iterations: 30          # Gauss-Newton iterations of one registration

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include <strata/frontends/lidar/voxel_downsample.hpp>
@@ -19,11 +20,14 @@ PointCloud voxelDownsample(const PointCloud& points, double voxel_m) {
   std::vector<std::uint32_t> slot(cap);
   std::vector<Eigen::Vector3d> sums;
   std::vector<std::uint32_t> counts;
+  std::vector<std::uint32_t> voxel_of(points.size(), ~std::uint32_t{0});
   const std::size_t mask = cap - 1;
-  for (const Eigen::Vector3d& p : points) {
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const Eigen::Vector3d& p = points[n];
     if (!p.allFinite()) continue;
     const auto q = [&](double v) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF;
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+             0x1FFFFF;
     };
     const std::uint64_t key = (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
     std::uint64_t h = key * 0x9E3779B97F4A7C15ULL;
@@ -38,9 +42,22 @@ PointCloud voxelDownsample(const PointCloud& points, double voxel_m) {
       sums[slot[i]] += p;
       ++counts[slot[i]];
     }
+    voxel_of[n] = slot[i];
   }
+  // The measured point nearest each voxel's centroid: the centroid itself of a voxel that holds
+  // two surfaces (a floor meeting a wall, two beam rings of an edge) lies on neither.
+  std::vector<double> best(sums.size(), std::numeric_limits<double>::infinity());
   PointCloud out(sums.size());
-  for (std::size_t k = 0; k < sums.size(); ++k) out[k] = sums[k] / static_cast<double>(counts[k]);
+  for (std::size_t k = 0; k < sums.size(); ++k) sums[k] /= static_cast<double>(counts[k]);
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const std::uint32_t k = voxel_of[n];
+    if (k == ~std::uint32_t{0}) continue;
+    const double d2 = (points[n] - sums[k]).squaredNorm();
+    if (d2 < best[k]) {
+      best[k] = d2;
+      out[k] = points[n];
+    }
+  }
   return out;
 }
 

@@ -80,8 +80,13 @@ struct LidarSourceParams {
   std::size_t min_scan_points = 500;
   double min_scan_voxel_m = 0.0625;
   /// The world-frame local map (voxel_map.hpp): 0.5 m voxels, at most 20 points each, spaced
-  /// 0.1 m, kept within 100 m of the sensor; plane checks as LidarOdometry's.
-  lidar::VoxelMapParams map{0.5, 20, 0.1, 100.0, 8, 5, 0.1, 0.1};
+  /// 0.1 m, kept within 100 m of the sensor; plane checks as LidarOdometry's; a sparse ring arc
+  /// (a line within one voxel) grown into the plane of the map points within 1 m
+  /// (VoxelMapParams::sparse_plane_radius_m). Room, 60 s, sweeps with a false flag: 18.5 % /
+  /// 7.2 % / 6.2 % / 16.4 % with 0 / 1.0 / 1.5 / 2.0 m; the shortest reach that joins a 16-beam
+  /// sensor's neighbouring floor rings (1–2 m apart), since a longer one also reaches across a
+  /// 2.5 m shaft's corners (a 6 s shaft flight: 53 of 59 sweeps partial with 1 m, 43 with 1.5 m).
+  lidar::VoxelMapParams map{0.5, 20, 0.1, 100.0, 8, 5, 0.1, 0.1, 0.05, 1.0};
   /// X-ICP localizability (core/degeneracy.hpp) relative to the sweep: a direction is not
   /// localizable when less than this share of the inliers' weight has its normal (or p × n) within
   /// 45° of it. 0.005 lies between the simulated shaft's vertical (≤ 0.001 in 90 % of sweeps) and

@@ -39,9 +39,10 @@ struct VoxelMapParams {
   double plane_max_distance_m = 0.1;
   double max_flatness = 0.1;
   double min_spread = 0.05;
-  /// Off by default (0): 1.5 m takes the room's false vertical flags from 18 % to 6 % but, in a
-  /// 6 s shaft flight (seed 7), makes 16 of 59 registrations slide > 1 m from the prediction
-  /// from t = 4 s on (cause not found yet; lidarmap-report.md).
+  /// Off here (0, LidarOdometry's default); the fusion estimator's map uses 1 m
+  /// (LidarSourceParams::map). With 1.5 m a 6 s shaft flight (seed 7) loses 16 of 59 sweeps to
+  /// registrations that end > 1 m from the prediction, 6 with 1 m, none with 0 (cause not found:
+  /// lidar-report.md).
   /// A neighbourhood too sparse for a plane within voxel_m (too few points, a line, or thin but
   /// too narrow for λ₀ ≤ max_flatness·λ₁) is grown over the map points within this radius (0 or
   /// ≤ voxel_m: off): from the plane through the line that most points around lie on, points
