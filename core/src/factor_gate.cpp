@@ -258,6 +258,20 @@ GateDecision FactorGate::submit(const GateInput& in) {
   return d;
 }
 
+void FactorGate::refuseLast(const std::string& source, const std::string& reason) {
+  auto it = std::find_if(log_.rbegin(), log_.rend(), [&](const GateRecord& r) { return r.source == source; });
+  if (it == log_.rend())
+    throw std::logic_error("FactorGate::refuseLast: no decision on '" + source + "' yet");
+  SourceState& st = state_[source];
+  st.distrusted = true;
+  st.healthy_streak = 0;
+  it->outcome = GateOutcome::kReject;
+  it->health = Health::kFailed;
+  it->directions_kept = 0;
+  it->withheld.clear();
+  it->reason = "health: " + toString(Health::kFailed) + " (" + reason + ")";
+}
+
 namespace {
 void writeNumber(std::ostream& os, double v) {
   if (std::isnan(v)) return;

@@ -417,6 +417,26 @@ TEST_CASE("Decisions on health verdicts", "[gate]") {
   CHECK_THROWS_AS(tolerant.submit(in), InputError);
 }
 
+TEST_CASE("refuseLast turns the last decision on a source into a failed verdict", "[gate]") {
+  FactorGate gate;
+  CHECK_THROWS_AS(gate.refuseLast("lidar", "moved"), std::logic_error);
+  const GateDecision partial = gate.submit(lidarBatch(1, reportWithCondition(1e4)));
+  REQUIRE(partial.outcome == GateOutcome::kPartial);
+  gate.submit(lidarBatch(1, reportWithCondition(10.0), "cam0"));
+  gate.refuseLast("lidar", "moved too far");
+  const GateRecord& r = gate.log().at(0);
+  CHECK(r.outcome == GateOutcome::kReject);
+  CHECK(r.health == Health::kFailed);
+  CHECK(r.directions_kept == 0);
+  CHECK(r.withheld.empty());
+  CHECK_THAT(r.reason, Catch::Contains("moved too far"));
+  CHECK(gate.log().at(1).outcome == GateOutcome::kAccept);  // the other source's decision stands
+  // As after a failed verdict, the source recovers after min_dwell healthy ones.
+  GateInput next = lidarBatch(2, reportWithCondition(10.0));
+  next.health = Health::kHealthy;
+  CHECK(gate.submit(next).outcome == GateOutcome::kReject);
+}
+
 TEST_CASE("Rejection: no usable subspace, too little information, partial acceptance off", "[gate]") {
   FactorGate gate;
   DegeneracyParams p;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <iostream>
+#include <optional>
 
 #include <strata/frontends/datasets/simulator.hpp>
 #include <strata/frontends/datasets/trajectory_eval.hpp>
@@ -25,6 +26,9 @@ datasets::EurocDataset simulate(const std::string& scenario, double duration_s, 
 struct Run {
   datasets::DriftFromStart errors;  // the first estimated pose put on the truth, no fit (as vlio_run)
   int gated = 0, accepted = 0, partial = 0, vertical_withheld = 0, failed = 0, states = 0;
+  /// Failed registrations that threw, or whose correction from the prediction exceeds the bounds
+  /// even without its part along the world vertical (the shaft's free direction).
+  int failed_off_vertical = 0;
 };
 Run run(const datasets::EurocDataset& data, const std::string& root, EstimatorParams params) {
   params.on_message = [](const std::string&) {};
@@ -34,23 +38,33 @@ Run run(const datasets::EurocDataset& data, const std::string& root, EstimatorPa
   Run r;
   r.errors = datasets::driftFromStart(datasets::toTrajectory(data.ground_truth.states), est.trajectory());
   r.states = est.numStates();
+  const auto& traj = est.trajectory();
+  const auto upInBody = [&](std::int64_t t_ns) -> std::optional<Vector3> {
+    auto it = std::lower_bound(traj.begin(), traj.end(), t_ns,
+                               [](const datasets::StampedPose& p, std::int64_t t) { return p.t_ns < t; });
+    if (it == traj.end()) return std::nullopt;
+    return it->T_W_B.rotation().inverse() * Vector3::UnitZ();
+  };
   for (const LidarRecord& l : est.lidarLog()) {
     if (!l.gated) continue;
     ++r.gated;
     r.accepted += l.outcome == GateOutcome::kAccept;
     r.partial += l.outcome == GateOutcome::kPartial;
     r.failed += !l.registered;
+    if (l.registered) continue;
+    const std::optional<Vector3> up = upInBody(l.t_ns);
+    const Vector3 rho = l.correction.tail<3>();
+    const Vector3 horizontal = up ? Vector3(rho - rho.dot(*up) * *up) : rho;
+    r.failed_off_vertical += l.correction.isZero() || horizontal.norm() > params.lidar.max_correction_m ||
+                             l.correction.head<3>().norm() > params.lidar.max_correction_rad;
   }
   // A withheld direction is "the vertical" when its translation part is within 25° of world z in
   // the body frame of the state (the gate logs body-frame tangent directions).
-  const auto& traj = est.trajectory();
   for (const GateRecord& g : est.gate().log()) {
     for (const Vector6& u : g.withheld) {
-      auto it = std::lower_bound(traj.begin(), traj.end(), g.stamp_ns,
-                                 [](const datasets::StampedPose& p, std::int64_t t) { return p.t_ns < t; });
-      if (it == traj.end() || u.tail<3>().norm() < 0.9) continue;
-      const Vector3 up_B = it->T_W_B.rotation().inverse() * Vector3::UnitZ();
-      if (std::abs(up_B.dot(u.tail<3>().normalized())) > std::cos(25.0 * M_PI / 180.0)) {
+      const std::optional<Vector3> up_B = upInBody(g.stamp_ns);
+      if (!up_B || u.tail<3>().norm() < 0.9) continue;
+      if (std::abs(up_B->dot(u.tail<3>().normalized())) > std::cos(25.0 * M_PI / 180.0)) {
         ++r.vertical_withheld;
         break;
       }
@@ -62,8 +76,9 @@ Run run(const datasets::EurocDataset& data, const std::string& root, EstimatorPa
 void print(const std::string& what, const Run& r) {
   std::cout << what << ": states " << r.states << ", sweeps gated " << r.gated << " (accepted " << r.accepted
             << ", partial " << r.partial << ", vertical withheld " << r.vertical_withheld << ", failed "
-            << r.failed << "), max horizontal error " << r.errors.max_horizontal_m << " m, max vertical "
-            << r.errors.max_vertical_m << " m\n";
+            << r.failed << ", " << r.failed_off_vertical
+            << " of them off the vertical), max horizontal error " << r.errors.max_horizontal_m
+            << " m, max vertical " << r.errors.max_vertical_m << " m\n";
 }
 }  // namespace
 
@@ -87,18 +102,29 @@ TEST_CASE("LIO tracks a simulated room within the LiDAR's range noise, where the
   CHECK(dead.errors.max_horizontal_m > tolerance);  // without the LiDAR the same run cannot pass
 }
 
-TEST_CASE("in a simulated 2.5 m elevator shaft every sweep registers, with the gate on and off",
-          "[sanitizer_slow]") {
+// With the gate off every registration enters whole, its slide along the free vertical included:
+// the height runs away (base bdfc439: 45.6 m in these 15 s, with no sweep refused, since each
+// slide stayed under max_correction_m). Whether one sweep's slide exceeds the bound is chance
+// (the map's noise); that the registrations hold what the shaft constrains is not.
+TEST_CASE(
+    "in a simulated 2.5 m elevator shaft every sweep registers with the gate on; ungated, "
+    "the height runs away",
+    "[sanitizer_slow]") {
   std::string root;
   const datasets::EurocDataset data = simulate("elevator_shaft", 15.0, root);
-  const Run gated = run(data, root, datasetParams(data, root));
-  EstimatorParams off = datasetParams(data, root);
+  const EstimatorParams on = datasetParams(data, root);
+  const Run gated = run(data, root, on);
+  EstimatorParams off = on;
   off.gate_enabled = false;
   const Run ungated = run(data, root, off);
   print("shaft, gate on", gated);
   print("shaft, gate off", ungated);
-  CHECK(gated.failed == 0);    // the 2.5 m shaft registers (adaptive sweep voxel)
-  CHECK(ungated.failed == 0);  // with the gate off every sweep registers and enters whole
+  CHECK(gated.failed == 0);  // the 2.5 m shaft registers (adaptive sweep voxel)
+  CHECK(ungated.failed_off_vertical == 0);
+  // Beyond what the IMU alone allows over the flight (3σ; the gated bound of the next case).
+  const double t = 15.0, sa = on.imu.accel_noise_density, sba = on.imu.accel_random_walk;
+  const double sigma_z = std::sqrt(sa * sa * t * t * t / 3.0 + sba * sba * std::pow(t, 5) / 20.0);
+  CHECK(ungated.errors.max_vertical_m > 3.0 * sigma_z);
 }
 
 // The gate's localizability signal (X-ICP, relative to the sweep) sees what the eigen-analysis

@@ -80,7 +80,7 @@ TEST_CASE("shaft: the gate withholds the vertical on at least 80 % of the decisi
 // The ±15° beams meet floor and ceiling only as rings 1–2 m apart, each a line to a 0.5 m plane
 // fit: the estimator's map grows such fits over 1 m (lidar.map_sparse_plane_radius_m), or the
 // vertical looks free (14 % of these decisions without growth).
-TEST_CASE("room: at most 10 % of the decisions withhold anything", "[gate][confusion]") {
+TEST_CASE("room: at most 10 % of the decisions withhold anything", "[gate][confusion][sanitizer_slow]") {
   const Flight f = fly("room", 10.0);
   const Confusion& d = f.score.decisions;
   REQUIRE(d.positives() == 0);  // nothing is free in the room

@@ -30,7 +30,7 @@ lidar:
   min_correspondences: 20     # fewer: the registration fails (the sweep is rejected)
   min_aligned_fraction: 0.005 # X-ICP: a direction with less of the inlier weight within 45 deg is not localizable
   restart_map_after_failures: 10  # consecutive failures before the map restarts at the estimate
-  max_correction_m: 1.0       # a registration farther from the IMU prediction is refused
+  max_correction_m: 1.0       # a registration farther from the IMU prediction (in the directions kept) is refused
   max_correction_rad: 0.2
   map_relative: false         # registrations relative to the pose that last extended the map (covariance grows like odometry; nees-report.md)
 

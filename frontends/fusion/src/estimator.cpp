@@ -1,3 +1,4 @@
+#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -37,6 +38,18 @@ FixedLagSmootherParams smootherParams(const EstimatorParams& p) {
   // 15 s test_estimator_sim shaft, against 0.08 m): LM's damping from lambda_initial holds it.
   s.warm_start_damping = false;
   return s;
+}
+
+// x minus its orthogonal projection onto span(dirs): the smallest member of x + span(dirs).
+Vector6 withoutSpan(const Vector6& x, const std::vector<Vector6>& dirs) {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> U(6, static_cast<Eigen::Index>(dirs.size()));
+  for (std::size_t i = 0; i < dirs.size(); ++i) U.col(static_cast<Eigen::Index>(i)) = dirs[i];
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, Eigen::Dynamic>> svd(U, Eigen::ComputeThinU);
+  Vector6 out = x;
+  for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i)
+    if (svd.singularValues()(i) > 1e-9 * svd.singularValues()(0))
+      out -= svd.matrixU().col(i) * svd.matrixU().col(i).dot(x);
+  return out;
 }
 }  // namespace
 
@@ -390,21 +403,29 @@ FactorGraph Estimator::gateRegistration(const lidar::PointCloud& source, const P
     in.pose = reg.T_map_source * lp.T_B_L.inverse();
     lidar::addInlierLocalizability(*in.degeneracy, source, reg, lp.T_B_L, in.pose->rotation(),
                                    lp.min_aligned_fraction);
-    // The correction from the prediction: a registration that jumps far beyond what the IMU can
-    // have drifted in one sweep has converged elsewhere.
-    const Vector6 c = (T_W_B_pred.inverse() * *in.pose).log();
-    if (c.head<3>().norm() > lp.max_correction_rad || c.tail<3>().norm() > lp.max_correction_m) {
-      in.health = Health::kFailed;
-      rec.note = "registration moved " + std::to_string(c.tail<3>().norm()) + " m / " +
-                 std::to_string(c.head<3>().norm()) + " rad from the prediction";
-      rec.registered = false;
-    }
+    rec.correction = (T_W_B_pred.inverse() * *in.pose).log();
   } catch (const std::runtime_error& e) {
     in.health = Health::kFailed;
     rec.note = e.what();
   }
   GateDecision d = gate_.submit(in);
   rec.gated = true;
+  // A registration that jumps far beyond what the IMU can have drifted in one sweep has converged
+  // elsewhere, measured in what enters the graph: all six directions with the gate off, the kept
+  // ones of a partial factor. Along a withheld direction a degenerate registration slides freely
+  // (a shaft's vertical), and that slide carries nothing into the graph: a partial factor sees the
+  // correction only up to span(U) of the withheld U, so its smallest representative is measured.
+  const bool partial = params_.gate_enabled && d.outcome == GateOutcome::kPartial;
+  const Vector6 c = partial ? withoutSpan(rec.correction, d.record.withheld) : rec.correction;
+  if (rec.registered &&
+      (c.head<3>().norm() > lp.max_correction_rad || c.tail<3>().norm() > lp.max_correction_m)) {
+    rec.note = "registration moved " + std::to_string(c.tail<3>().norm()) + " m / " +
+               std::to_string(c.head<3>().norm()) + " rad from the prediction in the kept directions";
+    rec.registered = false;
+    gate_.refuseLast(in.source, "registration moved too far from the prediction");
+    d.outcome = GateOutcome::kReject;
+    d.factors.clear();
+  }
   FactorGraph factors;
   if (!params_.gate_enabled) {
     rec.outcome = rec.registered ? GateOutcome::kAccept : GateOutcome::kReject;

@@ -157,6 +157,14 @@ class FactorGate {
   /// touches another variable than `key`.
   GateDecision submit(const GateInput& input);
 
+  /// Turns the last decision on `source` into a failed verdict, as if the batch had carried one:
+  /// for a frontend that can judge a batch only after the gate chose its kept directions (the
+  /// estimator refuses a registration whose kept directions moved implausibly far from the
+  /// prediction). The record becomes a rejection (health failed, nothing withheld or kept, `reason`
+  /// appended); the hysteresis the batch's information advanced stays. Its factors are the
+  /// caller's to drop. Throws std::logic_error when the source has no decision.
+  void refuseLast(const std::string& source, const std::string& reason);
+
   const std::vector<GateRecord>& log() const { return log_; }
   const GatePolicy& policy() const { return policy_; }
   /// Forgets the hysteresis state of one source (e.g. after the estimator reset it).

@@ -98,7 +98,9 @@ struct LidarSourceParams {
   /// and restarted from the sweep at the estimated pose (the old map no longer overlaps).
   int restart_map_after_failures = 10;
   /// A registration that ends farther than this from the IMU prediction is refused (it converged
-  /// elsewhere: one sweep of IMU drift is centimetres).
+  /// elsewhere: one sweep of IMU drift is centimetres). Measured in the directions that enter the
+  /// graph: all six with the gate off, the kept ones of a partial factor (along a withheld one a
+  /// degenerate registration slides freely, a shaft's vertical by metres, and enters nothing).
   double max_correction_m = 1.0;
   double max_correction_rad = 0.2;
   /// true: a registration enters relative to the anchor, the newest state whose sweep extended
@@ -173,6 +175,9 @@ struct LidarRecord {
   int withheld = 0;  ///< directions the gate withheld (0 unless partial)
   double registration_ms = 0.0, update_ms = 0.0;
   std::string note;  ///< why there is no factor, when there is none
+  /// The registration's pose relative to the prediction, log(T_pred⁻¹·T_registered) in the body
+  /// tangent [ω; ρ] (zero when registration threw); LidarSourceParams::max_correction_m bounds it.
+  Vector6 correction = Vector6::Zero();
 };
 
 class Estimator {
