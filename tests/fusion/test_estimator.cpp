@@ -284,3 +284,59 @@ TEST_CASE("the visual section: the documented defaults are the code's, and bad v
   EstimatorParams q;
   CHECK_THROWS_WITH(applyConfig(range, q), Catch::Contains(range + ":2"));
 }
+
+TEST_CASE("estimatorMotion follows the states up to the newest and their last twist beyond it") {
+  Recorder rec;
+  Estimator est(testParams(rec));
+  CHECK(!estimatorMotion(est));  // nothing to follow before initialisation
+  EstimatorState s = restingState(kT0);
+  s.nav.velocity = Vector3(1.0, 0.0, 0.0);  // gliding along x at 1 m/s, the IMU measuring gravity alone
+  est.initialize(s);
+  std::mt19937 rng(1);
+  int next = 1;
+  auto imuUntil = [&](std::int64_t t) {
+    for (; kT0 + next * kImuPeriod <= t; ++next)
+      est.addImu(restingSample(kT0 + next * kImuPeriod, SO3(), ImuBias::Zero(), rng, 0.0));
+  };
+  CHECK((estimatorMotion(est)(kT0 + 200'000'000).translation() - s.nav.pose.translation()).norm() < 1e-12);
+  imuUntil(kT0 + 800'000'000);  // an IMU-only state at 0.5 s (max_state_interval_s)
+  REQUIRE(est.numStates() == 2);
+  const lidar::PoseAtTime f = estimatorMotion(est);
+  CHECK((f(kT0 + 250'000'000).translation() - Vector3(0.25, 0, 0)).norm() < 1e-3);  // between the states
+  CHECK((f(kT0 + 700'000'000).translation() - Vector3(0.70, 0, 0)).norm() < 1e-3);  // on past the newest
+  CHECK(f(kT0 - 1).translation().norm() < 1e-12);                                   // held before the first
+}
+
+TEST_CASE("a sweep moved to an image's time puts every point where the LiDAR sees it from there") {
+  // The body moves at 2 m/s while turning at 0.5 rad/s; the LiDAR (offset and rotated on the body)
+  // fires at fixed world points over 0.1 s. Seen from the LiDAR at the image's time, each point is
+  // T_W_L(t)⁻¹·P_W; the sweep as taken is off by the motion since each point fired.
+  const std::int64_t t0 = kT0;
+  const lidar::PoseAtTime T_W_B = [&](std::int64_t t) {
+    const double dt = 1e-9 * static_cast<double>(t - t0);
+    return SE3(SO3::exp(Vector3(0, 0, 0.5 * dt)), Vector3(2.0 * dt, 0.1 * dt, 1.5));
+  };
+  const SE3 T_B_L(SO3::exp(Vector3(0.02, -0.03, 0.1)), Vector3(0.05, 0.0, 0.12));
+  datasets::LidarScan scan;
+  scan.t_ns = t0;
+  scan.end_offset_ns = 100'000'000;
+  std::vector<Vector3> world;
+  for (int i = 0; i < 360; ++i) {
+    const double az = 2.0 * M_PI * i / 360.0;
+    world.emplace_back(4.0 * std::cos(az), 3.0 * std::sin(az), 1.5 + 0.5 * std::sin(3.0 * az));
+    const std::uint32_t offset = static_cast<std::uint32_t>(100'000'000LL * i / 360);
+    scan.t_offset_ns.push_back(offset);
+    scan.points.push_back((T_W_B(t0 + offset) * T_B_L).inverse() * world.back());
+  }
+  const std::int64_t t_image = t0 + 66'666'667;
+  const datasets::PointCloud moved = sweepAtTime(scan, T_B_L, T_W_B, t_image);
+  REQUIRE(moved.size() == world.size());
+  const SE3 T_L_W = (T_W_B(t_image) * T_B_L).inverse();
+  double worst = 0.0, as_taken = 0.0;
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    worst = std::max(worst, (moved[i] - T_L_W * world[i]).norm());
+    as_taken = std::max(as_taken, (scan.points[i] - T_L_W * world[i]).norm());
+  }
+  CHECK(worst < 1e-9);
+  CHECK(as_taken > 0.1);  // the error the sweep as taken would put into the depth
+}

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 
 #include <opencv2/imgcodecs.hpp>
@@ -30,18 +31,57 @@ ImageFrontend::ImageFrontend(const visual::Camera& camera, const SE3& T_B_C,
       tracker_(camera, params.tracker),
       depth_(camera, params.depth) {}
 
-void ImageFrontend::setSweep(const std::vector<Vector3>& points_L, std::int64_t t_end_ns, const SE3& T_B_L) {
-  depth_.setCloud(points_L, T_B_C_.inverse() * T_B_L);
-  sweep_end_ns_ = t_end_ns;
+lidar::PoseAtTime estimatorMotion(const Estimator& estimator) {
+  const datasets::Trajectory& past = estimator.trajectory();
+  if (past.empty()) return {};
+  Vector6 twist = Vector6::Zero();  // per second, body frame (right perturbation)
+  if (past.size() >= 2) {
+    const datasets::StampedPose& a = past[past.size() - 2];
+    const datasets::StampedPose& b = past.back();
+    if (b.t_ns > a.t_ns)
+      twist = lidar::constantVelocityTwist(a.T_W_B, b.T_W_B, 1e-9 * static_cast<double>(b.t_ns - a.t_ns));
+  }
+  return [&past, twist](std::int64_t t) {
+    if (t >= past.back().t_ns)
+      return past.back().T_W_B * SE3::exp(1e-9 * static_cast<double>(t - past.back().t_ns) * twist);
+    auto it = std::upper_bound(past.begin(), past.end(), t,
+                               [](std::int64_t v, const datasets::StampedPose& s) { return v < s.t_ns; });
+    if (it == past.begin()) return past.front().T_W_B;
+    const datasets::StampedPose& a = *(it - 1);
+    return interpolate(a.T_W_B, it->T_W_B,
+                       static_cast<double>(t - a.t_ns) / static_cast<double>(it->t_ns - a.t_ns));
+  };
 }
 
-VisualFrame ImageFrontend::process(const cv::Mat& grey, std::int64_t t_ns) {
+datasets::PointCloud sweepAtTime(const datasets::LidarScan& scan, const SE3& T_B_L,
+                                 const lidar::PoseAtTime& T_W_B_at, std::int64_t t_ns) {
+  datasets::PointCloud p = lidar::deskew(scan, [&](std::int64_t t) { return T_W_B_at(t) * T_B_L; });
+  const std::int64_t t_end = scan.t_ns + scan.endOffsetNs();
+  const SE3 T_t_end = T_B_L.inverse() * T_W_B_at(t_ns).inverse() * T_W_B_at(t_end) * T_B_L;
+  for (Vector3& q : p) q = T_t_end * q;
+  return p;
+}
+
+void ImageFrontend::setSweep(const datasets::LidarScan& scan, const SE3& T_B_L) {
+  sweep_ = scan;
+  T_B_L_ = T_B_L;
+  depth_.setCloud(sweep_.points, T_B_C_.inverse() * T_B_L);
+  sweep_end_ns_ = scan.t_ns + scan.endOffsetNs();
+  cloud_ns_ = -1;
+}
+
+VisualFrame ImageFrontend::process(const cv::Mat& grey, std::int64_t t_ns,
+                                   const lidar::PoseAtTime& T_W_B_at) {
   const auto t0 = std::chrono::steady_clock::now();
   const visual::FrameTracks& tracks = tracker_.track(grey, t_ns, grey);
   const visual::ImageQuality quality = visual::measureImageQuality(grey, tracker_.validMask());
   const visual::VisualHealth h = visual::assessHealth(tracks, camera_, &quality, {}, params_.health);
   const bool depth = sweep_end_ns_ >= 0 && params_.max_depth_age_s >= 0.0 &&
                      std::abs(1e-9 * static_cast<double>(t_ns - sweep_end_ns_)) <= params_.max_depth_age_s;
+  if (depth && T_W_B_at && sweep_.hasTimes() && cloud_ns_ != t_ns) {
+    depth_.setCloud(sweepAtTime(sweep_, T_B_L_, T_W_B_at, t_ns), T_B_C_.inverse() * T_B_L_);
+    cloud_ns_ = t_ns;
+  }
   VisualFrame f;
   f.t_ns = t_ns;
   f.health = toHealth(h.status);
@@ -94,7 +134,7 @@ FeedResult feedDatasetWithImages(const datasets::EurocDataset& data, const std::
       const std::int64_t t_end = scan.t_ns + scan.endOffsetNs();
       pushImuUntil(t_end);
       last_fed = std::max(last_fed, t_end);
-      if (frontend) timed([&] { frontend->setSweep(scan.points, t_end, T_B_L); });
+      if (frontend) timed([&] { frontend->setSweep(scan, T_B_L); });
       withFile(ref.scan_path, [&] { timed([&] { estimator.addLidarScan(std::move(scan)); }); });
       ++r.sweeps;
     } else {
@@ -103,8 +143,10 @@ FeedResult feedDatasetWithImages(const datasets::EurocDataset& data, const std::
       if (grey.empty()) throw InputError("cannot read the image, " + cf.image_path);
       pushImuUntil(cf.t_ns);
       last_fed = std::max(last_fed, cf.t_ns);
-      withFile(cf.image_path,
-               [&] { timed([&] { estimator.addVisualFrame(frontend->process(grey, cf.t_ns)); }); });
+      withFile(cf.image_path, [&] {
+        timed(
+            [&] { estimator.addVisualFrame(frontend->process(grey, cf.t_ns, estimatorMotion(estimator))); });
+      });
     }
     if (options.feed.after_sweep) options.feed.after_sweep(++done);
   }

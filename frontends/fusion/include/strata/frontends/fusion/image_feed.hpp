@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include <strata/frontends/fusion/dataset_feed.hpp>
+#include <strata/frontends/lidar/deskew.hpp>
 #include <strata/frontends/visual/feature_tracker.hpp>
 #include <strata/frontends/visual/lidar_depth.hpp>
 #include <strata/frontends/visual/visual_health.hpp>
@@ -25,14 +26,31 @@ struct ImageFrontendParams {
   double max_depth_age_s = 0.05;
 };
 
+/// The sweep's points in the LiDAR frame at t_ns (an image's time): each point moved through the
+/// world with the body pose at its own time, p = T_W_L(t)⁻¹·T_W_L(τ)·p_τ (lidar::deskew to the
+/// sweep's end, then the motion from the end to t). A sweep used as it was taken puts each point
+/// where the LiDAR was when it fired: at 1.8 m/s, up to 18 cm along the motion over a 0.1 s sweep,
+/// one side of the image too far and the other too near, which scales and skews the visual motion.
+datasets::PointCloud sweepAtTime(const datasets::LidarScan& scan, const SE3& T_B_L,
+                                 const lidar::PoseAtTime& T_W_B_at, std::int64_t t_ns);
+
+/// The body's motion as the estimator has it, T_W_B(t): geodesic interpolation between its states
+/// up to the newest; beyond it (a sweep still being taken, an image before its state exists) the
+/// twist of the last two states held constant (LOAM's model: at 1 m/s² and 0.1 s, 5 mm). Refers to
+/// the estimator's trajectory: valid until the next measurement is added. Empty before it has a
+/// state.
+lidar::PoseAtTime estimatorMotion(const Estimator& estimator);
+
 class ImageFrontend {
  public:
   ImageFrontend(const visual::Camera& camera, const SE3& T_B_C, const ImageFrontendParams& params = {});
   /// Tracks one grey image (CV_8U) taken at t_ns: the features (track id, pixel, LiDAR range when
-  /// the newest sweep gives one) and the health verdict of the raw image.
-  VisualFrame process(const cv::Mat& grey, std::int64_t t_ns);
-  /// The sweep's points (LiDAR frame) and end time, for the depth of the following images.
-  void setSweep(const std::vector<Vector3>& points_L, std::int64_t t_end_ns, const SE3& T_B_L);
+  /// the newest sweep gives one) and the health verdict of the raw image. With `T_W_B_at` (the
+  /// body's motion, e.g. estimatorMotion()) the sweep is moved to the image's time first
+  /// (sweepAtTime); without, it is used as it was taken.
+  VisualFrame process(const cv::Mat& grey, std::int64_t t_ns, const lidar::PoseAtTime& T_W_B_at = {});
+  /// The sweep (LiDAR frame, per-point times) for the depth of the following images.
+  void setSweep(const datasets::LidarScan& scan, const SE3& T_B_L);
   const visual::FeatureTracker& tracker() const { return tracker_; }
   double lastMs() const { return last_ms_; }
 
@@ -42,7 +60,10 @@ class ImageFrontend {
   ImageFrontendParams params_;
   visual::FeatureTracker tracker_;
   visual::LidarDepth depth_;
+  datasets::LidarScan sweep_;
+  SE3 T_B_L_;
   std::int64_t sweep_end_ns_ = -1;
+  std::int64_t cloud_ns_ = -1;  // the time depth_'s cloud refers to (-1: the sweep as taken)
   double last_ms_ = 0.0;
 };
 
