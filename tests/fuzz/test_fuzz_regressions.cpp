@@ -116,6 +116,10 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
                   columns,
               read)
           .find("header line") != std::string::npos);
+  // fuzz_pcd: PCL skips empty lines after DATA and read the payload's "DATA3" as the header's
+  // DATA line without its value (std::out_of_range): such a payload is refused too.
+  CHECK(refusal("empty_line.pcd", head + "DATA binary\n\nDATA3\n" + std::string(24, 'a'), read)
+            .find("binary data starts with a header line") != std::string::npos);
   // fuzz_pcd: a header line holding non-text bytes (and a VIEWPOINT running into POINTS) made PCL
   // dereference a null pointer under ASan.
   const std::string garbled(

@@ -267,10 +267,11 @@ void checkPcdHeader(const std::string& path) {
     throwInput("POINTS is not WIDTH x HEIGHT", where);
   const std::string data = need("DATA")[0];
   // PCL went on parsing a binary payload that starts like a header line (COLUMNS…) and crashed
-  // (fuzz_pcd): such a payload is refused.
+  // (fuzz_pcd), also after empty lines, which it skips: such a payload is refused.
   if (data != "ascii") {
     std::string next;
-    std::getline(in, next);
+    while (std::getline(in, next) && next.empty()) {
+    }
     const std::vector<std::string> f = splitFields(next.substr(0, 64), false);
     for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT",
                             "POINTS", "DATA"})
@@ -338,24 +339,32 @@ LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
     return scan;
   }
   pcl::PCLPointCloud2 cloud;
-  int rc;
-  if (ext == ".pcd") {
-    checkPcdHeader(path);
-    pcl::PCDReader reader;
-    // PCL 1.13 dereferences a header without FIELDS (an empty or cut-off file): refuse it first.
-    Eigen::Vector4f origin;
-    Eigen::Quaternionf orientation;
-    int version = 0, data_type = 0;
-    unsigned int data_idx = 0;
-    if (reader.readHeader(path, cloud, origin, orientation, version, data_type, data_idx) < 0 ||
-        cloud.fields.empty())
-      throwInput("PCD header incomplete (empty or cut-off file: no FIELDS / DATA)", path);
-    rc = reader.read(path, cloud);
-  } else if (ext == ".ply") {
-    pcl::PLYReader reader;
-    rc = reader.read(path, cloud);
-  } else {
-    throwInput("unknown scan extension '" + ext + "' (want .pcd, .ply or .bin)", path);
+  int rc = -1;
+  // PCL's readers also throw standard exceptions on malformed files (std::out_of_range on a header
+  // line without its value, fuzz_pcd): those refuse the file, like a negative return.
+  try {
+    if (ext == ".pcd") {
+      checkPcdHeader(path);
+      pcl::PCDReader reader;
+      // PCL 1.13 dereferences a header without FIELDS (an empty or cut-off file): refuse it first.
+      Eigen::Vector4f origin;
+      Eigen::Quaternionf orientation;
+      int version = 0, data_type = 0;
+      unsigned int data_idx = 0;
+      if (reader.readHeader(path, cloud, origin, orientation, version, data_type, data_idx) < 0 ||
+          cloud.fields.empty())
+        throwInput("PCD header incomplete (empty or cut-off file: no FIELDS / DATA)", path);
+      rc = reader.read(path, cloud);
+    } else if (ext == ".ply") {
+      pcl::PLYReader reader;
+      rc = reader.read(path, cloud);
+    } else {
+      throwInput("unknown scan extension '" + ext + "' (want .pcd, .ply or .bin)", path);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throwInput(std::string("PCL could not parse the scan (") + e.what() + ")", path);
   }
   if (rc < 0) throwInput("PCL could not parse the scan", path);
   return fromCloud2(cloud, stamp_ns, path);
