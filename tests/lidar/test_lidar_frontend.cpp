@@ -298,3 +298,56 @@ TEST_CASE(
   CHECK(registered == after_first);
   CHECK(vertical >= 0.9 * after_first);
 }
+
+// The plane cache refits a map point's plane only when a new point comes within its k-th
+// neighbour (VoxelMap::insert): a map queried between insertions must hold exactly the planes of
+// a map that received the same points and was queried only at the end.
+TEST_CASE("VoxelMap plane cache: planes queried between insertions equal those fitted afresh", "[lidar]") {
+  VoxelMapParams p;
+  p.voxel_m = 0.5;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 3.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  // A floor and a wall meeting at x = 0; the second batch fills in the same surfaces (some points
+  // land among a fit's neighbours, most beyond them) and adds clutter near the corner.
+  const auto surfaces = [&](int n) {
+    PointCloud pts;
+    for (int i = 0; i < n; ++i) {
+      pts.emplace_back(u(rng), u(rng), noise(rng));
+      pts.emplace_back(noise(rng), u(rng), u(rng));
+    }
+    return pts;
+  };
+  const PointCloud first = surfaces(1500);
+  PointCloud second = surfaces(1500);
+  for (int i = 0; i < 200; ++i) second.emplace_back(0.3 * u(rng), u(rng), 0.3 * u(rng));
+  VoxelMap queried(p), fresh(p);
+  const auto planes = [](const VoxelMap& map, const PointCloud& pts) {
+    std::vector<MapPlane> out;
+    for (const auto& q : pts) {
+      const auto ref = map.nearest(q, 1e-6);
+      if (ref.found() && ref.squared_distance == 0.0) out.push_back(map.plane(ref));
+    }
+    return out;
+  };
+  queried.insert(first);
+  const std::vector<MapPlane> before = planes(queried, first);
+  queried.insert(second);
+  fresh.insert(first);
+  fresh.insert(second);
+  PointCloud all = first;
+  all.insert(all.end(), second.begin(), second.end());
+  const std::vector<MapPlane> a = planes(queried, all), b = planes(fresh, all);
+  REQUIRE(a.size() == b.size());
+  REQUIRE(a.size() > before.size());
+  int changed = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    REQUIRE(a[i].valid == b[i].valid);
+    CHECK(a[i].plane.normal.isApprox(b[i].plane.normal, 1e-12));
+    CHECK(a[i].plane.offset == Approx(b[i].plane.offset).margin(1e-12));
+    if (i < before.size())
+      changed += before[i].valid != a[i].valid || !before[i].plane.normal.isApprox(a[i].plane.normal, 1e-12);
+  }
+  INFO(changed << " of " << before.size() << " planes changed by the second batch");
+  CHECK(changed > 0);
+}

@@ -1,6 +1,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -93,9 +94,27 @@ void VoxelMap::invalidatePlanesAround(const Eigen::Vector3i& c) {
       }
 }
 
+// A cached fit changes only when a new point joins its neighbours: for a fine fit, a point
+// within its k-th neighbour's distance (within voxel_m while it has fewer than k); refit_r2 is
+// infinite for a grown fit, so any arrival in the 27 voxels refits it. Exact for fine fits, and
+// most arrivals in a revisited place (beyond the k-th neighbour of the points already there)
+// now refit nothing. Trade: one distance test per cached plane in the 27 voxels per new point.
+void VoxelMap::invalidatePlanesReaching(const Eigen::Vector3d& p) {
+  const Eigen::Vector3i c = coordOf(p);
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int s = find(c + Eigen::Vector3i(dx, dy, dz));
+        if (s < 0) continue;
+        Voxel& v = voxels_[s];
+        for (std::size_t i = 0; i < v.points.size(); ++i)
+          if (v.plane_state[i] && (v.points[i] - p).squaredNorm() <= v.refit_r2[i]) v.plane_state[i] = 0;
+      }
+}
+
 void VoxelMap::insert(const PointCloud& points_map) {
   const double min_d2 = params_.min_point_distance_m * params_.min_point_distance_m;
-  std::vector<int> touched;
+  std::vector<Eigen::Vector3d> added;
   for (const Eigen::Vector3d& p : points_map) {
     if (!p.allFinite()) continue;
     const int s = findOrCreate(coordOf(p));
@@ -108,15 +127,13 @@ void VoxelMap::insert(const PointCloud& points_map) {
         break;
       }
     if (too_close) continue;
-    if (v.points.empty() || touched.empty() || touched.back() != s) touched.push_back(s);
+    if (any_plane_) added.push_back(p);
     v.points.push_back(p);
     v.planes.emplace_back();
     v.plane_state.push_back(0);
+    v.refit_r2.push_back(0.0);
   }
-  std::sort(touched.begin(), touched.end());
-  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-  if (any_plane_)
-    for (int s : touched) invalidatePlanesAround(voxels_[s].coord);
+  for (const Eigen::Vector3d& p : added) invalidatePlanesReaching(p);
 }
 
 void VoxelMap::removeFar(const Eigen::Vector3d& center) {
@@ -193,7 +210,7 @@ VoxelMap::PointRef VoxelMap::nearest(const Eigen::Vector3d& query, double max_di
 const MapPlane& VoxelMap::plane(const PointRef& ref) const {
   const Voxel& v = voxels_[ref.voxel];
   if (!v.plane_state[ref.index]) {
-    v.planes[ref.index] = fitPlane(v.points[ref.index]);
+    v.planes[ref.index] = fitPlane(v.points[ref.index], v.refit_r2[ref.index]);
     v.plane_state[ref.index] = 1;
     any_plane_ = true;
   }
@@ -294,7 +311,7 @@ void VoxelMap::gatherWithin(const Eigen::Vector3d& center, double radius,
       }
 }
 
-MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
+MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center, double& refit_r2) const {
   MapPlane out;
   // 1. The k nearest within voxel_m (the 27 voxels around), kept sorted in a small buffer.
   const int k = params_.plane_neighbors;
@@ -321,11 +338,13 @@ MapPlane VoxelMap::fitPlane(const Eigen::Vector3d& center) const {
   Neighbours nn;
   nn.reserve(nearest.size());
   for (const auto& e : nearest) nn.push_back(e.second);
+  refit_r2 = static_cast<int>(nearest.size()) == k ? nearest.back().first : r2;
   const Fit fine = fitNeighbours(nn, params_, out.plane);
   if (fine == Fit::kPlane || fine == Fit::kThick || !(params_.sparse_plane_radius_m > params_.voxel_m)) {
     out.valid = fine == Fit::kPlane;
     return out;
   }
+  refit_r2 = std::numeric_limits<double>::infinity();
   // 2. Sparse or narrow: grow the patch over sparse_plane_radius_m. Start from the narrow fit's
   // plane, or for a line (a ring arc, whose normal is arbitrary about it) from the plane through
   // it that holds most points around; keep the points within plane_max_distance_m of the current

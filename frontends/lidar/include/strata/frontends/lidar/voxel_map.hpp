@@ -7,7 +7,7 @@
 // Correspondences: the nearest map point within a radius (searching the 27 voxels around the
 // query, so exact up to voxel_m), and the plane through the k nearest map points of that point
 // (through all within sparse_plane_radius_m where those are too sparse), cached per map point and
-// invalidated when points arrive in its neighbourhood.
+// refitted when a new point would join its k nearest (grown fits: when one arrives within a voxel).
 #pragma once
 
 #include <Eigen/Core>
@@ -99,13 +99,17 @@ class VoxelMap {
     std::vector<Eigen::Vector3d> points;
     mutable std::vector<MapPlane> planes;
     mutable std::vector<std::uint8_t> plane_state;  // 0 unknown, 1 computed
+    // A new point this close (squared, m²) to a computed plane's map point refits it.
+    mutable std::vector<double> refit_r2;
   };
   Eigen::Vector3i coordOf(const Eigen::Vector3d& p) const;
   int find(const Eigen::Vector3i& c) const;
   int findOrCreate(const Eigen::Vector3i& c);
   void rebuildIndex();
   void invalidatePlanesAround(const Eigen::Vector3i& c);
-  MapPlane fitPlane(const Eigen::Vector3d& center) const;
+  void invalidatePlanesReaching(const Eigen::Vector3d& p);
+  // Also sets refit_r2: how close a new point must come to `center` to change this fit.
+  MapPlane fitPlane(const Eigen::Vector3d& center, double& refit_r2) const;
   // Appends every map point within `radius` of `center`.
   void gatherWithin(const Eigen::Vector3d& center, double radius,
                     std::vector<const Eigen::Vector3d*>& out) const;
