@@ -63,7 +63,7 @@ TEST_CASE("plot_runs --help documents the options", "[examples]") {
     CHECK(r.out.find(opt) != std::string::npos);
 }
 
-TEST_CASE("plot_runs draws a short simulated run with the ATE vlio_run reports", "[examples]") {
+TEST_CASE("plot_runs draws a short simulated run with the ATE vlio_run reports", "[examples][sanitizer_slow]") {
   const ShortRun& s = shortRun();
   const std::string svg = strata::testing::tempPath("short.svg");
   const auto r = runProgram("plot_runs", "--dataset " + s.dataset + " --run lio=" + s.run +
@@ -84,7 +84,7 @@ TEST_CASE("plot_runs draws a short simulated run with the ATE vlio_run reports",
     CHECK(text.find(label) != std::string::npos);
 }
 
-TEST_CASE("plot_runs reads gate.csv and updates.csv without their optional columns", "[examples]") {
+TEST_CASE("plot_runs reads gate.csv and updates.csv without their optional columns", "[examples][sanitizer_slow]") {
   const ShortRun& s = shortRun();
   const std::string svg = strata::testing::tempPath("minimal.svg");
   // No health or condition number; a visual source; no updates.csv at all.
@@ -112,7 +112,7 @@ TEST_CASE("plot_runs reads gate.csv and updates.csv without their optional colum
   CHECK(slurp(svg).find("h visual health") != std::string::npos);
 }
 
-TEST_CASE("plot_runs refuses malformed inputs naming file and line, exit code 2", "[examples]") {
+TEST_CASE("plot_runs refuses malformed inputs naming file and line, exit code 2", "[examples][sanitizer_slow]") {
   const ShortRun& s = shortRun();
   const std::string svg = strata::testing::tempPath("bad.svg");
   auto expectError = [&](const std::string& args, const std::string& where) {
