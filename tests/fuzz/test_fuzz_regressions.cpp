@@ -161,15 +161,35 @@ TEST_CASE("PCD: the header is checked before PCL reads the file", "[fuzz]") {
   // fuzz_pcd: ASCII rows with non-text bytes made PCL's ASCII reader corrupt the heap (ASan CHECK
   // in the quarantine); and rows must match the points.
   const std::string ascii_head =
-      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n";
-  CHECK(refusal("garbage_row.pcd", ascii_head + "1 2 3\nnan nan nan \xa9\xa9\n", read).find("non-text bytes") !=
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA "
+      "ascii\n";
+  CHECK(
+      refusal("garbage_row.pcd", ascii_head + "1 2 3\nnan nan nan \xa9\xa9\n", read).find("non-text bytes") !=
+      std::string::npos);
+  CHECK(refusal("one_row.pcd", ascii_head + "1 2 3\n", read).find("1 data rows for 2 points") !=
         std::string::npos);
-  CHECK(refusal("one_row.pcd", ascii_head + "1 2 3\n", read).find("1 data rows for 2 points") != std::string::npos);
   CHECK_NOTHROW(read(testing::writeTempFile("two_rows.pcd", ascii_head + "1 2 3\n4 5 6\n")));
   // A well-formed binary file still reads.
   const LidarScan s =
       readScan(testing::writeTempFile("ok.pcd", head + "DATA binary\n" + std::string(24, '\0')));
   CHECK(s.points.size() == 2);
+}
+
+TEST_CASE("PLY: the header lines are checked before PCL reads the file", "[fuzz]") {
+  const auto read = [](const std::string& p) { readScan(p); };
+  const std::string body =
+      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  // fuzz_ply: PCL 1.13's parser asserted (abort) on an obj_info line with a leading space.
+  CHECK(refusal("space.ply", "ply\nformat ascii 1.0\n obj_info x\n" + body + "1 2 3\n", read)
+            .find("does not start with a PLY keyword") != std::string::npos);
+  CHECK(refusal("space.ply", "ply\nformat ascii 1.0\n obj_info x\n" + body + "1 2 3\n", read).find(":3") !=
+        std::string::npos);
+  CHECK(refusal("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n", read).find("no end_header") !=
+        std::string::npos);
+  CHECK(refusal("first.ply", "format ascii 1.0\n" + body, read).find("first line must be 'ply'") !=
+        std::string::npos);
+  CHECK_NOTHROW(readScan(
+      testing::writeTempFile("ok.ply", "ply\nformat ascii 1.0\ncomment c\nobj_info o\n" + body + "1 2 3\n")));
 }
 
 TEST_CASE("EqVIO tracks: indices, stamps, intrinsics and the extrinsic quaternion are checked", "[fuzz]") {

@@ -43,17 +43,28 @@ bool isFloat(std::uint8_t type) { return type == Field::FLOAT32 || type == Field
 template <typename T>
 T loadAs(const std::uint8_t* p, std::uint8_t type) {
   switch (type) {
-    case Field::FLOAT32: return static_cast<T>(load<float>(p));
-    case Field::FLOAT64: return static_cast<T>(load<double>(p));
-    case Field::INT8: return static_cast<T>(load<std::int8_t>(p));
-    case Field::UINT8: return static_cast<T>(load<std::uint8_t>(p));
-    case Field::INT16: return static_cast<T>(load<std::int16_t>(p));
-    case Field::UINT16: return static_cast<T>(load<std::uint16_t>(p));
-    case Field::INT32: return static_cast<T>(load<std::int32_t>(p));
-    case Field::UINT32: return static_cast<T>(load<std::uint32_t>(p));
-    case Field::INT64: return static_cast<T>(load<std::int64_t>(p));
-    case Field::UINT64: return static_cast<T>(load<std::uint64_t>(p));
-    default: return std::numeric_limits<T>::has_quiet_NaN ? std::numeric_limits<T>::quiet_NaN() : T(0);
+    case Field::FLOAT32:
+      return static_cast<T>(load<float>(p));
+    case Field::FLOAT64:
+      return static_cast<T>(load<double>(p));
+    case Field::INT8:
+      return static_cast<T>(load<std::int8_t>(p));
+    case Field::UINT8:
+      return static_cast<T>(load<std::uint8_t>(p));
+    case Field::INT16:
+      return static_cast<T>(load<std::int16_t>(p));
+    case Field::UINT16:
+      return static_cast<T>(load<std::uint16_t>(p));
+    case Field::INT32:
+      return static_cast<T>(load<std::int32_t>(p));
+    case Field::UINT32:
+      return static_cast<T>(load<std::uint32_t>(p));
+    case Field::INT64:
+      return static_cast<T>(load<std::int64_t>(p));
+    case Field::UINT64:
+      return static_cast<T>(load<std::uint64_t>(p));
+    default:
+      return std::numeric_limits<T>::has_quiet_NaN ? std::numeric_limits<T>::quiet_NaN() : T(0);
   }
 }
 double loadDouble(const std::uint8_t* p, std::uint8_t type) { return loadAs<double>(p, type); }
@@ -102,7 +113,8 @@ void setTimes(LidarScan& scan, const TimeField& tf, const std::vector<double>& s
     first_s = 1e-9 * static_cast<double>(*lo);
     span_s = 1e-9 * (static_cast<double>(*hi) - static_cast<double>(*lo));
   }
-  if (!(span_s < 4.3) || !(std::abs(first_s + (tf.absolute ? 0.0 : 1e-9 * static_cast<double>(stamp_ns))) < 9.2e9))
+  if (!(span_s < 4.3) ||
+      !(std::abs(first_s + (tf.absolute ? 0.0 : 1e-9 * static_cast<double>(stamp_ns))) < 9.2e9))
     throwInput("point times span " + std::to_string(span_s) + " s from " + std::to_string(first_s) +
                    " s: more than a sweep (at most 4.29 s) or out of the int64 ns range",
                path);
@@ -142,8 +154,9 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
     throwInput("the data holds fewer than " + std::to_string(n) + " points", path);
   for (const Field& f : cloud.fields)
     if (f.offset + pcl::getFieldSize(f.datatype) * std::max<std::uint32_t>(f.count, 1) > cloud.point_step)
-      throwInput("field '" + f.name + "' reaches past the point's " + std::to_string(cloud.point_step) + " bytes",
-                 path);
+      throwInput(
+          "field '" + f.name + "' reaches past the point's " + std::to_string(cloud.point_step) + " bytes",
+          path);
   LidarScan scan;
   scan.t_ns = stamp_ns;
   std::vector<double> sec;
@@ -163,7 +176,8 @@ LidarScan fromCloud2(const pcl::PCLPointCloud2& cloud, std::int64_t stamp_ns, co
     }
     if (fr) {
       const std::int64_t ring = loadInt64(base + fr->offset, fr->datatype);
-      if (ring < 0 || ring > 65535) throwInput("point " + std::to_string(i) + " has ring " + std::to_string(ring), path);
+      if (ring < 0 || ring > 65535)
+        throwInput("point " + std::to_string(i) + " has ring " + std::to_string(ring), path);
       scan.ring.push_back(static_cast<std::uint16_t>(ring));
     }
     if (!tf.field) continue;
@@ -191,8 +205,10 @@ void checkPcdAsciiBody(const std::string& path, std::streamoff data_start, std::
   std::int64_t rows = 0;
   for (std::int64_t line_no = 1; std::getline(in, line); ++line_no) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (std::any_of(line.begin(), line.end(), [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
-      throwInput("ASCII data row with non-text bytes", path + " (PCD data row " + std::to_string(line_no) + ")");
+    if (std::any_of(line.begin(), line.end(),
+                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+      throwInput("ASCII data row with non-text bytes",
+                 path + " (PCD data row " + std::to_string(line_no) + ")");
     const std::vector<std::string> f = splitFields(line, false);
     if (f.empty()) continue;
     if (static_cast<std::int64_t>(f.size()) != fields_per_point)
@@ -201,7 +217,8 @@ void checkPcdAsciiBody(const std::string& path, std::streamoff data_start, std::
     if (++rows > points) break;
   }
   if (rows != points)
-    throwInput(std::to_string(rows) + " data rows for " + std::to_string(points) + " points", path + " (PCD data)");
+    throwInput(std::to_string(rows) + " data rows for " + std::to_string(points) + " points",
+               path + " (PCD data)");
 }
 
 // PCL 1.13's PCDReader crashes on an empty file and trusts the header's sizes (fuzz_pcd): the
@@ -216,15 +233,17 @@ void checkPcdHeader(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     // The PCD header is ASCII text (PCD v0.7 spec); PCL misread a header line holding other bytes
     // and crashed on it under ASan (fuzz_pcd).
-    if (std::any_of(line.begin(), line.end(), [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+    if (std::any_of(line.begin(), line.end(),
+                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
       throwInput("header line with non-text bytes", path + " (PCD header)");
     std::vector<std::string> f = splitFields(line, false);
     if (f.empty() || f[0][0] == '#') continue;
     const std::string key = f[0];
-    static const std::set<std::string> known = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+    static const std::set<std::string> known = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
                                                 "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     // A header without VERSION made PCL dereference a null pointer (fuzz_pcd).
-    if (!known.count(key)) throwInput("unknown header line '" + key.substr(0, 40) + "'", path + " (PCD header)");
+    if (!known.count(key))
+      throwInput("unknown header line '" + key.substr(0, 40) + "'", path + " (PCD header)");
     f.erase(f.begin());
     header[key] = f;
     if (key == "DATA") {
@@ -249,7 +268,8 @@ void checkPcdHeader(const std::string& path) {
     throwInput("FIELDS, SIZE, TYPE and COUNT differ in length", where);
   std::int64_t point_bytes = 0, fields_per_point = 0;
   for (std::size_t k = 0; k < fields.size(); ++k) {
-    const std::int64_t size = parseInt64(sizes[k], "SIZE", where), count = parseInt64(counts[k], "COUNT", where);
+    const std::int64_t size = parseInt64(sizes[k], "SIZE", where),
+                       count = parseInt64(counts[k], "COUNT", where);
     if (size != 1 && size != 2 && size != 4 && size != 8) throwInput("SIZE must be 1, 2, 4 or 8", where);
     if (types[k] != "I" && types[k] != "U" && types[k] != "F") throwInput("TYPE must be I, U or F", where);
     if (count < 1 || count > 1024) throwInput("COUNT must be in [1, 1024]", where);
@@ -273,8 +293,8 @@ void checkPcdHeader(const std::string& path) {
     while (std::getline(in, next) && next.empty()) {
     }
     const std::vector<std::string> f = splitFields(next.substr(0, 64), false);
-    for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT",
-                            "POINTS", "DATA"})
+    for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
+                            "VIEWPOINT", "POINTS", "DATA"})
       if (!f.empty() && f[0].rfind(key, 0) == 0) throwInput("binary data starts with a header line", where);
   }
   in.clear();
@@ -304,6 +324,28 @@ std::string lowerExtension(const std::string& path) {
   std::transform(e.begin(), e.end(), e.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return e;
+}
+// PCL 1.13's PLY parser asserts (aborts) on a header line that does not begin with its keyword
+// (" obj_info …", fuzz_ply): the header's lines are checked first, text only, each starting with
+// a PLY keyword (PLY format, Turk 1994), up to end_header.
+void checkPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throwInput("cannot open scan", path);
+  static const std::set<std::string> known = {"ply",     "format",   "comment",   "obj_info",
+                                              "element", "property", "end_header"};
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string where = path + ":" + std::to_string(n) + " (PLY header)";
+    if (std::any_of(line.begin(), line.end(),
+                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+      throwInput("header line with non-text bytes", where);
+    const std::string key = line.substr(0, line.find_first_of(" \t"));
+    if (!known.count(key)) throwInput("header line does not start with a PLY keyword", where);
+    if (n == 1 && key != "ply") throwInput("the first line must be 'ply'", where);
+    if (key == "end_header") return;
+  }
+  throwInput("no end_header line", path + " (PLY header)");
 }
 }  // namespace
 
@@ -356,6 +398,7 @@ LidarScan readScan(const std::string& path, std::int64_t stamp_ns) {
         throwInput("PCD header incomplete (empty or cut-off file: no FIELDS / DATA)", path);
       rc = reader.read(path, cloud);
     } else if (ext == ".ply") {
+      checkPlyHeader(path);
       pcl::PLYReader reader;
       rc = reader.read(path, cloud);
     } else {
