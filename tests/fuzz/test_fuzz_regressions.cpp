@@ -184,6 +184,14 @@ TEST_CASE("PLY: the header lines are checked before PCL reads the file", "[fuzz]
             .find("does not start with a PLY keyword") != std::string::npos);
   CHECK(refusal("space.ply", "ply\nformat ascii 1.0\n obj_info x\n" + body + "1 2 3\n", read).find(":3") !=
         std::string::npos);
+  // fuzz_ply: an element count of -2 made PCL allocate 90 GB (ASan out-of-memory).
+  CHECK(refusal("count.ply",
+                "ply\nformat binary_little_endian 1.0\nelement vertex -2\nproperty float x\nend_header\n",
+                read)
+            .find("element count -2 out of range") != std::string::npos);
+  CHECK(refusal("count.ply", "ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\nend_header\n1\n",
+                read)
+            .find("out of range") != std::string::npos);
   CHECK(refusal("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n", read).find("no end_header") !=
         std::string::npos);
   CHECK(refusal("first.ply", "format ascii 1.0\n" + body, read).find("first line must be 'ply'") !=

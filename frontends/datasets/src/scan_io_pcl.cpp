@@ -326,8 +326,10 @@ std::string lowerExtension(const std::string& path) {
   return e;
 }
 // PCL 1.13's PLY parser asserts (aborts) on a header line that does not begin with its keyword
-// (" obj_info …", fuzz_ply): the header's lines are checked first, text only, each starting with
-// a PLY keyword (PLY format, Turk 1994), up to end_header.
+// (" obj_info …", fuzz_ply) and sizes its buffer from the element counts (a count of -2 asked for
+// 90 GB): the header's lines are checked first, text only, each starting with a PLY keyword (PLY
+// format, Turk 1994), up to end_header, every element count within [0, file size] (each element
+// takes at least one byte in every PLY format).
 void checkPlyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throwInput("cannot open scan", path);
@@ -343,6 +345,13 @@ void checkPlyHeader(const std::string& path) {
     const std::string key = line.substr(0, line.find_first_of(" \t"));
     if (!known.count(key)) throwInput("header line does not start with a PLY keyword", where);
     if (n == 1 && key != "ply") throwInput("the first line must be 'ply'", where);
+    if (key == "element") {
+      const std::vector<std::string> f = splitFields(line, false);
+      if (f.size() != 3) throwInput("an element line is 'element NAME COUNT'", where);
+      const std::int64_t count = parseInt64(f[2], "element count", where);
+      if (count < 0 || count > static_cast<std::int64_t>(std::filesystem::file_size(path)))
+        throwInput("element count " + f[2] + " out of range for the file's size", where);
+    }
     if (key == "end_header") return;
   }
   throwInput("no end_header line", path + " (PLY header)");
