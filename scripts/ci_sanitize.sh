@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# CI's sanitizer part (STRATA_CI_SANITIZE=1 .ci/run runs it after the Release suite):
+# CI's sanitizer part (.ci/run runs it after the Release suite; STRATA_CI_SANITIZE=0 skips it):
 #  1. build: build-asan/, clang-14, ASan + UBSan, build type Sanitize (-O1, line tables only:
-#     cmake/StrataOptions.cmake), the libraries instrumented for libFuzzer so that the same build
+#     cmake/StrataOptions.cmake; the test files with ASan alone, the programs' own files at -O0:
+#     tests/ and examples/CMakeLists.txt), the libraries instrumented for libFuzzer so that the same build
 #     runs the tests and the fuzz targets; no benchmarks (the examples stay: the tests run them).
 #     -Werror is the Release build's check (GCC): clang's extra warnings are not errors here.
 #  2. tests: the suite without the cases labelled sanitizer_slow (the large replays, minutes under
