@@ -21,6 +21,13 @@
 namespace strata::datasets {
 
 namespace {
+// PCD and PLY headers (and PCD ASCII rows) are text: PCL misreads other bytes and crashed on
+// them under ASan (fuzz_pcd).
+bool hasNonTextBytes(const std::string& line) {
+  return std::any_of(line.begin(), line.end(),
+                     [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; });
+}
+
 using Field = pcl::PCLPointField;
 
 const Field* findField(const pcl::PCLPointCloud2& cloud, std::initializer_list<const char*> names) {
@@ -205,8 +212,7 @@ void checkPcdAsciiBody(const std::string& path, std::streamoff data_start, std::
   std::int64_t rows = 0;
   for (std::int64_t line_no = 1; std::getline(in, line); ++line_no) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (std::any_of(line.begin(), line.end(),
-                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
+    if (hasNonTextBytes(line))
       throwInput("ASCII data row with non-text bytes",
                  path + " (PCD data row " + std::to_string(line_no) + ")");
     const std::vector<std::string> f = splitFields(line, false);
@@ -233,9 +239,7 @@ void checkPcdHeader(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     // The PCD header is ASCII text (PCD v0.7 spec); PCL misread a header line holding other bytes
     // and crashed on it under ASan (fuzz_pcd).
-    if (std::any_of(line.begin(), line.end(),
-                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
-      throwInput("header line with non-text bytes", path + " (PCD header)");
+    if (hasNonTextBytes(line)) throwInput("header line with non-text bytes", path + " (PCD header)");
     std::vector<std::string> f = splitFields(line, false);
     if (f.empty() || f[0][0] == '#') continue;
     const std::string key = f[0];
@@ -335,13 +339,12 @@ void checkPlyHeader(const std::string& path) {
   if (!in) throwInput("cannot open scan", path);
   static const std::set<std::string> known = {"ply",     "format",   "comment",   "obj_info",
                                               "element", "property", "end_header"};
+  const auto file_bytes = static_cast<std::int64_t>(std::filesystem::file_size(path));
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string where = path + ":" + std::to_string(n) + " (PLY header)";
-    if (std::any_of(line.begin(), line.end(),
-                    [](unsigned char c) { return (c < 0x20 && c != '\t') || c > 0x7e; }))
-      throwInput("header line with non-text bytes", where);
+    if (hasNonTextBytes(line)) throwInput("header line with non-text bytes", where);
     const std::string key = line.substr(0, line.find_first_of(" \t"));
     if (!known.count(key)) throwInput("header line does not start with a PLY keyword", where);
     if (n == 1 && key != "ply") throwInput("the first line must be 'ply'", where);
@@ -349,7 +352,7 @@ void checkPlyHeader(const std::string& path) {
       const std::vector<std::string> f = splitFields(line, false);
       if (f.size() != 3) throwInput("an element line is 'element NAME COUNT'", where);
       const std::int64_t count = parseInt64(f[2], "element count", where);
-      if (count < 0 || count > static_cast<std::int64_t>(std::filesystem::file_size(path)))
+      if (count < 0 || count > file_bytes)
         throwInput("element count " + f[2] + " out of range for the file's size", where);
     }
     if (key == "end_header") return;
